@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(chromasweep VERSION 0.1.0 DESCRIPTION "Which colour space finds my object best?" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CHROMASWEEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CHROMASWEEP_BENCH "Build the benchmarks in bench/" ON)
+
+# Warnings for the project's own targets only.
+add_library(chromasweep_warnings INTERFACE)
+target_compile_options(chromasweep_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedantic)
+
+if(CHROMASWEEP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+find_package(OpenCVComponents REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(SQLite3 REQUIRED)
+
+# Executables land at the top of the build tree: build/chromasweep.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+
+add_subdirectory(stages)
+add_subdirectory(db)
+add_subdirectory(pipeline)
+
+enable_testing()
+add_subdirectory(tests)
+if(CHROMASWEEP_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,173 @@
+#include "db/sqlite.hpp"
+
+#include <sqlite3.h>
+
+#include <utility>
+
+namespace chromasweep::db {
+
+Database::Database(const std::string& path, const OpenOptions& opt) : path_(path) {
+    int flags = opt.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
+    if (opt.create && !opt.read_only) flags |= SQLITE_OPEN_CREATE;
+    flags |= SQLITE_OPEN_NOMUTEX;
+    const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
+    if (rc != SQLITE_OK) {
+        std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
+        sqlite3_close(db_);
+        db_ = nullptr;
+        throw DbError("cannot open database '" + path + "': " + msg, rc);
+    }
+    sqlite3_extended_result_codes(db_, 1);
+    check(sqlite3_busy_timeout(db_, opt.busy_timeout_ms), "busy_timeout");
+    if (opt.wal && !opt.read_only && path != ":memory:" && !path.empty()) {
+        exec("PRAGMA journal_mode=WAL");
+        exec("PRAGMA synchronous=NORMAL");
+    }
+    exec("PRAGMA foreign_keys=ON");
+}
+
+Database::~Database() {
+    if (db_) sqlite3_close_v2(db_);
+}
+
+Database::Database(Database&& other) noexcept
+    : db_(std::exchange(other.db_, nullptr)), path_(std::move(other.path_)) {}
+
+Database& Database::operator=(Database&& other) noexcept {
+    if (this != &other) {
+        if (db_) sqlite3_close_v2(db_);
+        db_ = std::exchange(other.db_, nullptr);
+        path_ = std::move(other.path_);
+    }
+    return *this;
+}
+
+void Database::check(int rc, std::string_view context) const {
+    if (rc == SQLITE_OK || rc == SQLITE_ROW || rc == SQLITE_DONE) return;
+    std::string msg = "database '" + path_ + "'";
+    if (!context.empty()) msg += " (" + std::string(context) + ")";
+    msg += ": ";
+    msg += db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
+    throw DbError(msg, rc);
+}
+
+void Database::exec(std::string_view sql) {
+    std::string s(sql);
+    char* err = nullptr;
+    const int rc = sqlite3_exec(db_, s.c_str(), nullptr, nullptr, &err);
+    if (rc != SQLITE_OK) {
+        std::string msg = "database '" + path_ + "': " + (err ? err : sqlite3_errstr(rc));
+        sqlite3_free(err);
+        throw DbError(msg, rc);
+    }
+}
+
+std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
+
+int Database::changes() const { return sqlite3_changes(db_); }
+
+Statement::Statement(Database& db, std::string_view sql) : db_(&db) {
+    db.check(sqlite3_prepare_v2(db.handle(), sql.data(), static_cast<int>(sql.size()), &stmt_,
+                                nullptr),
+             sql);
+}
+
+Statement::~Statement() {
+    if (stmt_) sqlite3_finalize(stmt_);
+}
+
+Statement::Statement(Statement&& other) noexcept
+    : db_(other.db_), stmt_(std::exchange(other.stmt_, nullptr)) {}
+
+Statement& Statement::bind(int index, std::int64_t v) {
+    db_->check(sqlite3_bind_int64(stmt_, index, v), "bind");
+    return *this;
+}
+
+Statement& Statement::bind(int index, double v) {
+    db_->check(sqlite3_bind_double(stmt_, index, v), "bind");
+    return *this;
+}
+
+Statement& Statement::bind(int index, std::string_view text) {
+    db_->check(sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()),
+                                 SQLITE_TRANSIENT),
+               "bind");
+    return *this;
+}
+
+Statement& Statement::bind_blob(int index, std::span<const std::uint8_t> blob) {
+    db_->check(sqlite3_bind_blob64(stmt_, index, blob.data(), blob.size(), SQLITE_TRANSIENT),
+               "bind");
+    return *this;
+}
+
+Statement& Statement::bind_null(int index) {
+    db_->check(sqlite3_bind_null(stmt_, index), "bind");
+    return *this;
+}
+
+bool Statement::step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    db_->check(rc, sqlite3_sql(stmt_));
+    return false;
+}
+
+void Statement::run() {
+    while (step()) {
+    }
+    reset();
+}
+
+void Statement::reset() {
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+}
+
+int Statement::column_count() const { return sqlite3_column_count(stmt_); }
+
+std::string Statement::column_name(int i) const { return sqlite3_column_name(stmt_, i); }
+
+bool Statement::is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+
+std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(stmt_, i); }
+
+double Statement::column_double(int i) const { return sqlite3_column_double(stmt_, i); }
+
+std::string Statement::column_text(int i) const {
+    const auto* p = sqlite3_column_text(stmt_, i);
+    return p ? std::string(reinterpret_cast<const char*>(p),
+                           static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i)))
+             : std::string();
+}
+
+std::vector<std::uint8_t> Statement::column_blob(int i) const {
+    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, i));
+    const int n = sqlite3_column_bytes(stmt_, i);
+    return p ? std::vector<std::uint8_t>(p, p + n) : std::vector<std::uint8_t>();
+}
+
+int Statement::column_type(int i) const { return sqlite3_column_type(stmt_, i); }
+
+Transaction::Transaction(Database& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+
+Transaction::~Transaction() {
+    if (done_) return;
+    // Never throws: a failed rollback leaves SQLite to roll back on close.
+    sqlite3_exec(db_.handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+void Transaction::commit() {
+    db_.exec("COMMIT");
+    done_ = true;
+}
+
+std::optional<std::int64_t> query_int(Database& db, std::string_view sql) {
+    Statement st(db, sql);
+    if (!st.step() || st.is_null(0)) return std::nullopt;
+    return st.column_int(0);
+}
+
+}  // namespace chromasweep::db

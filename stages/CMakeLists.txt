@@ -1,0 +1,29 @@
+# stages/: the pure functions of the pipeline. No TBB, SQLite or JSON here.
+
+# The colour formulas on their own, so the range generator can be built
+# before the constants it writes exist.
+add_library(chromasweep_colour_formulas OBJECT
+  colour/space.cpp
+  colour/reference.cpp
+  colour/cube_walk.cpp)
+target_include_directories(chromasweep_colour_formulas PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(chromasweep_colour_formulas PRIVATE chromasweep_warnings)
+
+add_executable(gen_cube_ranges colour/gen_cube_ranges.cpp)
+target_link_libraries(gen_cube_ranges PRIVATE chromasweep_colour_formulas chromasweep_warnings)
+add_custom_target(regen-ranges
+  COMMAND gen_cube_ranges "${CMAKE_CURRENT_SOURCE_DIR}/colour/cube_ranges.inc"
+  COMMENT "Recomputing stages/colour/cube_ranges.inc over the whole 8-bit cube")
+
+add_library(chromasweep_stages STATIC
+  colour/ranges.cpp
+  colour/kernel.cpp
+  colour/detail/kernel_baseline.cpp
+  colour/detail/kernel_avx2.cpp)
+target_link_libraries(chromasweep_stages
+  PUBLIC chromasweep_colour_formulas OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
+  PRIVATE chromasweep_warnings)
+# The kernel is compiled twice, chosen at run time (kernel.cpp): no -march=native.
+set_source_files_properties(colour/detail/kernel_baseline.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(colour/detail/kernel_avx2.cpp
+  PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma;-ffp-contract=fast")

@@ -1,0 +1,11 @@
+// The image kernel for AVX2 + FMA (compiled with -mavx2 -mfma); see kernel_impl.inc.
+#include "stages/colour/detail/kernel_impl.inc"
+
+namespace chromasweep::detail {
+
+void convert_pixels_avx2(Space s, const std::uint8_t* rgb, std::size_t n, float* out,
+                         const ConvertOptions& opt, const KernelTables& t) {
+    convert_dispatch(s, rgb, n, out, opt, t);
+}
+
+}  // namespace chromasweep::detail

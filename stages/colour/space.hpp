@@ -1,0 +1,103 @@
+// The 21 colour spaces of the study: their names, channels and conventions.
+//
+// This header is the registry: every other piece of code finds a space by its
+// `Space` value or by name through `find_space`. The formulas live in
+// reference.cpp (double precision, the definition) and kernel.cpp (the fast
+// float image kernel, checked against the reference over the whole sRGB cube).
+// Thread-safety: everything here is immutable and safe from any thread.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace chromasweep {
+
+enum class Space : int {
+    RGB,
+    XYZ,
+    I1I2I3,
+    HSI,
+    YIQ,
+    Lab,
+    YCrCb,
+    rg,
+    HSV,
+    C1C2C3,
+    Opp,
+    Nopp,
+    Copp,
+    Luv,
+    xyz,
+    YES,
+    CMY,
+    YUV,
+    HSL,
+    UVW,
+    xyY,
+};
+
+inline constexpr std::size_t kSpaceCount = 21;
+
+// How black (R = G = B = 0), where several formulas divide by zero, is mapped.
+enum class BlackConvention : int {
+    // The limit along the grey axis: black sits where every grey sits
+    // (normalised black is (1/3, 1/3, 1/3), rg -> (1/3, 1/3), x,y -> D65 ...).
+    Grey,
+    // The "set to 0" convention of the tracking papers: every undefined
+    // quantity, and the normalisation of black itself, is 0.
+    Zero,
+};
+
+// Input options shared by the reference formulas and the image kernel.
+struct ConvertOptions {
+    bool normalised = false;  // pixel-wise normalisation (R,G,B)/(R+G+B): the primed spaces
+    BlackConvention black = BlackConvention::Grey;
+};
+
+struct SpaceInfo {
+    Space space;
+    std::string_view name;  // canonical spelling, as in the study's Table 1
+    int channels;           // 2 or 3
+    std::array<std::string_view, 3> channel_names;
+    // Channel index whose values are angles on a circle (hues, degrees in
+    // [0, 360)), or -1. Histograms treat it as circular.
+    int circular_channel;
+    bool uses_linear_rgb;  // CIE-derived: works on linearised sRGB
+    std::string_view units;  // short description of the natural units
+};
+
+// All spaces in the order of the enum (RGB first, then the study's Table 1).
+std::span<const SpaceInfo> all_spaces();
+const SpaceInfo& info(Space s);
+std::string_view name(Space s);
+int channel_count(Space s);
+
+// Looks a space up by name. An exact spelling wins; otherwise a unique
+// case-insensitive match ("c1c2c3", "lab", "ycrcb"). "xyz" and "XYZ" are two
+// different spaces, so "Xyz" is ambiguous and gives nullopt. A trailing prime
+// ("XYZ'") is not part of the name: see parse_space_spec.
+std::optional<Space> find_space(std::string_view name);
+
+// Every space whose name equals `name` ignoring case ("xyz" gives XYZ and xyz).
+std::vector<Space> case_insensitive_matches(std::string_view name);
+
+// A space name as a user writes it, with an optional trailing ' for the
+// primed (pixel-wise normalised) variant.
+struct SpaceSpec {
+    Space space;
+    bool normalised;
+};
+std::optional<SpaceSpec> parse_space_spec(std::string_view text);
+
+// "RGB, XYZ, I1I2I3, ..." for error messages.
+std::string known_space_names();
+
+// "XYZ" or "XYZ'".
+std::string display_name(Space s, bool normalised);
+
+}  // namespace chromasweep

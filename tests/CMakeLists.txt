@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per top-level folder under test, mirroring the source tree.
+function(chromasweep_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main chromasweep_warnings)
+  target_compile_definitions(${name} PRIVATE
+    CHROMASWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CHROMASWEEP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+chromasweep_test(test_colour
+  SOURCES
+    stages/colour/test_space.cpp
+    stages/colour/test_reference.cpp
+    stages/colour/test_fastmath.cpp
+    stages/colour/test_opencv.cpp
+    stages/colour/test_kernel.cpp
+    stages/colour/test_cube.cpp
+  LIBS chromasweep_stages)
+
+chromasweep_test(test_db SOURCES db/test_sqlite.cpp LIBS chromasweep_db)
+
+chromasweep_test(test_cli SOURCES cli/test_colour_command.cpp LIBS chromasweep_cli)
+
+# The real binary: exit codes and messages as a user sees them.
+add_test(NAME cli.colour_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/colour_binary.sh" "$<TARGET_FILE:chromasweep>")
+
+# Optional cross-check against scikit-image (apt-get install python3-skimage);
+# skipped, not failed, where it is not installed.
+add_test(NAME optional.skimage_colour
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_skimage.py" "$<TARGET_FILE:chromasweep>")
+set_tests_properties(optional.skimage_colour PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
