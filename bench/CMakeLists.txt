@@ -1,1 +1,9 @@
+find_package(benchmark REQUIRED)
 
+# One workload per folder, one file per variant (ours, the OpenCV reference).
+add_executable(bench_colour_convert
+  colour_convert/common.cpp
+  colour_convert/chromasweep.cpp
+  colour_convert/opencv.cpp)
+target_link_libraries(bench_colour_convert PRIVATE chromasweep_stages benchmark::benchmark
+  benchmark::benchmark_main chromasweep_warnings)

@@ -17,13 +17,20 @@ Database::Database(const std::string& path, const OpenOptions& opt) : path_(path
         db_ = nullptr;
         throw DbError("cannot open database '" + path + "': " + msg, rc);
     }
-    sqlite3_extended_result_codes(db_, 1);
-    check(sqlite3_busy_timeout(db_, opt.busy_timeout_ms), "busy_timeout");
-    if (opt.wal && !opt.read_only && path != ":memory:" && !path.empty()) {
-        exec("PRAGMA journal_mode=WAL");
-        exec("PRAGMA synchronous=NORMAL");
+    // The destructor does not run if the constructor throws: close here.
+    try {
+        sqlite3_extended_result_codes(db_, 1);
+        check(sqlite3_busy_timeout(db_, opt.busy_timeout_ms), "busy_timeout");
+        if (opt.wal && !opt.read_only && path != ":memory:" && !path.empty()) {
+            exec("PRAGMA journal_mode=WAL");
+            exec("PRAGMA synchronous=NORMAL");
+        }
+        exec("PRAGMA foreign_keys=ON");
+    } catch (...) {
+        sqlite3_close_v2(db_);
+        db_ = nullptr;
+        throw;
     }
-    exec("PRAGMA foreign_keys=ON");
 }
 
 Database::~Database() {

@@ -4,7 +4,8 @@
 atan(t) ~ t * sum_k c_k t^(2k) on [0, 1], by iteratively reweighted least
 squares on Chebyshev nodes (an approximation of the minimax fit). Prints, for
 each degree, the max error in double and in float evaluation, and the
-coefficients. chromasweep uses the 9-term fit (float error about 7.5e-8 rad).
+coefficients. chromasweep uses the 7-term fit (float error about 3.3e-7 rad,
+inside the kernel's 1.6e-6 rad budget, and two multiply-adds cheaper than 9).
 Needs numpy (Debian python3-numpy); run with /usr/bin/python3.
 """
 import numpy as np

@@ -24,6 +24,10 @@ target_link_libraries(chromasweep_stages
   PUBLIC chromasweep_colour_formulas OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
   PRIVATE chromasweep_warnings)
 # The kernel is compiled twice, chosen at run time (kernel.cpp): no -march=native.
-set_source_files_properties(colour/detail/kernel_baseline.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+# -fno-trapping-math lets GCC turn the formulas' selects into blends (it will
+# not otherwise speculate a division); it changes no result, only the promise
+# about floating-point exception flags, which nothing here reads.
+set_source_files_properties(colour/detail/kernel_baseline.cpp
+  PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 set_source_files_properties(colour/detail/kernel_avx2.cpp
-  PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma;-ffp-contract=fast")
+  PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma;-ffp-contract=fast;-fno-trapping-math")

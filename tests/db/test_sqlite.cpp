@@ -76,6 +76,8 @@ TEST(Sqlite, OpeningANonDatabaseFileFailsClearly) {
         std::fputs("this is not a database, it is a long enough line of text to fill a header", f);
         std::fclose(f);
     }
+    // Opening already reads the header (the WAL pragma): the error comes from
+    // the constructor, which must not leak the connection (ASan checks).
     try {
         Database db(path.string());
         db.exec("SELECT count(*) FROM sqlite_master");

@@ -81,10 +81,11 @@ inline float hue_degrees(float radians) {
 // Hexagonal hue of integer-valued r, g, b (exact differences).
 inline float hexagonal_hue(float r, float g, float b, float mx, float c) {
     const float safe_c = fm::select(c > 0.0f, c, 1.0f);
-    const float hr = 60.0f * (g - b) / safe_c;
-    const float hg = 120.0f + 60.0f * (b - r) / safe_c;
-    const float hb = 240.0f + 60.0f * (r - g) / safe_c;
-    float h = fm::select(mx == r, hr, fm::select(mx == g, hg, hb));
+    // Choose the sector first, then divide once.
+    const bool at_r = mx == r, at_g = !at_r && mx == g;
+    const float num = fm::select(at_r, g - b, fm::select(at_g, b - r, r - g));
+    const float base = fm::select(at_r, 0.0f, fm::select(at_g, 120.0f, 240.0f));
+    float h = base + 60.0f * num / safe_c;
     h = fm::select(h < 0.0f, h + 360.0f, h);
     return fm::select(c > 0.0f, h, 0.0f);
 }
@@ -136,9 +137,17 @@ inline Out formula(const In& p, bool grey) {
         return {hexagonal_hue(ir, ig, ib, imx, ic), sat, mx};
     } else if constexpr (S == Space::C1C2C3) {
         const float bv = grey ? fm::kPi / 4.0f : 0.0f;
-        return {fm::select(black, bv, fm::atan2(ir, fm::max(ig, ib))),
-                fm::select(black, bv, fm::atan2(ig, fm::max(ir, ib))),
-                fm::select(black, bv, fm::atan2(ib, fm::max(ir, ig)))};
+        // atan2(c, max of the others), all arguments >= 0. For a channel
+        // below the maximum it is atan(c / mx); for a maximal one it is
+        // pi/2 - atan(mid / mx), mid the second largest. One reciprocal serves all three.
+        const float mid = ir + ig + ib - imx - imn;  // exact: integers
+        const float inv = 1.0f / fm::select(imx > 0.0f, imx, 1.0f);
+        const float amid = fm::kHalfPi - fm::atan_unit(mid * inv);
+        const auto angle = [&](float c) {
+            return fm::select(c == imx, amid, fm::atan_unit(c * inv));
+        };
+        return {fm::select(black, bv, angle(ir)), fm::select(black, bv, angle(ig)),
+                fm::select(black, bv, angle(ib))};
     } else if constexpr (S == Space::Opp) {
         return {(r - g) / kSqrt2, (r + g - 2.0f * b) / kSqrt6, sum / kSqrt3};
     } else if constexpr (S == Space::Nopp) {
@@ -206,25 +215,36 @@ void apply(Block& blk, int n, bool grey) {
     }
 }
 
+// lr = linear[r] etc. as scalar loads: hardware gathers are slower than
+// these on the AMD cores we run on (measured: XYZ 2.31 ms with gathers,
+// 1.94 ms without), so the vectoriser is kept out of this loop.
+__attribute__((optimize("no-tree-vectorize"))) void gather_linear(Block& blk,
+                                                                   const std::uint8_t* px, int n,
+                                                                   const KernelTables& t) {
+    for (int i = 0; i < n; ++i) {
+        blk.lr[i] = t.linear[px[3 * i]];
+        blk.lg[i] = t.linear[px[3 * i + 1]];
+        blk.lb[i] = t.linear[px[3 * i + 2]];
+    }
+}
+
 void load(Block& blk, const std::uint8_t* px, int n, const ConvertOptions& opt, bool linear,
           const KernelTables& t) {
     if (!opt.normalised) {
+        // Plain conversions and a multiplication (within one ulp of v / 255;
+        // a division per channel would cost more than the whole formula).
+        constexpr float kInv255 = 1.0f / 255.0f;
         for (int i = 0; i < n; ++i) {
-            blk.r[i] = t.unit[px[3 * i]];
-            blk.g[i] = t.unit[px[3 * i + 1]];
-            blk.b[i] = t.unit[px[3 * i + 2]];
-            blk.ir[i] = px[3 * i];
-            blk.ig[i] = px[3 * i + 1];
-            blk.ib[i] = px[3 * i + 2];
+            const float r = px[3 * i], g = px[3 * i + 1], b = px[3 * i + 2];
+            blk.ir[i] = r;
+            blk.ig[i] = g;
+            blk.ib[i] = b;
+            blk.r[i] = r * kInv255;
+            blk.g[i] = g * kInv255;
+            blk.b[i] = b * kInv255;
             blk.den[i] = 255.0f;
         }
-        if (linear) {
-            for (int i = 0; i < n; ++i) {
-                blk.lr[i] = t.linear[px[3 * i]];
-                blk.lg[i] = t.linear[px[3 * i + 1]];
-                blk.lb[i] = t.linear[px[3 * i + 2]];
-            }
-        }
+        if (linear) gather_linear(blk, px, n, t);
         return;
     }
     const bool grey = opt.black == BlackConvention::Grey;
@@ -245,12 +265,12 @@ void load(Block& blk, const std::uint8_t* px, int n, const ConvertOptions& opt, 
         blk.ig[i] = static_cast<float>(g);
         blk.ib[i] = static_cast<float>(b);
         blk.den[i] = static_cast<float>(s);
-        // Division of exact integers is correctly rounded: the same float as
-        // rounding the exact ratio, with nothing rounded through 8 bits.
-        const float fs = static_cast<float>(s);
-        blk.r[i] = static_cast<float>(r) / fs;
-        blk.g[i] = static_cast<float>(g) / fs;
-        blk.b[i] = static_cast<float>(b) / fs;
+        // One reciprocal of the exact integer sum: within an ulp of the exact
+        // ratios, with nothing rounded through 8 bits.
+        const float inv = 1.0f / static_cast<float>(s);
+        blk.r[i] = static_cast<float>(r) * inv;
+        blk.g[i] = static_cast<float>(g) * inv;
+        blk.b[i] = static_cast<float>(b) * inv;
         if (linear) {
             const float* row = t.linear_ratio + static_cast<std::size_t>(s) * 256;
             blk.lr[i] = row[r];

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <vector>
 
@@ -62,6 +63,12 @@ protected:
 TEST_P(WholeCube, FiniteInsideExactRangesAndKernelWithinTolerance) {
     const CubeReport rep = walk(space());
     EXPECT_TRUE(rep.finite) << rep.first_problem;
+    std::printf("%-7s worst |kernel - reference| / range:", std::string(name(space())).c_str());
+    for (int n = 0; n < 2; ++n)
+        for (int c = 0; c < channel_count(space()); ++c)
+            std::printf(" %s%s %.2e", std::string(info(space()).channel_names[c]).c_str(),
+                        n ? "'" : "", rep.worst_kernel_error[n][c]);
+    std::printf("\n");
     for (int n = 0; n < 2; ++n) {
         for (int b = 0; b < 2; ++b) {
             const ConvertOptions opt{n == 1, b == 0 ? BlackConvention::Grey : BlackConvention::Zero};

@@ -1,0 +1,69 @@
+# chromasweep: the two commands a newcomer needs are `make run` and `make test`.
+#
+#   make deps        install the Debian packages the build and tests need (only those missing)
+#   make build       Release build into build/ (build/chromasweep)
+#   make run         deps + build + the default example; prints where its results are
+#   make test        deps + build + every test (ctest), with its summary
+#   make bench       benchmarks, with the ratio tables of docs/benchmarks.md
+#   make asan        ASan + UBSan build in build-asan/, running the tests
+#   make deps-optional  scikit-image and scikit-learn for the optional cross-checks
+#   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
+
+SHELL := /bin/bash
+BUILD ?= build
+JOBS ?= $(shell nproc)
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+# Everything the build and the tests use, from Debian bookworm. OpenCV comes as
+# its three modules, not the 200-package libopencv-dev (see cmake/FindOpenCVComponents.cmake).
+DEPS := cmake make g++ pkg-config python3 \
+	libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
+	libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libsqlite3-dev \
+	libgtest-dev libgmock-dev libbenchmark-dev
+OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn
+
+define install_missing
+	@missing=$$(for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+		echo "Installing missing Debian packages:" $$missing; \
+		$(SUDO) apt-get update -q && \
+		DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
+	else \
+		echo "All needed Debian packages are installed."; \
+	fi
+endef
+
+.PHONY: deps deps-optional build run test bench asan regen-ranges clean
+
+deps:
+	$(call install_missing,$(DEPS))
+
+deps-optional:
+	$(call install_missing,$(OPTIONAL_DEPS))
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(JOBS)
+
+run: deps build
+	@bash scripts/run_default.sh $(BUILD)
+
+test: deps build
+	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure
+
+bench: deps build
+	@mkdir -p $(BUILD)/bench-results
+	/usr/bin/python3 scripts/bench_colour_report.py $(BUILD) --json $(BUILD)/bench-results/colour_convert.json
+
+asan: deps
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCHROMASWEEP_SANITIZE=ON -DCHROMASWEEP_BENCH=OFF
+	cmake --build build-asan -j$(JOBS)
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest -j$(JOBS) --output-on-failure
+
+regen-ranges: build
+	cmake --build $(BUILD) --target regen-ranges
+
+clean:
+	rm -rf $(BUILD) build-asan
