@@ -15,6 +15,11 @@ option(CHROMASWEEP_BENCH "Build the benchmarks in bench/" ON)
 # Warnings for the project's own targets only.
 add_library(chromasweep_warnings INTERFACE)
 target_compile_options(chromasweep_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedantic)
+# GCC 12 reports -Wrestrict on plain std::string assignments and concatenations
+# at -O2 and above (GCC bug 105329, fixed in 13): noise, not our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(chromasweep_warnings INTERFACE -Wno-restrict)
+endif()
 
 if(CHROMASWEEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -16,6 +16,10 @@ add_custom_target(regen-ranges
   COMMENT "Recomputing stages/colour/cube_ranges.inc over the whole 8-bit cube")
 
 add_library(chromasweep_stages STATIC
+  image.cpp
+  swatches.cpp
+  convert.cpp
+  colour/quantise.cpp
   colour/ranges.cpp
   colour/kernel.cpp
   colour/detail/kernel_baseline.cpp

@@ -1,0 +1,473 @@
+#include "pipeline/cli/commands.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <unistd.h>
+
+#include "db/lock.hpp"
+#include "db/store.hpp"
+#include "pipeline/cli/colour_command.hpp"
+#include "pipeline/executor.hpp"
+#include "pipeline/manifest.hpp"
+#include "pipeline/plan.hpp"
+
+namespace chromasweep::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using pipeline::Manifest;
+using pipeline::ManifestError;
+
+constexpr int kBadInput = 2, kBusy = 3, kInterrupted = 130;
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) {
+    if (g_stop.exchange(true)) _exit(kInterrupted);  // a second signal: stop at once
+    static const char msg[] = "\nchromasweep: stopping after the running jobs finish (again to abort)\n";
+    [[maybe_unused]] auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
+}
+
+void install_signal_handlers() {
+    struct sigaction sa{};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+struct Common {
+    std::string db;
+    int jobs = 2;
+    bool quiet = false;
+    bool fail_fast = false;
+    bool wait = false;
+    std::string progress = "auto";
+};
+
+pipeline::RunOptions run_options(const Common& c) {
+    pipeline::RunOptions o;
+    o.jobs = c.jobs;
+    o.fail_fast = c.fail_fast;
+    o.stop = &g_stop;
+    o.progress = c.quiet ? pipeline::ProgressMode::None
+                 : c.progress == "bar" ? pipeline::ProgressMode::Bar
+                 : c.progress == "lines" ? pipeline::ProgressMode::Lines
+                 : c.progress == "none" ? pipeline::ProgressMode::None
+                                        : pipeline::ProgressMode::Auto;
+    return o;
+}
+
+void print_manifest_error(const ManifestError& e) {
+    for (const auto& i : e.issues())
+        std::cerr << "chromasweep: " << e.file() << ": " << (i.pointer.empty() ? "" : i.pointer + ": ") << i.message << '\n';
+    std::cerr << "chromasweep: " << e.issues().size() << (e.issues().size() == 1 ? " problem" : " problems")
+              << " in the manifest; nothing was run or written\n";
+}
+
+std::optional<db::WriterLock> lock_db(const std::string& path, const std::string& what, bool wait) {
+    if (auto l = db::WriterLock::try_acquire(path, what)) return l;
+    if (!wait) {
+        std::cerr << "chromasweep: database '" << path << "' is in use by " << db::WriterLock::holder(path)
+                  << "; nothing was changed. Run again when it is done, or add --wait to queue behind it\n";
+        return std::nullopt;
+    }
+    std::cerr << "chromasweep: waiting for '" << path << "', in use by " << db::WriterLock::holder(path) << '\n';
+    return db::WriterLock::acquire(path, what);
+}
+
+int exit_status(const pipeline::RunSummary& s) {
+    if (s.status == "interrupted") return kInterrupted;
+    return s.status == "complete" ? 0 : 1;
+}
+
+// Plans and runs one experiment whose row exists; prints the outcome.
+int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c) {
+    const pipeline::Plan plan = pipeline::make_plan(m);
+    if (!c.quiet)
+        std::cerr << "chromasweep: experiment " << m.experiment << ": " << plan.jobs.size() << " jobs, --jobs " << c.jobs << ", database "
+                  << store.path() << '\n';
+    const pipeline::RunSummary s = pipeline::run_plan(plan, store, row.id, run_options(c));
+    std::cout << m.experiment << ": " << s.line() << " in " << std::fixed << std::setprecision(1) << s.seconds << " s\n";
+    std::cout.unsetf(std::ios::floatfield);
+    for (const auto& f : s.failures) std::cerr << "chromasweep: failed: " << f << '\n';
+    if (s.status == "interrupted")
+        std::cerr << "chromasweep: interrupted; finished work is kept. Continue with: chromasweep resume --db " << store.path() << '\n';
+    return exit_status(s);
+}
+
+Manifest manifest_from_row(const db::ExperimentRow& row, const pipeline::StageRegistry& reg) {
+    return pipeline::parse_manifest(row.manifest, row.manifest_path, row.base_dir, reg);
+}
+
+std::string resolve_db(const Common& c, const Manifest* m) {
+    if (!c.db.empty()) return c.db;
+    return m ? m->database : std::string();
+}
+
+// ---- submit ---------------------------------------------------------------
+
+int cmd_submit(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg) {
+    const Manifest m = pipeline::load_manifest(path, reg);
+    pipeline::make_plan(m);  // every error before anything is written
+    const std::string dbp = resolve_db(c, &m);
+    if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
+    auto lock = lock_db(dbp, std::string(queue ? "submit --queue " : "submit ") + m.experiment, c.wait);
+    if (!lock) return kBusy;
+    db::Store store(dbp);
+    const auto row = store.upsert_experiment(m.experiment, m.text, fs::absolute(path).string(), fs::absolute(m.base_dir).string(),
+                                             queue ? "queued" : "running");
+    if (queue) {
+        std::cout << "queued experiment " << m.experiment << " in " << dbp << "; run it with: chromasweep worker --db " << dbp << '\n';
+        return 0;
+    }
+    install_signal_handlers();
+    return run_experiment(m, store, row, c);
+}
+
+// ---- plan -----------------------------------------------------------------
+
+int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline::StageRegistry& reg) {
+    const Manifest m = pipeline::load_manifest(path, reg);
+    const pipeline::Plan plan = pipeline::make_plan(m);
+    if (dot) {
+        std::cout << pipeline::plan_dot(plan);
+        return 0;
+    }
+    const std::string dbp = resolve_db(c, &m);
+    std::unordered_map<std::string, db::JobState> states;
+    std::unordered_map<std::string, std::string> previous;
+    std::string db_note = "database " + dbp + " does not exist yet: everything would run";
+    if (fs::exists(dbp)) {
+        db::Store store(dbp, db::Store::Mode::ReadOnly);
+        states = store.job_states();
+        if (auto row = store.experiment(m.experiment)) previous = store.membership(row->id);
+        db_note = "database " + dbp;
+    }
+    const auto dec = pipeline::decide(plan, states, previous);
+    std::cout << "experiment " << m.experiment << " (" << db_note << ")\n";
+    std::cout << std::left << std::setw(16) << "node" << std::setw(12) << "stage" << std::right << std::setw(9) << "jobs" << std::setw(9)
+              << "cached" << std::setw(9) << "to run" << "  why\n";
+    std::size_t total = 0, total_run = 0;
+    for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+        const auto [b, e] = plan.node_jobs[n];
+        std::map<std::string, std::size_t> why;
+        std::size_t run = 0;
+        for (auto j = b; j < e; ++j)
+            if (dec[j].run) ++run, ++why[pipeline::reason_text(dec[j].reason)];
+        std::string reasons;
+        for (const auto& [r, k] : why) reasons += (reasons.empty() ? "" : ", ") + std::to_string(k) + " " + r;
+        std::cout << std::left << std::setw(16) << m.nodes[n].name << std::setw(12) << m.nodes[n].stage->name << std::right << std::setw(9)
+                  << (e - b) << std::setw(9) << (e - b - run) << std::setw(9) << run << "  " << reasons
+                  << (m.nodes[n].stage->persist ? "" : " (a view: rebuilt when needed, never stored)") << '\n';
+        total += e - b;
+        total_run += run;
+    }
+    std::cout << "total: " << total << " jobs, " << total - total_run << " cached, " << total_run << " to run\n";
+    return 0;
+}
+
+// ---- resume / worker ------------------------------------------------------
+
+int cmd_resume(const std::string& experiment, const Common& c, const pipeline::StageRegistry& reg) {
+    if (!fs::exists(c.db)) {
+        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
+        return kBadInput;
+    }
+    auto lock = lock_db(c.db, "resume", c.wait);
+    if (!lock) return kBusy;
+    db::Store store(c.db);
+    install_signal_handlers();
+    int status = 0, ran = 0;
+    for (const auto& row : store.experiments()) {
+        const bool unfinished = row.status == "running" || row.status == "interrupted";
+        if (experiment.empty() ? !unfinished : row.name != experiment) continue;
+        ++ran;
+        const Manifest m = manifest_from_row(row, reg);
+        status = std::max(status, run_experiment(m, store, row, c));
+        if (g_stop) break;
+    }
+    if (ran == 0) {
+        if (!experiment.empty()) {
+            std::cerr << "chromasweep: no experiment '" << experiment << "' in " << c.db << '\n';
+            return kBadInput;
+        }
+        std::cout << "nothing to resume in " << c.db << ": every experiment is complete, failed or queued\n";
+    }
+    return status;
+}
+
+int cmd_worker(const Common& c, const pipeline::StageRegistry& reg) {
+    if (!fs::exists(c.db)) {
+        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
+        return kBadInput;
+    }
+    auto lock = lock_db(c.db, "worker", c.wait);
+    if (!lock) return kBusy;
+    db::Store store(c.db);
+    install_signal_handlers();
+    int status = 0, ran = 0;
+    while (!g_stop) {
+        std::optional<db::ExperimentRow> next;
+        for (const auto& row : store.experiments())
+            if (row.status == "queued") {
+                next = row;
+                break;
+            }
+        if (!next) break;
+        ++ran;
+        status = std::max(status, run_experiment(manifest_from_row(*next, reg), store, *next, c));
+    }
+    if (ran == 0) std::cout << "no queued experiments in " << c.db << '\n';
+    return status;
+}
+
+// ---- status ---------------------------------------------------------------
+
+int cmd_status(const Common& c) {
+    if (!fs::exists(c.db)) {
+        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
+        return kBadInput;
+    }
+    db::Store store(c.db, db::Store::Mode::ReadOnly);
+    const auto exps = store.experiments();
+    if (exps.empty()) std::cout << "no experiments in " << c.db << '\n';
+    for (const auto& e : exps) {
+        std::cout << "experiment " << e.name << ": " << e.status << " (submitted " << e.submitted_at << ")\n";
+        db::Statement last(store.db(),
+                           "SELECT started_at, finished_at, status, executed, cached, failed, skipped FROM runs WHERE experiment_id=? ORDER BY id "
+                           "DESC LIMIT 1");
+        last.bind(1, e.id);
+        if (last.step())
+            std::cout << "  last run " << last.column_text(0) << " .. " << (last.is_null(1) ? "(did not finish)" : last.column_text(1)) << ": "
+                      << last.column_text(2) << ", executed " << last.column_int(3) << ", cached " << last.column_int(4) << ", failed "
+                      << last.column_int(5) << ", skipped " << last.column_int(6) << '\n';
+        db::Statement st(store.db(),
+                         "SELECT ej.node, ej.stage, count(*), sum(j.status='done'), sum(j.status='failed'), sum(j.status='skipped'), "
+                         "sum(j.key IS NULL), coalesce(sum(j.seconds), 0) FROM experiment_jobs ej LEFT JOIN jobs j ON j.key = ej.job_key "
+                         "WHERE ej.experiment_id=? GROUP BY ej.node, ej.stage ORDER BY ej.node");
+        st.bind(1, e.id);
+        std::cout << "  " << std::left << std::setw(16) << "node" << std::setw(12) << "stage" << std::right << std::setw(9) << "jobs"
+                  << std::setw(9) << "done" << std::setw(9) << "pending" << std::setw(9) << "failed" << std::setw(9) << "skipped"
+                  << std::setw(12) << "cpu s" << '\n';
+        while (st.step()) {
+            char secs[32];
+            std::snprintf(secs, sizeof secs, "%.2f", st.column_double(7));
+            std::cout << "  " << std::left << std::setw(16) << st.column_text(0) << std::setw(12) << st.column_text(1) << std::right
+                      << std::setw(9) << st.column_int(2) << std::setw(9) << st.column_int(3) << std::setw(9) << st.column_int(6)
+                      << std::setw(9) << st.column_int(4) << std::setw(9) << st.column_int(5) << std::setw(12) << secs << '\n';
+        }
+    }
+    return 0;
+}
+
+// ---- query ----------------------------------------------------------------
+
+std::string cell_text(db::Statement& st, int i) {
+    switch (st.column_type(i)) {
+        case 5: return "";  // SQLITE_NULL
+        case 2: {           // SQLITE_FLOAT
+            char buf[40];
+            std::snprintf(buf, sizeof buf, "%.10g", st.column_double(i));
+            return buf;
+        }
+        case 4: return "<blob " + std::to_string(st.column_blob(i).size()) + " bytes>";
+        default: return st.column_text(i);
+    }
+}
+
+std::string csv_escape(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return out + "\"";
+}
+
+int cmd_query(const std::string& sql, const std::string& format, const Common& c) {
+    if (!fs::exists(c.db)) {
+        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
+        return kBadInput;
+    }
+    db::OpenOptions ro;
+    ro.read_only = true;
+    db::Database dbh(c.db, ro);  // read-only: a query never changes results
+    db::Statement st(dbh, sql);
+    const int n = st.column_count();
+    std::vector<std::string> names;
+    for (int i = 0; i < n; ++i) names.push_back(st.column_name(i));
+    std::vector<std::vector<std::string>> rows;
+    std::vector<std::vector<int>> types;
+    pipeline::Json json_rows = pipeline::Json::array();
+    while (st.step()) {
+        if (format == "json") {
+            pipeline::Json r = pipeline::Json::object();
+            for (int i = 0; i < n; ++i) {
+                switch (st.column_type(i)) {
+                    case 1: r[names[i]] = st.column_int(i); break;
+                    case 2: r[names[i]] = st.column_double(i); break;
+                    case 5: r[names[i]] = nullptr; break;
+                    default: r[names[i]] = cell_text(st, i);
+                }
+            }
+            json_rows.push_back(std::move(r));
+            continue;
+        }
+        std::vector<std::string> r;
+        for (int i = 0; i < n; ++i) r.push_back(cell_text(st, i));
+        rows.push_back(std::move(r));
+    }
+    if (format == "json") {
+        std::cout << json_rows.dump(2) << '\n';
+    } else if (format == "table") {
+        std::vector<std::size_t> w(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) w[i] = names[i].size();
+        for (const auto& r : rows)
+            for (int i = 0; i < n; ++i) w[i] = std::max(w[i], r[i].size());
+        auto line = [&](const std::vector<std::string>& r) {
+            for (int i = 0; i < n; ++i) std::cout << (i ? " | " : "") << std::left << std::setw(static_cast<int>(w[i])) << r[i];
+            std::cout << '\n';
+        };
+        line(names);
+        for (int i = 0; i < n; ++i) std::cout << (i ? "-+-" : "") << std::string(w[i], '-');
+        std::cout << '\n';
+        for (const auto& r : rows) line(r);
+    } else {
+        for (int i = 0; i < n; ++i) std::cout << (i ? "," : "") << csv_escape(names[i]);
+        std::cout << '\n';
+        for (const auto& r : rows) {
+            for (int i = 0; i < n; ++i) std::cout << (i ? "," : "") << csv_escape(r[i]);
+            std::cout << '\n';
+        }
+    }
+    return 0;
+}
+
+// ---- gc -------------------------------------------------------------------
+
+int cmd_gc(bool vacuum, const Common& c) {
+    if (!fs::exists(c.db)) {
+        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
+        return kBadInput;
+    }
+    auto lock = lock_db(c.db, "gc", c.wait);
+    if (!lock) return kBusy;
+    db::Store store(c.db);
+    const auto before = fs::file_size(c.db);
+    const std::int64_t removed = store.gc();
+    if (vacuum) store.db().exec("VACUUM");
+    std::cout << "removed " << removed << " jobs (with their artifacts and results) that no experiment references";
+    if (vacuum) std::cout << "; database " << before << " -> " << fs::file_size(c.db) << " bytes";
+    std::cout << '\n';
+    return 0;
+}
+
+void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db) {
+    auto* db = cmd->add_option("--db", c.db, needs_db ? "Database file" : "Database file (overrides the manifest's)");
+    if (needs_db) db->required();
+    cmd->add_option("--jobs,-j", c.jobs, "Worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+    cmd->add_flag("--wait", c.wait, "Wait for another process using the database instead of refusing");
+    if (runs) {
+        cmd->add_flag("--quiet,-q", c.quiet, "No progress output (the summary line is still printed)");
+        cmd->add_flag("--fail-fast", c.fail_fast, "Stop scheduling at the first failed job");
+        cmd->add_option("--progress", c.progress, "auto | bar | lines | none")
+            ->check(CLI::IsMember({"auto", "bar", "lines", "none"}))
+            ->capture_default_str();
+    }
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
+    CLI::App app{"chromasweep: which colour space finds my object best?"};
+    app.set_version_flag("--version", CHROMASWEEP_VERSION);
+    app.require_subcommand(1);
+
+    ColourArgs colour;
+    auto* c = app.add_subcommand("colour", "Convert 'R G B' lines (0-255) from standard input to a colour space");
+    c->add_option("SPACE", colour.space, "Colour space, e.g. Lab, c1c2c3, \"XYZ'\"");
+    c->add_flag("--normalised", colour.normalised, "Pixel-wise normalise first, (R,G,B)/(R+G+B): the primed space");
+    c->add_option("--black", colour.black, "Black, where formulas divide by zero: grey|zero")->capture_default_str();
+    c->add_flag("--list", colour.list, "List every space with its channels and exact ranges");
+
+    Common common;
+    std::string manifest, sql, format = "csv", experiment;
+    bool queue = false, dot = false, vacuum = false;
+
+    auto* submit = app.add_subcommand("submit", "Record an experiment manifest and run it (only what is not cached)");
+    submit->add_option("MANIFEST", manifest, "Experiment manifest (JSON)")->required();
+    submit->add_flag("--queue", queue, "Only record it; `worker` runs it");
+    add_common(submit, common, true, false);
+
+    auto* plan = app.add_subcommand("plan", "Show the jobs a manifest expands to and what is cached, running nothing");
+    plan->add_option("MANIFEST", manifest, "Experiment manifest (JSON)")->required();
+    plan->add_flag("--dot", dot, "Print the DAG in Graphviz DOT");
+    add_common(plan, common, false, false);
+
+    auto* resume = app.add_subcommand("resume", "Finish interrupted experiments in a database");
+    resume->add_option("--experiment", experiment, "Only this experiment (runs it whatever its status)");
+    add_common(resume, common, true, true);
+
+    auto* worker = app.add_subcommand("worker", "Run queued experiments, oldest first, until none is left");
+    add_common(worker, common, true, true);
+
+    auto* status = app.add_subcommand("status", "Experiments and their per-stage job counts and time");
+    add_common(status, common, false, true);
+
+    auto* query = app.add_subcommand("query", "Run a read-only SQL query on a database");
+    query->add_option("SQL", sql, "The query")->required();
+    query->add_option("--format", format, "csv | table | json")->check(CLI::IsMember({"csv", "table", "json"}))->capture_default_str();
+    add_common(query, common, false, true);
+
+    auto* gc = app.add_subcommand("gc", "Remove jobs and artifacts no experiment references");
+    gc->add_flag("--vacuum", vacuum, "Also compact the database file");
+    add_common(gc, common, false, true);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return kBadInput;
+    }
+
+    try {
+        if (c->parsed()) {
+            if (!colour.list && colour.space.empty()) {
+                std::cerr << "chromasweep colour: a SPACE is required (or --list)\n";
+                return kBadInput;
+            }
+            return run_colour(colour, std::cin, std::cout, std::cerr);
+        }
+        if (submit->parsed()) return cmd_submit(manifest, queue, common, registry);
+        if (plan->parsed()) return cmd_plan(manifest, dot, common, registry);
+        if (resume->parsed()) return cmd_resume(experiment, common, registry);
+        if (worker->parsed()) return cmd_worker(common, registry);
+        if (status->parsed()) return cmd_status(common);
+        if (query->parsed()) return cmd_query(sql, format, common);
+        if (gc->parsed()) return cmd_gc(vacuum, common);
+    } catch (const ManifestError& e) {
+        print_manifest_error(e);
+        return kBadInput;
+    } catch (const db::DbError& e) {
+        std::cerr << "chromasweep: " << e.what() << '\n';
+        return kBadInput;
+    } catch (const std::exception& e) {
+        std::cerr << "chromasweep: " << e.what() << '\n';
+        return kBadInput;
+    }
+    return kBadInput;
+}
+
+}  // namespace chromasweep::cli

@@ -1,0 +1,141 @@
+#include "pipeline/cli/stage_table.hpp"
+
+#include <stdexcept>
+
+#include "stages/colour/space.hpp"
+#include "stages/convert.hpp"
+#include "stages/image.hpp"
+#include "stages/swatches.hpp"
+
+namespace chromasweep::cli {
+
+using pipeline::Json;
+using pipeline::ParamSpec;
+using pipeline::ParamType;
+using pipeline::StageDef;
+using pipeline::Value;
+
+const pipeline::DataType& labelled_image_type() {
+    static const pipeline::DataType t{
+        "LabelledImage",
+        [](const void* p) { return encode_labelled_image(*static_cast<const LabelledImage*>(p)); },
+        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> {
+            return std::make_shared<const LabelledImage>(decode_labelled_image(b));
+        }};
+    return t;
+}
+
+const pipeline::DataType& normalised_image_type() {
+    static const pipeline::DataType t{
+        "NormalisedImage",
+        [](const void*) -> std::vector<std::uint8_t> { throw std::logic_error("a NormalisedImage is a view and is never stored"); },
+        [](std::span<const std::uint8_t>) -> std::shared_ptr<const void> {
+            throw std::logic_error("a NormalisedImage is a view and is never stored");
+        }};
+    return t;
+}
+
+const pipeline::DataType& cell_counts_type() {
+    static const pipeline::DataType t{
+        "CellCounts", [](const void* p) { return encode_cell_counts(*static_cast<const CellCounts*>(p)); },
+        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> {
+            return std::make_shared<const CellCounts>(decode_cell_counts(b));
+        }};
+    return t;
+}
+
+namespace {
+
+std::vector<std::string> space_names() {
+    std::vector<std::string> out;
+    for (const SpaceInfo& s : all_spaces()) out.emplace_back(s.name);
+    return out;
+}
+
+StageDef swatches_stage() {
+    StageDef d;
+    d.name = "swatches";
+    d.version = "1";
+    d.doc = "A synthetic labelled image of the twelve wheel colours, shaded and noisy";
+    d.params = {
+        {"width", ParamType::Int, 160, 8, 8192, {}, false, "image width in pixels"},
+        {"height", ParamType::Int, 120, 6, 8192, {}, false, "image height in pixels"},
+        {"seed", ParamType::Int, 1, 0, 9.0e15, {}, false, "noise seed"},
+        {"shade_low", ParamType::Double, 0.35, 0.0, 1.0, {}, false, "darkest shading factor down each patch"},
+        {"noise", ParamType::Double, 4.0, 0.0, 64.0, {}, false, "noise standard deviation, 8-bit units"},
+    };
+    d.output = &labelled_image_type();
+    d.parse = [](const Json& j) -> std::any {
+        return SwatchesParams{j.at("width").get<int>(), j.at("height").get<int>(), j.at("seed").get<std::uint64_t>(),
+                              j.at("shade_low").get<double>(), j.at("noise").get<double>()};
+    };
+    d.run = [](const std::any& p, std::span<const Value>, const pipeline::JobContext&) {
+        return pipeline::make_value(make_swatches(std::any_cast<const SwatchesParams&>(p)), labelled_image_type());
+    };
+    return d;
+}
+
+StageDef normalise_stage() {
+    StageDef d;
+    d.name = "normalise";
+    d.version = "1";
+    d.doc = "Original or pixel-wise normalised (R,G,B)/(R+G+B); a view, applied exactly inside convert";
+    d.params = {{"mode", ParamType::Choice, "none", 0, 0, {"none", "pixelwise"}, false, "none | pixelwise"}};
+    d.inputs = {&labelled_image_type()};
+    d.output = &normalised_image_type();
+    d.persist = false;
+    d.parse = [](const Json& j) -> std::any { return j.at("mode").get<std::string>() == "pixelwise"; };
+    d.run = [](const std::any& p, std::span<const Value> in, const pipeline::JobContext&) {
+        NormalisedImage n{std::static_pointer_cast<const LabelledImage>(in[0].data), std::any_cast<bool>(p)};
+        return pipeline::make_value(std::move(n), normalised_image_type());
+    };
+    return d;
+}
+
+StageDef convert_stage() {
+    StageDef d;
+    d.name = "convert";
+    d.version = "1";
+    d.doc = "Joint counts of (colour cell, label) in one space at the finest bin count";
+    d.params = {
+        {"space", ParamType::Choice, Json(), 0, 0, space_names(), true, "colour space (case-insensitive)"},
+        {"black", ParamType::Choice, "grey", 0, 0, {"grey", "zero"}, false, "black convention: grey-axis limit or zero"},
+        {"bins", ParamType::Int, 128, 1, 256, {}, false, "finest bins per channel; coarser counts that divide it merge exactly"},
+    };
+    d.inputs = {&normalised_image_type()};
+    d.output = &cell_counts_type();
+    d.parse = [](const Json& j) -> std::any {
+        ConvertParams p;
+        p.space = *find_space(j.at("space").get<std::string>());
+        p.black = j.at("black").get<std::string>() == "zero" ? BlackConvention::Zero : BlackConvention::Grey;
+        p.bins = j.at("bins").get<int>();
+        return p;
+    };
+    d.run = [](const std::any& p, std::span<const Value> in, const pipeline::JobContext&) {
+        return pipeline::make_value(convert_counts(in[0].as<NormalisedImage>(), std::any_cast<const ConvertParams&>(p)),
+                                    cell_counts_type());
+    };
+    d.results = pipeline::ResultTable{
+        "convert_summary",
+        {{"space", "TEXT"}, {"normalised", "INTEGER"}, {"bins", "INTEGER"}, {"pixels", "INTEGER"}, {"distinct_colours", "INTEGER"},
+         {"cells", "INTEGER"}, {"singular_pixels", "INTEGER"}},
+        [](const Value& v) {
+            const auto& c = v.as<CellCounts>();
+            std::int64_t distinct_cells = 0;
+            for (std::size_t i = 0; i < c.cells.size(); ++i) distinct_cells += (i == 0 || c.cells[i] != c.cells[i - 1]) ? 1 : 0;
+            return std::vector<std::vector<pipeline::Cell>>{
+                {std::string(name(c.space)), std::int64_t{c.normalised}, std::int64_t{c.bins}, static_cast<std::int64_t>(c.pixels),
+                 static_cast<std::int64_t>(c.distinct_colours), distinct_cells, static_cast<std::int64_t>(c.singular_pixels)}};
+        }};
+    return d;
+}
+
+}  // namespace
+
+void register_stages(pipeline::StageRegistry& registry) {
+    registry.add(swatches_stage());
+    registry.add(normalise_stage());
+    registry.add(convert_stage());
+}
+
+}  // namespace chromasweep::cli

@@ -1,0 +1,411 @@
+#include "pipeline/executor.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+namespace chromasweep::pipeline {
+namespace {
+
+double steady_now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string inputs_json(const Plan& plan, const Job& job) {
+    Json a = Json::array();
+    for (std::uint32_t i : job.inputs) a.push_back(plan.jobs[i].key.hex());
+    return a.dump();
+}
+
+// The single writer: finished jobs queue up here and go to the database in
+// transactions of up to batch_jobs, at least every batch_seconds.
+class Writer {
+public:
+    Writer(db::Store& store, std::int64_t run_id, const RunOptions& opt)
+        : store_(store), run_id_(run_id), opt_(opt), thread_([this] { loop(); }) {}
+    ~Writer() { finish(); }
+
+    void push(db::FinishedJob&& f) {
+        {
+            std::lock_guard<std::mutex> g(m_);
+            queue_.push_back(std::move(f));
+        }
+        if (queue_.size() >= opt_.batch_jobs) cv_.notify_one();
+    }
+    // Writes what is queued and stops; returns the first database error, if any.
+    std::string finish() {
+        {
+            std::lock_guard<std::mutex> g(m_);
+            done_ = true;
+        }
+        cv_.notify_one();
+        if (thread_.joinable()) thread_.join();
+        return fatal_;
+    }
+    bool failed() const { return failed_.load(); }
+
+private:
+    void loop() {
+        std::vector<db::FinishedJob> batch;
+        while (true) {
+            {
+                std::unique_lock<std::mutex> lk(m_);
+                cv_.wait_for(lk, std::chrono::duration<double>(opt_.batch_seconds),
+                             [this] { return done_ || queue_.size() >= opt_.batch_jobs; });
+                batch.swap(queue_);
+                if (batch.empty() && done_) return;
+            }
+            if (batch.empty() || !fatal_.empty()) {
+                batch.clear();
+                continue;
+            }
+            try {
+                store_.write_batch(batch, run_id_);
+            } catch (const std::exception& e) {
+                fatal_ = e.what();
+                failed_ = true;
+            }
+            batch.clear();
+        }
+    }
+
+    db::Store& store_;
+    std::int64_t run_id_;
+    const RunOptions& opt_;
+    std::mutex m_;
+    std::condition_variable cv_;
+    std::vector<db::FinishedJob> queue_;
+    bool done_ = false;
+    std::string fatal_;
+    std::atomic<bool> failed_{false};
+    std::thread thread_;
+};
+
+struct Slot {
+    std::mutex m;
+    Value value;
+    std::atomic<int> deps_left{0};
+    std::atomic<int> consumers_left{0};
+    std::atomic<bool> input_failed{false};
+};
+
+class Execution {
+public:
+    Execution(const Plan& plan, db::Store& store, const std::vector<JobDecision>& decisions, std::int64_t run_id,
+              const RunOptions& opt, std::ostream& log, ProgressCounters& counters)
+        : plan_(plan), store_(store), dec_(decisions), opt_(opt), log_(log), counters_(counters),
+          slots_(new Slot[plan.jobs.size()]), writer_(store, run_id, opt) {}
+
+    void run(RunSummary& summary);
+
+private:
+    bool stopping() const { return stop_all_.load() || (opt_.stop && opt_.stop->load()) || writer_.failed(); }
+    void execute(std::uint32_t j, tbb::task_group& tg);
+    void finish_job(std::uint32_t j, bool ok, tbb::task_group& tg);
+    Value obtain(std::uint32_t j);
+    Value compute(std::uint32_t j);
+    db::Store& reader();
+    db::FinishedJob record(std::uint32_t j, const char* status, std::string reason, double started, double seconds);
+    void note_failure(std::uint32_t j, const std::string& message);
+
+    const Plan& plan_;
+    db::Store& store_;
+    const std::vector<JobDecision>& dec_;
+    const RunOptions& opt_;
+    std::ostream& log_;
+    ProgressCounters& counters_;
+    std::unique_ptr<Slot[]> slots_;
+    std::vector<std::uint32_t> consumer_start_, consumers_;  // CSR: consumers that run
+    tbb::enumerable_thread_specific<std::unique_ptr<db::Store>> readers_;
+    std::atomic<bool> stop_all_{false};
+    std::mutex failures_m_;
+    std::vector<std::string> failures_;
+    std::atomic<std::int64_t> repaired_{0}, rebuilt_{0};
+    Writer writer_;
+};
+
+db::Store& Execution::reader() {
+    auto& r = readers_.local();
+    if (!r) r = std::make_unique<db::Store>(store_.path(), db::Store::Mode::ReadOnly);
+    return *r;
+}
+
+db::FinishedJob Execution::record(std::uint32_t j, const char* status, std::string reason, double started, double seconds) {
+    const Job& job = plan_.jobs[j];
+    const StageDef& st = plan_.stage_of(job);
+    db::FinishedJob f;
+    f.key = job.key.hex();
+    f.stage = st.name;
+    f.version = st.version;
+    f.params = plan_.variant_of(job).key_params.dump();
+    f.inputs = inputs_json(plan_, job);
+    f.status = status;
+    f.reason = std::move(reason);
+    f.started_at = started;
+    f.seconds = seconds;
+    return f;
+}
+
+void Execution::note_failure(std::uint32_t j, const std::string& message) {
+    const Job& job = plan_.jobs[j];
+    std::string line = plan_.node_of(job).name + " [" + plan_.coords_text(job) + "] job " + job.key.hex().substr(0, 12) + ": " + message;
+    std::lock_guard<std::mutex> g(failures_m_);
+    if (failures_.size() < 20) failures_.push_back(line);
+}
+
+// A job's value: produced by its own task if it runs, else loaded from the
+// cache (checksum verified) or, for a view, rebuilt from its inputs.
+Value Execution::obtain(std::uint32_t j) {
+    Slot& s = slots_[j];
+    std::lock_guard<std::mutex> g(s.m);
+    if (s.value.data) return s.value;
+    const Job& job = plan_.jobs[j];
+    const StageDef& st = plan_.stage_of(job);
+    if (dec_[j].run) return s.value = compute(j);  // not reached: producers run first
+    if (!st.persist) {
+        ++rebuilt_;  // a view: rebuilt from its inputs, never stored
+        return s.value = compute(j);
+    }
+    std::string problem;
+    try {
+        if (auto bytes = reader().read_artifact(job.key.hex())) return s.value = Value{st.output->decode(*bytes), st.output};
+        problem = "the artifact of job " + job.key.hex() + " is missing";
+    } catch (const db::CorruptArtifact& e) {
+        problem = e.what();
+    }
+    log_ << "warning: " << plan_.node_of(job).name << " [" << plan_.coords_text(job) << "]: " << problem << "; recomputing it\n";
+    const double t0 = db::now_seconds(), s0 = steady_now();
+    s.value = compute(j);
+    db::FinishedJob f = record(j, "done", reason_text(Reason::ArtifactCorrupt), t0, steady_now() - s0);
+    f.artifact = st.output->encode(s.value.data.get());
+    f.artifact_type = st.output->name;
+    f.store_artifact = true;
+    writer_.push(std::move(f));
+    ++repaired_;
+    return s.value;
+}
+
+Value Execution::compute(std::uint32_t j) {
+    const Job& job = plan_.jobs[j];
+    const StageDef& st = plan_.stage_of(job);
+    std::vector<Value> inputs;
+    inputs.reserve(job.inputs.size());
+    for (std::uint32_t i : job.inputs) inputs.push_back(obtain(i));
+    Value v = st.run(plan_.variant_of(job).typed, inputs, JobContext{plan_.node_of(job).name, job.key.hex()});
+    if (v.type != st.output || !v.data)
+        throw std::logic_error("stage " + st.name + " returned " + (v.type ? v.type->name : "nothing") + " instead of " + st.output->name);
+    return v;
+}
+
+void Execution::execute(std::uint32_t j, tbb::task_group& tg) {
+    if (stopping()) return;  // left pending for a later run
+    Slot& s = slots_[j];
+    const Job& job = plan_.jobs[j];
+    const StageDef& st = plan_.stage_of(job);
+    if (s.input_failed) {
+        writer_.push(record(j, "skipped", "an input failed", db::now_seconds(), 0));
+        ++counters_.skipped;
+        finish_job(j, false, tg);
+        return;
+    }
+    const double t0 = db::now_seconds(), s0 = steady_now();
+    bool ok = true;
+    try {
+        Value v = compute(j);
+        const double secs = steady_now() - s0;
+        db::FinishedJob f = record(j, "done", reason_text(dec_[j].reason), t0, secs);
+        if (st.persist) {
+            f.artifact = st.output->encode(v.data.get());
+            f.artifact_type = st.output->name;
+            f.store_artifact = true;
+        }
+        if (st.results) {
+            f.result_table = st.results->name;
+            f.result_rows = st.results->rows(v);
+        }
+        {
+            std::lock_guard<std::mutex> g(s.m);
+            if (s.consumers_left.load() > 0) s.value = std::move(v);
+        }
+        writer_.push(std::move(f));
+        ++counters_.executed;
+    } catch (const std::exception& e) {
+        ok = false;
+        note_failure(j, e.what());
+        db::FinishedJob f = record(j, "failed", reason_text(dec_[j].reason), t0, steady_now() - s0);
+        f.error = e.what();
+        writer_.push(std::move(f));
+        ++counters_.failed;
+        if (opt_.fail_fast) stop_all_ = true;
+    }
+    finish_job(j, ok, tg);
+}
+
+void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
+    // Release inputs this job no longer needs.
+    for (std::uint32_t i : plan_.jobs[j].inputs) {
+        Slot& in = slots_[i];
+        if (in.consumers_left.fetch_sub(1) == 1) {
+            std::lock_guard<std::mutex> g(in.m);
+            in.value = {};
+        }
+    }
+    for (std::uint32_t k = consumer_start_[j]; k < consumer_start_[j + 1]; ++k) {
+        const std::uint32_t c = consumers_[k];
+        if (!ok) slots_[c].input_failed = true;
+        if (slots_[c].deps_left.fetch_sub(1) == 1) tg.run([this, c, &tg] { execute(c, tg); });
+    }
+}
+
+void Execution::run(RunSummary& summary) {
+    const std::size_t n = plan_.jobs.size();
+    // Consumers that run, as compressed rows; dependency and consumer counts.
+    std::vector<std::uint32_t> count(n + 1, 0);
+    for (std::size_t c = 0; c < n; ++c)
+        if (dec_[c].run)
+            for (std::uint32_t i : plan_.jobs[c].inputs) {
+                ++count[i];
+                slots_[i].consumers_left.fetch_add(1);
+                if (dec_[i].run) slots_[c].deps_left.fetch_add(1);
+            }
+    consumer_start_.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) consumer_start_[i + 1] = consumer_start_[i] + (dec_[i].run ? count[i] : 0);
+    consumers_.resize(consumer_start_[n]);
+    std::vector<std::uint32_t> fill(consumer_start_.begin(), consumer_start_.end() - 1);
+    for (std::size_t c = 0; c < n; ++c)
+        if (dec_[c].run)
+            for (std::uint32_t i : plan_.jobs[c].inputs)
+                if (dec_[i].run) consumers_[fill[i]++] = static_cast<std::uint32_t>(c);
+
+    tbb::task_arena arena(std::max(1, opt_.jobs));
+    arena.execute([&] {
+        tbb::task_group tg;
+        for (std::uint32_t j = 0; j < n; ++j)
+            if (dec_[j].run && slots_[j].deps_left.load() == 0) tg.run([this, j, &tg] { execute(j, tg); });
+        tg.wait();
+    });
+    const std::string db_error = writer_.finish();
+    readers_.clear();
+
+    summary.counts.executed = counters_.executed + repaired_;
+    summary.counts.failed = counters_.failed;
+    summary.counts.skipped = counters_.skipped;
+    summary.counts.rebuilt = rebuilt_;
+    std::int64_t to_run = 0;
+    for (const auto& d : dec_) to_run += d.run ? 1 : 0;
+    summary.counts.cached = static_cast<std::int64_t>(n) - to_run;
+    summary.not_run = to_run - (counters_.executed + counters_.failed + counters_.skipped);
+    summary.failures = failures_;
+    if (!db_error.empty()) summary.failures.insert(summary.failures.begin(), "database: " + db_error);
+    if (!db_error.empty()) summary.status = "failed";
+    else if (summary.not_run > 0) summary.status = stop_all_ ? "failed" : "interrupted";  // fail-fast, or a stop request
+    else if (summary.counts.failed > 0 || summary.counts.skipped > 0) summary.status = "failed";
+    else summary.status = "complete";
+}
+
+}  // namespace
+
+const char* reason_text(Reason r) {
+    switch (r) {
+        case Reason::New: return "new";
+        case Reason::ParamsChanged: return "parameters changed";
+        case Reason::VersionChanged: return "stage version changed";
+        case Reason::InputChanged: return "input changed";
+        case Reason::FailedBefore: return "earlier attempt failed";
+        case Reason::Interrupted: return "earlier attempt interrupted";
+        case Reason::ArtifactCorrupt: return "stored artifact missing or corrupt";
+    }
+    return "?";
+}
+
+std::string RunSummary::line() const {
+    std::string s = "executed " + std::to_string(counts.executed) + ", cached " + std::to_string(counts.cached) + ", failed " +
+                    std::to_string(counts.failed) + ", skipped " + std::to_string(counts.skipped);
+    if (not_run > 0) s += ", not run " + std::to_string(not_run) + " (" + status + ")";
+    return s;
+}
+
+std::string coords_json(const Plan& plan, const Job& job) {
+    std::string out = "{";
+    for (const Coord& c : job.coords) {
+        if (out.size() > 1) out += ',';
+        out += Json(plan.dim_names[c.dim]).dump() + ":" + plan.dim_values[c.value];
+    }
+    return out + "}";
+}
+
+std::vector<JobDecision> decide(const Plan& plan, const std::unordered_map<std::string, db::JobState>& states,
+                                const std::unordered_map<std::string, std::string>& previous) {
+    const std::size_t n = plan.jobs.size();
+    std::vector<JobDecision> d(n);
+    for (std::size_t j = 0; j < n; ++j) {
+        const Job& job = plan.jobs[j];
+        const StageDef& st = plan.stage_of(job);
+        const std::string key = job.key.hex();
+        const auto it = states.find(key);
+        if (it != states.end()) {
+            const db::JobState& s = it->second;
+            if (s.status == "done" && (s.has_artifact || !st.persist)) continue;  // cached
+            d[j].run = true;
+            d[j].reason = s.status == "done" ? Reason::ArtifactCorrupt : Reason::FailedBefore;
+            continue;
+        }
+        d[j].run = true;
+        const auto prev = previous.find(plan.node_of(job).name + '\n' + coords_json(plan, job));
+        if (prev == previous.end()) continue;  // new
+        if (prev->second == key) {
+            d[j].reason = Reason::Interrupted;
+            continue;
+        }
+        const auto ps = states.find(prev->second);
+        if (ps == states.end()) continue;
+        if (ps->second.version != st.version) d[j].reason = Reason::VersionChanged;
+        else if (ps->second.params != plan.variant_of(job).key_params.dump()) d[j].reason = Reason::ParamsChanged;
+        else d[j].reason = Reason::InputChanged;
+    }
+    return d;
+}
+
+RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt) {
+    std::ostream& log = opt.log ? *opt.log : std::cerr;
+    const double t0 = steady_now();
+    RunSummary summary;
+    summary.planned = static_cast<std::int64_t>(plan.jobs.size());
+
+    // Result tables exist before any row is written.
+    for (const NodeSpec& node : plan.manifest->nodes)
+        if (node.stage->results) store.ensure_result_table(node.stage->results->name, node.stage->results->columns);
+
+    const auto states = store.job_states();
+    const auto previous = store.membership(experiment_id);
+    const std::vector<JobDecision> dec = decide(plan, states, previous);
+
+    std::vector<db::MembershipRow> rows;
+    rows.reserve(plan.jobs.size());
+    for (const Job& job : plan.jobs)
+        rows.push_back({plan.node_of(job).name, coords_json(plan, job), job.key.hex(), plan.stage_of(job).name});
+    store.replace_membership(experiment_id, rows);
+    store.set_experiment_status(experiment_id, "running");
+    const std::int64_t run_id = store.begin_run(experiment_id, opt.jobs, summary.planned);
+
+    ProgressCounters counters;
+    for (const auto& x : dec) counters.to_run += x.run ? 1 : 0;
+    {
+        ProgressReporter progress(counters, log, opt.progress);
+        Execution exec(plan, store, dec, run_id, opt, log, counters);
+        exec.run(summary);
+    }
+    summary.seconds = steady_now() - t0;
+    store.finish_run(run_id, summary.counts, summary.status);
+    store.set_experiment_status(experiment_id, summary.status);
+    return summary;
+}
+
+}  // namespace chromasweep::pipeline

@@ -1,0 +1,63 @@
+// Runs a Plan: every job whose result is not cached, in parallel under
+// oneTBB, each as soon as its inputs are ready, writing finished work to the
+// database in small transactions as it goes.
+//
+// A stage that throws fails its job, never the process: the error is
+// recorded, the jobs downstream of it are skipped, independent jobs go on
+// (unless fail_fast). A stop request (SIGINT, SIGTERM) lets running jobs
+// finish, keeps everything finished, and leaves the rest for a later run.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "db/store.hpp"
+#include "pipeline/plan.hpp"
+#include "pipeline/progress.hpp"
+
+namespace chromasweep::pipeline {
+
+struct RunOptions {
+    int jobs = 2;                  // worker threads
+    bool fail_fast = false;        // stop scheduling at the first failure
+    ProgressMode progress = ProgressMode::Auto;
+    std::ostream* log = nullptr;   // messages and progress; null: std::cerr
+    const std::atomic<bool>* stop = nullptr;  // set asynchronously to stop cleanly
+    std::size_t batch_jobs = 512;  // most finished jobs in one transaction
+    double batch_seconds = 0.05;   // longest a finished job waits to be written
+};
+
+struct RunSummary {
+    db::RunCounts counts;
+    std::int64_t planned = 0;
+    std::int64_t not_run = 0;      // left pending by a stop
+    std::string status;            // complete | failed | interrupted
+    double seconds = 0;
+    std::vector<std::string> failures;  // "node [coords]: message", the first few
+    std::string line() const;      // "executed N, cached M, failed F, skipped S"
+};
+
+// Why a job that is not cached runs; also recorded in its row.
+enum class Reason { New, ParamsChanged, VersionChanged, InputChanged, FailedBefore, Interrupted, ArtifactCorrupt };
+const char* reason_text(Reason r);
+
+struct JobDecision {
+    bool run = false;
+    Reason reason = Reason::New;
+};
+
+// Which jobs must run, and why, against what the database holds.
+// `previous` is the experiment's membership before this plan.
+std::vector<JobDecision> decide(const Plan& plan, const std::unordered_map<std::string, db::JobState>& states,
+                                const std::unordered_map<std::string, std::string>& previous);
+
+// Records the plan as the experiment's membership, then runs it.
+RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt);
+
+// Membership text of a job's coordinates: a JSON object, keys sorted.
+std::string coords_json(const Plan& plan, const Job& job);
+
+}  // namespace chromasweep::pipeline

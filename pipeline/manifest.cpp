@@ -1,0 +1,482 @@
+#include "pipeline/manifest.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace chromasweep::pipeline {
+namespace {
+
+using Ordered = nlohmann::ordered_json;
+
+std::string escape_pointer(const std::string& token) {
+    std::string out;
+    for (char c : token) {
+        if (c == '~') out += "~0";
+        else if (c == '/') out += "~1";
+        else out += c;
+    }
+    return out;
+}
+
+std::string type_name(const Ordered& v) {
+    if (v.is_null()) return "null";
+    if (v.is_boolean()) return "a boolean";
+    if (v.is_number_integer() || v.is_number_unsigned()) return "an integer";
+    if (v.is_number()) return "a number";
+    if (v.is_string()) return "a string";
+    if (v.is_array()) return "an array";
+    return "an object";
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> d(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t prev = d[0];
+        d[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t cur = d[j];
+            d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            prev = cur;
+        }
+    }
+    return d[b.size()];
+}
+
+std::string suggest(const std::string& word, const std::vector<std::string>& known) {
+    std::string best;
+    std::size_t best_d = 3;
+    for (const auto& k : known) {
+        const std::size_t dist = edit_distance(word, k);
+        if (dist < best_d) best_d = dist, best = k;
+    }
+    return best.empty() ? "" : "; did you mean '" + best + "'?";
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+    std::string out;
+    for (const auto& s : v) {
+        if (!out.empty()) out += sep;
+        out += s;
+    }
+    return out;
+}
+
+bool iequal(const std::string& a, const std::string& b) {
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+               return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+           });
+}
+
+std::string format_number(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+class Validator {
+public:
+    Validator(std::string file, std::filesystem::path base, const StageRegistry& reg)
+        : file_(std::move(file)), base_(std::move(base)), reg_(reg) {}
+
+    Manifest run(const std::string& text);
+
+private:
+    void issue(const std::string& pointer, const std::string& message) { issues_.push_back({pointer, message}); }
+    void parse_node(const std::string& name, const Ordered& node, NodeSpec& out);
+    bool check_value(const ParamSpec& spec, const Ordered& v, const std::string& pointer, Json& out);
+    void order_nodes(std::vector<NodeSpec>& nodes, const std::map<std::string, std::size_t>& index);
+    void check_edges(const std::vector<NodeSpec>& nodes);
+
+    std::string file_;
+    std::filesystem::path base_;
+    const StageRegistry& reg_;
+    std::vector<ManifestIssue> issues_;
+};
+
+bool Validator::check_value(const ParamSpec& spec, const Ordered& v, const std::string& pointer, Json& out) {
+    std::string err;
+    out = validate_param_value(spec, Json::parse(v.dump()), base_, err);
+    if (!err.empty()) {
+        issue(pointer, err);
+        return false;
+    }
+    return true;
+}
+
+void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpec& out) {
+    const std::string at = "/nodes/" + escape_pointer(name);
+    out.name = name;
+    if (!node.is_object()) {
+        issue(at, "a node is an object with \"stage\", \"inputs\", \"params\", \"sweep\", \"zip\"; got " + type_name(node));
+        return;
+    }
+    static const std::vector<std::string> kNodeKeys = {"stage", "inputs", "params", "sweep", "zip", "doc"};
+    for (const auto& [k, _] : node.items())
+        if (std::find(kNodeKeys.begin(), kNodeKeys.end(), k) == kNodeKeys.end())
+            issue(at + "/" + escape_pointer(k), "unknown key '" + k + "' in a node (known: " + join(kNodeKeys) + ")" + suggest(k, kNodeKeys));
+    if (!node.contains("stage") || !node["stage"].is_string()) {
+        issue(at + "/stage", node.contains("stage") ? "the stage is a string, got " + type_name(node["stage"]) : "missing \"stage\"");
+        return;
+    }
+    const std::string stage_name = node["stage"].get<std::string>();
+    out.stage = reg_.find(stage_name);
+    if (!out.stage) {
+        issue(at + "/stage", "unknown stage '" + stage_name + "' (known: " + join(reg_.names()) + ")" + suggest(stage_name, reg_.names()));
+        return;
+    }
+    const StageDef& st = *out.stage;
+    if (node.contains("inputs")) {
+        const Ordered& in = node["inputs"];
+        if (!in.is_array()) {
+            issue(at + "/inputs", "inputs is an array of node names, got " + type_name(in));
+        } else {
+            for (std::size_t i = 0; i < in.size(); ++i) {
+                if (!in[i].is_string()) issue(at + "/inputs/" + std::to_string(i), "an input is a node name, got " + type_name(in[i]));
+                else out.inputs.push_back(in[i].get<std::string>());
+            }
+        }
+    }
+    std::vector<std::string> param_names;
+    for (const auto& p : st.params) param_names.push_back(p.name);
+    auto find_spec = [&](const std::string& key, const std::string& pointer) -> const ParamSpec* {
+        for (const auto& p : st.params)
+            if (p.name == key) return &p;
+        issue(pointer, "unknown parameter '" + key + "' of stage " + st.name +
+                           (param_names.empty() ? " (it takes none)" : " (known: " + join(param_names) + ")") + suggest(key, param_names));
+        return nullptr;
+    };
+    std::set<std::string> given;
+    if (node.contains("params")) {
+        const Ordered& ps = node["params"];
+        if (!ps.is_object()) {
+            issue(at + "/params", "params is an object, got " + type_name(ps));
+        } else {
+            for (const auto& [k, v] : ps.items()) {
+                const std::string p = at + "/params/" + escape_pointer(k);
+                const ParamSpec* spec = find_spec(k, p);
+                if (!spec) continue;
+                given.insert(k);
+                if (v.is_array()) {
+                    issue(p, "expected one value, got an array; to sweep several values put them under " + at + "/sweep/" + escape_pointer(k));
+                    continue;
+                }
+                Json norm;
+                if (check_value(*spec, v, p, norm)) out.params[k] = norm;
+            }
+        }
+    }
+    auto add_dimension = [&](const std::vector<std::pair<std::string, const Ordered*>>& cols, const std::string& base_ptr) {
+        Dimension dim;
+        std::size_t len = 0;
+        bool ok = true;
+        for (std::size_t c = 0; c < cols.size(); ++c) {
+            const auto& [k, list] = cols[c];
+            const std::string p = base_ptr + "/" + escape_pointer(k);
+            const ParamSpec* spec = find_spec(k, p);
+            if (!spec) { ok = false; continue; }
+            if (!given.insert(k).second) {
+                issue(p, "parameter '" + k + "' is given more than once (params, sweep or zip)");
+                ok = false;
+                continue;
+            }
+            if (!list->is_array() || list->empty()) {
+                issue(p, "a swept parameter takes a non-empty array of values, got " + (list->is_array() ? std::string("an empty array") : type_name(*list)));
+                ok = false;
+                continue;
+            }
+            if (c > 0 && list->size() != len) {
+                issue(p, "zipped parameters vary together and need equal lengths: '" + k + "' has " + std::to_string(list->size()) +
+                             " values, '" + cols[0].first + "' has " + std::to_string(len));
+                ok = false;
+                continue;
+            }
+            len = list->size();
+            dim.params.push_back(k);
+            if (dim.values.empty()) dim.values.resize(len);
+            for (std::size_t i = 0; i < list->size(); ++i) {
+                Json norm;
+                if (check_value(*spec, (*list)[i], p + "/" + std::to_string(i), norm)) dim.values[i].push_back(norm);
+                else ok = false;
+            }
+        }
+        if (ok && !dim.params.empty()) out.dims.push_back(std::move(dim));
+    };
+    if (node.contains("sweep")) {
+        const Ordered& sw = node["sweep"];
+        if (!sw.is_object()) issue(at + "/sweep", "sweep is an object of parameter: [values], got " + type_name(sw));
+        else
+            for (const auto& [k, v] : sw.items()) add_dimension({{k, &v}}, at + "/sweep");
+    }
+    if (node.contains("zip")) {
+        const Ordered& zp = node["zip"];
+        if (!zp.is_array()) {
+            issue(at + "/zip", "zip is an array of groups {parameter: [values], ...}, got " + type_name(zp));
+        } else {
+            for (std::size_t g = 0; g < zp.size(); ++g) {
+                const std::string gp = at + "/zip/" + std::to_string(g);
+                if (!zp[g].is_object() || zp[g].empty()) {
+                    issue(gp, "a zip group is a non-empty object {parameter: [values], ...}");
+                    continue;
+                }
+                std::vector<std::pair<std::string, const Ordered*>> cols;
+                for (const auto& [k, v] : zp[g].items()) cols.emplace_back(k, &v);
+                add_dimension(cols, gp);
+            }
+        }
+    }
+    for (const auto& p : st.params) {
+        if (given.count(p.name)) continue;
+        if (p.default_value.is_null()) issue(at + "/params", "stage " + st.name + " needs parameter '" + p.name + "' (" + p.doc + ")");
+        else out.params[p.name] = p.default_value;
+    }
+}
+
+void Validator::order_nodes(std::vector<NodeSpec>& nodes, const std::map<std::string, std::size_t>& index) {
+    // Depth-first, inputs first; manifest order breaks ties. Reports a cycle with its path.
+    std::vector<int> state(nodes.size(), 0);  // 0 new, 1 on stack, 2 done
+    std::vector<std::size_t> order, stack;
+    std::function<void(std::size_t)> visit = [&](std::size_t i) {
+        if (state[i] == 2) return;
+        if (state[i] == 1) {
+            auto it = std::find(stack.begin(), stack.end(), i);
+            std::string path;
+            for (; it != stack.end(); ++it) path += nodes[*it].name + " -> ";
+            path += nodes[i].name;
+            issue("/nodes/" + escape_pointer(nodes[stack.back()].name) + "/inputs", "cycle: " + path);
+            return;
+        }
+        state[i] = 1;
+        stack.push_back(i);
+        for (const auto& in : nodes[i].inputs) {
+            const auto it = index.find(in);
+            if (it != index.end()) visit(it->second);
+        }
+        stack.pop_back();
+        state[i] = 2;
+        order.push_back(i);
+    };
+    for (std::size_t i = 0; i < nodes.size(); ++i) visit(i);
+    std::vector<NodeSpec> sorted;
+    for (std::size_t i : order) sorted.push_back(std::move(nodes[i]));
+    nodes = std::move(sorted);
+}
+
+void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
+    std::map<std::string, const NodeSpec*> by_name;
+    for (const auto& n : nodes) by_name[n.name] = &n;
+    std::map<std::string, std::map<std::string, std::string>> dims;  // node -> dim -> node that sweeps it
+    for (const auto& n : nodes) {
+        const std::string at = "/nodes/" + escape_pointer(n.name);
+        if (!n.stage) continue;
+        const StageDef& st = *n.stage;
+        const std::size_t want = st.inputs.size();
+        if (st.variadic_inputs ? n.inputs.empty() : n.inputs.size() != want) {
+            std::string need = st.variadic_inputs ? "one or more inputs" : std::to_string(want) + (want == 1 ? " input" : " inputs");
+            std::vector<std::string> types;
+            for (auto* t : st.inputs) types.push_back(t->name);
+            issue(at + "/inputs", "stage " + st.name + " takes " + need + (types.empty() ? "" : " (" + join(types) + ")") + ", got " +
+                                      std::to_string(n.inputs.size()));
+        }
+        auto& mine = dims[n.name];
+        for (std::size_t i = 0; i < n.inputs.size(); ++i) {
+            const std::string p = at + "/inputs/" + std::to_string(i);
+            const auto it = by_name.find(n.inputs[i]);
+            if (it == by_name.end()) {
+                std::vector<std::string> names;
+                for (const auto& [k, _] : by_name) names.push_back(k);
+                issue(p, "missing input node '" + n.inputs[i] + "'" + suggest(n.inputs[i], names));
+                continue;
+            }
+            const NodeSpec& src = *it->second;
+            if (src.stage && !st.inputs.empty()) {
+                const DataType* want_t = st.inputs[st.variadic_inputs ? 0 : std::min(i, st.inputs.size() - 1)];
+                if (i < st.inputs.size() || st.variadic_inputs)
+                    if (src.stage->output != want_t)
+                        issue(p, "node '" + src.name + "' (stage " + src.stage->name + ") produces " + src.stage->output->name + "; stage " +
+                                     st.name + " needs " + want_t->name + " here");
+            }
+            for (const auto& [d, owner] : dims[src.name]) mine.emplace(d, owner);
+        }
+        for (std::size_t k = 0; k < n.dims.size(); ++k)
+            for (const auto& p : n.dims[k].params) {
+                const auto it = mine.find(p);
+                if (it != mine.end() && it->second != n.name)
+                    issue(at, "parameter '" + p + "' is swept here and also upstream by node '" + it->second +
+                                  "'; a dimension name must be swept once along a path (rename or move the sweep)");
+                mine[p] = n.name;
+            }
+    }
+}
+
+Manifest Validator::run(const std::string& text) {
+    Manifest m;
+    m.file = file_;
+    m.base_dir = base_;
+    m.text = text;
+    Ordered doc;
+    try {
+        doc = Ordered::parse(text);
+    } catch (const Ordered::parse_error& e) {
+        std::size_t line = 1, col = 1;
+        for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+            if (text[i] == '\n') ++line, col = 1;
+            else ++col;
+        }
+        throw ManifestError(file_, {{"", "not valid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) + ": " + e.what()}});
+    }
+    if (!doc.is_object()) throw ManifestError(file_, {{"", "a manifest is a JSON object, got " + type_name(doc)}});
+    static const std::vector<std::string> kTop = {"experiment", "database", "description", "nodes", "$schema"};
+    for (const auto& [k, _] : doc.items())
+        if (std::find(kTop.begin(), kTop.end(), k) == kTop.end())
+            issue("/" + escape_pointer(k), "unknown key '" + k + "' (known: " + join(kTop) + ")" + suggest(k, kTop));
+    if (!doc.contains("experiment") || !doc["experiment"].is_string() || doc["experiment"].get<std::string>().empty()) {
+        issue("/experiment", "missing or empty \"experiment\": the experiment's name");
+    } else {
+        m.experiment = doc["experiment"].get<std::string>();
+        const bool ok = std::all_of(m.experiment.begin(), m.experiment.end(),
+                                    [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.'; });
+        if (!ok) issue("/experiment", "an experiment name uses letters, digits, '-', '_' and '.' only: '" + m.experiment + "'");
+    }
+    if (doc.contains("database")) {
+        if (!doc["database"].is_string() || doc["database"].get<std::string>().empty()) issue("/database", "the database is a path string");
+        else m.database = doc["database"].get<std::string>();
+    } else if (!m.experiment.empty()) {
+        m.database = "results/" + m.experiment + ".sqlite";
+    }
+    if (doc.contains("description") && doc["description"].is_string()) m.description = doc["description"].get<std::string>();
+    if (!doc.contains("nodes") || !doc["nodes"].is_object() || doc["nodes"].empty()) {
+        issue("/nodes", "\"nodes\" is a non-empty object: node name -> {stage, inputs, params, sweep, zip}");
+        throw ManifestError(file_, issues_);
+    }
+    std::map<std::string, std::size_t> index;
+    for (const auto& [name, node] : doc["nodes"].items()) {
+        index[name] = m.nodes.size();
+        m.nodes.emplace_back();
+        parse_node(name, node, m.nodes.back());
+    }
+    order_nodes(m.nodes, index);
+    check_edges(m.nodes);
+    if (!issues_.empty()) throw ManifestError(file_, issues_);
+    return m;
+}
+
+}  // namespace
+
+const NodeSpec* Manifest::node(const std::string& name) const {
+    for (const auto& n : nodes)
+        if (n.name == name) return &n;
+    return nullptr;
+}
+
+ManifestError::ManifestError(std::string file, std::vector<ManifestIssue> issues)
+    : std::runtime_error([&] {
+          std::string s;
+          for (const auto& i : issues) {
+              if (!s.empty()) s += '\n';
+              s += file + ": " + (i.pointer.empty() ? "" : i.pointer + ": ") + i.message;
+          }
+          return s;
+      }()),
+      file_(std::move(file)),
+      issues_(std::move(issues)) {}
+
+Json validate_param_value(const ParamSpec& spec, const Json& v, const std::filesystem::path& base_dir, std::string& error) {
+    error.clear();
+    auto got = [&] { return type_name(Ordered::parse(v.dump())); };
+    switch (spec.type) {
+        case ParamType::Int: {
+            if (!(v.is_number_integer() || v.is_number_unsigned() ||
+                  (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))) {
+                error = "expected an integer, got " + got();
+                return {};
+            }
+            const double d = v.get<double>();
+            if (d < spec.min || d > spec.max) {
+                error = format_number(d) + " is outside [" + format_number(spec.min) + ", " + format_number(spec.max) + "]";
+                return {};
+            }
+            return static_cast<std::int64_t>(d);
+        }
+        case ParamType::Double: {
+            if (!v.is_number()) {
+                error = "expected a number, got " + got();
+                return {};
+            }
+            const double d = v.get<double>();
+            if (!(d >= spec.min && d <= spec.max)) {
+                error = format_number(d) + " is outside [" + format_number(spec.min) + ", " + format_number(spec.max) + "]";
+                return {};
+            }
+            return d;
+        }
+        case ParamType::Bool:
+            if (!v.is_boolean()) {
+                error = "expected true or false, got " + got();
+                return {};
+            }
+            return v;
+        case ParamType::String:
+            if (!v.is_string()) {
+                error = "expected a string, got " + got();
+                return {};
+            }
+            return v;
+        case ParamType::Choice: {
+            if (!v.is_string()) {
+                error = "expected one of " + join(spec.choices) + ", got " + got();
+                return {};
+            }
+            const std::string s = v.get<std::string>();
+            for (const auto& c : spec.choices)
+                if (c == s) return c;
+            if (spec.choices_case_insensitive) {
+                std::vector<std::string> hits;
+                for (const auto& c : spec.choices)
+                    if (iequal(c, s)) hits.push_back(c);
+                if (hits.size() == 1) return hits[0];
+                if (hits.size() > 1) {
+                    error = "'" + s + "' is ambiguous: " + join(hits) + " (spell the case exactly)";
+                    return {};
+                }
+            }
+            error = "unknown " + spec.name + " '" + s + "' (known: " + join(spec.choices) + ")" + suggest(s, spec.choices);
+            return {};
+        }
+        case ParamType::Path: {
+            if (!v.is_string() || v.get<std::string>().empty()) {
+                error = "expected a file path, got " + got();
+                return {};
+            }
+            std::filesystem::path p = v.get<std::string>();
+            if (p.is_relative()) p = base_dir / p;
+            std::error_code ec;
+            if (!std::filesystem::exists(p, ec)) {
+                error = "source file not found: " + p.lexically_normal().string();
+                return {};
+            }
+            return std::filesystem::weakly_canonical(p).string();
+        }
+    }
+    return {};
+}
+
+Manifest load_manifest(const std::filesystem::path& path, const StageRegistry& registry) {
+    std::ifstream in(path);
+    if (!in) throw ManifestError(path.string(), {{"", "cannot read the manifest file"}});
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return parse_manifest(ss.str(), path.string(), path.parent_path().empty() ? "." : path.parent_path(), registry);
+}
+
+Manifest parse_manifest(const std::string& text, const std::string& file, const std::filesystem::path& base_dir,
+                        const StageRegistry& registry) {
+    return Validator(file, base_dir, registry).run(text);
+}
+
+}  // namespace chromasweep::pipeline

@@ -1,0 +1,180 @@
+#include "pipeline/plan.hpp"
+
+#include <algorithm>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+namespace chromasweep::pipeline {
+namespace {
+
+struct Interner {
+    std::vector<std::string>& items;
+    std::unordered_map<std::string, std::uint32_t> index;
+    std::uint32_t operator()(const std::string& s) {
+        const auto [it, fresh] = index.emplace(s, static_cast<std::uint32_t>(items.size()));
+        if (fresh) items.push_back(s);
+        return it->second;
+    }
+};
+
+std::vector<Coord> merge(const std::vector<Coord>& a, const std::vector<Coord>& b) {
+    std::vector<Coord> out;
+    std::set_union(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out),
+                   [](const Coord& x, const Coord& y) { return x.dim < y.dim; });
+    return out;
+}
+
+// The values of `dims` in coords (both sorted), as a hashable string.
+std::string project(const std::vector<Coord>& coords, const std::vector<std::uint32_t>& dims) {
+    std::string out;
+    auto it = coords.begin();
+    for (std::uint32_t d : dims) {
+        while (it != coords.end() && it->dim < d) ++it;
+        const std::uint32_t v = (it != coords.end() && it->dim == d) ? it->value : 0xffffffffu;
+        out.append(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+    return out;
+}
+
+}  // namespace
+
+std::string Plan::coords_text(const Job& j) const {
+    std::string out;
+    for (const Coord& c : j.coords) {
+        if (!out.empty()) out += ' ';
+        out += dim_names[c.dim] + "=" + dim_values[c.value];
+    }
+    return out;
+}
+
+Plan make_plan(const Manifest& m) {
+    Plan p;
+    p.manifest = &m;
+    Interner dim_ids{p.dim_names, {}}, value_ids{p.dim_values, {}};
+    std::map<std::string, std::uint32_t> node_index;
+    std::vector<std::vector<std::uint32_t>> node_dims(m.nodes.size());  // sorted dim ids per node
+    std::map<std::string, Key> file_hashes;
+    std::vector<ManifestIssue> issues;
+
+    for (std::uint32_t n = 0; n < m.nodes.size(); ++n) {
+        const NodeSpec& node = m.nodes[n];
+        const StageDef& st = *node.stage;
+        node_index[node.name] = n;
+        const std::string at = "/nodes/" + node.name;
+
+        // Variants: the cartesian product of this node's dimensions.
+        const std::uint32_t first_variant = static_cast<std::uint32_t>(p.variants.size());
+        std::vector<std::size_t> idx(node.dims.size(), 0);
+        std::vector<std::uint32_t> own_dims;
+        for (const auto& d : node.dims)
+            for (const auto& name : d.params) own_dims.push_back(dim_ids(name));
+        while (true) {
+            Variant v;
+            v.params = node.params;
+            for (std::size_t d = 0; d < node.dims.size(); ++d)
+                for (std::size_t k = 0; k < node.dims[d].params.size(); ++k) {
+                    const Json& val = node.dims[d].values[idx[d]][k];
+                    v.params[node.dims[d].params[k]] = val;
+                    v.coords.push_back({dim_ids(node.dims[d].params[k]), value_ids(val.dump())});
+                }
+            std::sort(v.coords.begin(), v.coords.end(), [](const Coord& a, const Coord& b) { return a.dim < b.dim; });
+            v.key_params = v.params;
+            for (const auto& spec : st.params) {
+                if (spec.type != ParamType::Path) continue;
+                const std::string path = v.params[spec.name].get<std::string>();
+                auto it = file_hashes.find(path);
+                if (it == file_hashes.end()) {
+                    try {
+                        it = file_hashes.emplace(path, hash_file(path)).first;
+                    } catch (const std::exception& e) {
+                        issues.push_back({at + "/params/" + spec.name, e.what()});
+                        continue;
+                    }
+                }
+                v.key_params[spec.name] = "content:" + it->second.hex();
+            }
+            try {
+                v.typed = st.parse(v.params);
+            } catch (const ParamError& e) {
+                issues.push_back({at + "/params/" + e.param, std::string(e.what()) + " (with " + v.params.dump() + ")"});
+            }
+            p.variants.push_back(std::move(v));
+            std::size_t d = 0;
+            for (; d < node.dims.size(); ++d) {
+                if (++idx[d] < node.dims[d].values.size()) break;
+                idx[d] = 0;
+            }
+            if (d == node.dims.size()) break;
+        }
+        const std::uint32_t end_variant = static_cast<std::uint32_t>(p.variants.size());
+
+        // Input combinations, joined on shared dimensions.
+        struct Combo {
+            std::vector<std::uint32_t> inputs;
+            std::vector<Coord> coords;
+        };
+        std::vector<Combo> combos{Combo{}};
+        std::vector<std::uint32_t> acc_dims;
+        for (const std::string& in_name : node.inputs) {
+            const std::uint32_t in = node_index.at(in_name);
+            const auto [b, e] = p.node_jobs[in];
+            std::vector<std::uint32_t> shared;
+            std::set_intersection(acc_dims.begin(), acc_dims.end(), node_dims[in].begin(), node_dims[in].end(),
+                                  std::back_inserter(shared));
+            std::unordered_map<std::string, std::vector<std::uint32_t>> by_shared;
+            for (std::uint32_t j = b; j < e; ++j) by_shared[project(p.jobs[j].coords, shared)].push_back(j);
+            std::vector<Combo> next;
+            for (const Combo& c : combos) {
+                const auto hit = by_shared.find(project(c.coords, shared));
+                if (hit == by_shared.end()) continue;
+                for (std::uint32_t j : hit->second) {
+                    Combo nc{c.inputs, merge(c.coords, p.jobs[j].coords)};
+                    nc.inputs.push_back(j);
+                    next.push_back(std::move(nc));
+                }
+            }
+            combos = std::move(next);
+            std::vector<std::uint32_t> u;
+            std::set_union(acc_dims.begin(), acc_dims.end(), node_dims[in].begin(), node_dims[in].end(), std::back_inserter(u));
+            acc_dims = std::move(u);
+        }
+        std::sort(own_dims.begin(), own_dims.end());
+        std::set_union(acc_dims.begin(), acc_dims.end(), own_dims.begin(), own_dims.end(), std::back_inserter(node_dims[n]));
+
+        const std::uint32_t first_job = static_cast<std::uint32_t>(p.jobs.size());
+        for (const Combo& c : combos)
+            for (std::uint32_t v = first_variant; v < end_variant; ++v) {
+                Job j;
+                j.node = n;
+                j.variant = v;
+                j.inputs = c.inputs;
+                j.coords = merge(c.coords, p.variants[v].coords);
+                KeyHasher h;
+                h.add("chromasweep-job/1").add(st.name).add(st.version).add(p.variants[v].key_params.dump());
+                for (std::uint32_t in : j.inputs) h.add(p.jobs[in].key);
+                j.key = h.finish();
+                p.jobs.push_back(std::move(j));
+            }
+        p.node_jobs.emplace_back(first_job, static_cast<std::uint32_t>(p.jobs.size()));
+    }
+    if (!issues.empty()) throw ManifestError(m.file, issues);
+    return p;
+}
+
+std::string plan_dot(const Plan& p) {
+    std::ostringstream out;
+    out << "digraph \"" << p.manifest->experiment << "\" {\n  rankdir=LR;\n  node [shape=box, fontname=\"sans-serif\"];\n";
+    for (std::size_t n = 0; n < p.manifest->nodes.size(); ++n) {
+        const NodeSpec& node = p.manifest->nodes[n];
+        const auto [b, e] = p.node_jobs[n];
+        out << "  \"" << node.name << "\" [label=\"" << node.name << "\\n" << node.stage->name << " v" << node.stage->version << "\\n"
+            << (e - b) << (e - b == 1 ? " job" : " jobs") << "\"];\n";
+    }
+    for (const NodeSpec& node : p.manifest->nodes)
+        for (const auto& in : node.inputs) out << "  \"" << in << "\" -> \"" << node.name << "\";\n";
+    out << "}\n";
+    return out.str();
+}
+
+}  // namespace chromasweep::pipeline

@@ -1,0 +1,68 @@
+// A Plan: the jobs a manifest expands to, each with its key, before anything runs.
+//
+// A node's own sweep and zip dimensions multiply into variants. A job's
+// coordinates are the swept values along its whole ancestry; a node with
+// several inputs pairs those input jobs that agree on every dimension they
+// share (a natural join), so a detector picks the template of the same
+// colour space, not every template. The key of a job hashes its stage name
+// and version, its canonical parameters (a source file counts by its content
+// hash, not its path), and the keys of its inputs, in order.
+// Thread-safety: a Plan is immutable once made.
+#pragma once
+
+#include <any>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pipeline/key.hpp"
+#include "pipeline/manifest.hpp"
+
+namespace chromasweep::pipeline {
+
+struct Coord {
+    std::uint32_t dim;    // index into Plan::dim_names
+    std::uint32_t value;  // index into Plan::dim_values (compact JSON text)
+    bool operator==(const Coord&) const = default;
+};
+
+struct Variant {
+    Json params;        // what the stage is given: canonical, absolute paths
+    Json key_params;    // what the key hashes: source paths replaced by content hashes
+    std::any typed;     // the stage's parsed parameters
+    std::vector<Coord> coords;
+};
+
+struct Job {
+    std::uint32_t node;                 // index into Manifest::nodes
+    std::uint32_t variant;              // index into Plan::variants
+    std::vector<std::uint32_t> inputs;  // indices into Plan::jobs, in input order
+    std::vector<Coord> coords;          // sorted by dim
+    Key key;
+};
+
+struct Plan {
+    const Manifest* manifest = nullptr;
+    std::vector<std::string> dim_names;
+    std::vector<std::string> dim_values;
+    std::vector<Variant> variants;
+    std::vector<Job> jobs;  // topological: inputs before consumers
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> node_jobs;  // [begin, end) per node
+
+    const NodeSpec& node_of(const Job& j) const { return manifest->nodes[j.node]; }
+    const StageDef& stage_of(const Job& j) const { return *manifest->nodes[j.node].stage; }
+    const Variant& variant_of(const Job& j) const { return variants[j.variant]; }
+    // "mode=\"none\" space=\"HSV\"": canonical, stable across runs (identifies
+    // the job's place in the experiment, whatever its key).
+    std::string coords_text(const Job& j) const;
+};
+
+// Expands a validated manifest. Throws ManifestError for parameter
+// combinations a stage rejects, and for a source file it cannot read.
+Plan make_plan(const Manifest& m);
+
+// The node-level graph in Graphviz DOT, with job counts.
+std::string plan_dot(const Plan& p);
+
+}  // namespace chromasweep::pipeline

@@ -1,0 +1,49 @@
+// The convert stage: one image in one colour space, kept as the joint counts
+// of (histogram cell, ground-truth label) at the finest bin count.
+//
+// A converted float image is 15.7 MB at 1280x1024 and cannot be cached for
+// 200,000 (render, space, normalisation) jobs (DESIGN.md); what backprojection
+// and clustering need of it is far smaller. The image's distinct
+// (colour, label) pairs are found by sorting, each distinct colour goes
+// through the double-precision formulas (reference.hpp) once, exactly (the
+// pixel-wise normalisation divides the integers, nothing is rounded through
+// 8 bits), and lands in a cell of `bins` equal-width bins per channel over
+// the exact ranges. Coarser bin counts that divide `bins` are exact merges.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "stages/colour/space.hpp"
+#include "stages/image.hpp"
+
+namespace chromasweep {
+
+struct ConvertParams {
+    Space space = Space::RGB;
+    BlackConvention black = BlackConvention::Grey;
+    int bins = 128;
+};
+
+struct CellCounts {
+    Space space = Space::RGB;
+    bool normalised = false;
+    BlackConvention black = BlackConvention::Grey;
+    int bins = 128;
+    int channels = 3;
+    // Sorted by (cell, label), each pair once. cell = b0 + bins * (b1 + bins * b2).
+    std::vector<std::uint32_t> cells;
+    std::vector<std::uint8_t> labels;
+    std::vector<std::uint32_t> counts;
+    std::uint64_t pixels = 0;
+    std::uint64_t distinct_colours = 0;  // distinct 8-bit RGB values in the image
+    std::uint64_t singular_pixels = 0;   // R = G = B = 0: where the black convention applies
+};
+
+CellCounts convert_counts(const NormalisedImage& img, const ConvertParams& p);
+
+std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c);
+CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes);
+
+}  // namespace chromasweep

@@ -1,0 +1,31 @@
+// The images that travel between stages.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace chromasweep {
+
+// An 8-bit sRGB image with its per-pixel ground truth.
+struct LabelledImage {
+    cv::Mat rgb;     // CV_8UC3, R,G,B order
+    cv::Mat labels;  // CV_8UC1: 0 background or ignored, 1..12 colour group
+};
+
+// A LabelledImage as the convert stage should read it: original, or with
+// every pixel divided by its R+G+B. A view: it holds the image, not a copy,
+// and the division happens exactly inside convert (no rounding to 8 bits).
+struct NormalisedImage {
+    std::shared_ptr<const LabelledImage> image;
+    bool pixelwise = false;
+};
+
+// PNG (fast compression) for both planes; decode checks sizes and types.
+std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img);
+LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes);
+
+}  // namespace chromasweep
