@@ -113,6 +113,7 @@ private:
     Value compute(std::uint32_t j);
     db::Store& reader();
     db::FinishedJob record(std::uint32_t j, const char* status, std::string reason, double started, double seconds);
+    db::FinishedJob record_done(std::uint32_t j, const Value& v, Reason reason, double started, double seconds);
     void note_failure(std::uint32_t j, const std::string& message);
 
     const Plan& plan_;
@@ -153,6 +154,22 @@ db::FinishedJob Execution::record(std::uint32_t j, const char* status, std::stri
     return f;
 }
 
+// A finished job's row with its artifact (if stored) and result rows.
+db::FinishedJob Execution::record_done(std::uint32_t j, const Value& v, Reason reason, double started, double seconds) {
+    const StageDef& st = plan_.stage_of(plan_.jobs[j]);
+    db::FinishedJob f = record(j, "done", reason_text(reason), started, seconds);
+    if (st.persist) {
+        f.artifact = st.output->encode(v.data.get());
+        f.artifact_type = st.output->name;
+        f.store_artifact = true;
+    }
+    if (st.results) {
+        f.result_table = st.results->name;
+        f.result_rows = st.results->rows(v);
+    }
+    return f;
+}
+
 void Execution::note_failure(std::uint32_t j, const std::string& message) {
     const Job& job = plan_.jobs[j];
     std::string line = plan_.node_of(job).name + " [" + plan_.coords_text(job) + "] job " + job.key.hex().substr(0, 12) + ": " + message;
@@ -183,11 +200,7 @@ Value Execution::obtain(std::uint32_t j) {
     log_ << "warning: " << plan_.node_of(job).name << " [" << plan_.coords_text(job) << "]: " << problem << "; recomputing it\n";
     const double t0 = db::now_seconds(), s0 = steady_now();
     s.value = compute(j);
-    db::FinishedJob f = record(j, "done", reason_text(Reason::ArtifactCorrupt), t0, steady_now() - s0);
-    f.artifact = st.output->encode(s.value.data.get());
-    f.artifact_type = st.output->name;
-    f.store_artifact = true;
-    writer_.push(std::move(f));
+    writer_.push(record_done(j, s.value, Reason::ArtifactCorrupt, t0, steady_now() - s0));
     ++repaired_;
     return s.value;
 }
@@ -207,8 +220,6 @@ Value Execution::compute(std::uint32_t j) {
 void Execution::execute(std::uint32_t j, tbb::task_group& tg) {
     if (stopping()) return;  // left pending for a later run
     Slot& s = slots_[j];
-    const Job& job = plan_.jobs[j];
-    const StageDef& st = plan_.stage_of(job);
     if (s.input_failed) {
         writer_.push(record(j, "skipped", "an input failed", db::now_seconds(), 0));
         ++counters_.skipped;
@@ -220,16 +231,7 @@ void Execution::execute(std::uint32_t j, tbb::task_group& tg) {
     try {
         Value v = compute(j);
         const double secs = steady_now() - s0;
-        db::FinishedJob f = record(j, "done", reason_text(dec_[j].reason), t0, secs);
-        if (st.persist) {
-            f.artifact = st.output->encode(v.data.get());
-            f.artifact_type = st.output->name;
-            f.store_artifact = true;
-        }
-        if (st.results) {
-            f.result_table = st.results->name;
-            f.result_rows = st.results->rows(v);
-        }
+        db::FinishedJob f = record_done(j, v, dec_[j].reason, t0, secs);
         {
             std::lock_guard<std::mutex> g(s.m);
             if (s.consumers_left.load() > 0) s.value = std::move(v);
@@ -286,9 +288,13 @@ void Execution::run(RunSummary& summary) {
 
     tbb::task_arena arena(std::max(1, opt_.jobs));
     arena.execute([&] {
-        tbb::task_group tg;
+        // The ready set is taken before anything runs: once tasks start, they
+        // bring counts to zero themselves, and would be spawned twice.
+        std::vector<std::uint32_t> ready;
         for (std::uint32_t j = 0; j < n; ++j)
-            if (dec_[j].run && slots_[j].deps_left.load() == 0) tg.run([this, j, &tg] { execute(j, tg); });
+            if (dec_[j].run && slots_[j].deps_left.load() == 0) ready.push_back(j);
+        tbb::task_group tg;
+        for (std::uint32_t j : ready) tg.run([this, j, &tg] { execute(j, tg); });
         tg.wait();
     });
     const std::string db_error = writer_.finish();

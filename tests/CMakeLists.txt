@@ -19,9 +19,22 @@ chromasweep_test(test_colour
     stages/colour/test_opencv.cpp
     stages/colour/test_kernel.cpp
     stages/colour/test_cube.cpp
+    stages/test_convert.cpp
   LIBS chromasweep_stages)
 
-chromasweep_test(test_db SOURCES db/test_sqlite.cpp LIBS chromasweep_db)
+chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp LIBS chromasweep_db)
+
+# The engine, with toy stages; and the real command line with them, for the
+# process-level tests.
+add_library(chromasweep_toy_stages STATIC pipeline/toy_stages.cpp)
+target_link_libraries(chromasweep_toy_stages PUBLIC chromasweep_pipeline PRIVATE chromasweep_warnings)
+add_executable(chromasweep_toy pipeline/toy_cli.cpp)
+target_link_libraries(chromasweep_toy PRIVATE chromasweep_cli chromasweep_toy_stages chromasweep_warnings)
+chromasweep_test(test_pipeline
+  SOURCES pipeline/test_manifest.cpp pipeline/test_plan.cpp pipeline/test_executor.cpp
+  LIBS chromasweep_toy_stages)
+chromasweep_test(test_processes SOURCES pipeline/test_processes.cpp LIBS chromasweep_db)
+add_dependencies(test_processes chromasweep_toy)
 
 chromasweep_test(test_cli SOURCES cli/test_colour_command.cpp LIBS chromasweep_cli)
 

@@ -75,13 +75,18 @@ PixelInput prepare_pixel(std::uint8_t r8, std::uint8_t g8, std::uint8_t b8,
             for (int v = 0; v < 256; ++v) t[v] = srgb_to_linear(v / 255.0);
             return t;
         }();
-        return {r, g, b, kLinear[r8], kLinear[g8], kLinear[b8]};
+        return {r, g, b, kLinear[r8], kLinear[g8], kLinear[b8], double(r8), double(g8), double(b8), 255.0};
     }
+    double ir = r8, ig = g8, ib = b8, den = r8 + g8 + b8;
     {
         const int s8 = r8 + g8 + b8;
         if (s8 == 0) {
-            const double v = opt.black == BlackConvention::Grey ? 1.0 / 3.0 : 0.0;
+            const bool grey = opt.black == BlackConvention::Grey;
+            const double v = grey ? 1.0 / 3.0 : 0.0;
             r = g = b = v;
+            // As integers: (1, 1, 1) / 3 on the grey axis, (0, 0, 0) / 1 for zero.
+            ir = ig = ib = grey ? 1.0 : 0.0;
+            den = grey ? 3.0 : 1.0;
         } else {
             // Exact ratios of the integers: no rounding through 8 bits.
             r = static_cast<double>(r8) / s8;
@@ -89,16 +94,19 @@ PixelInput prepare_pixel(std::uint8_t r8, std::uint8_t g8, std::uint8_t b8,
             b = static_cast<double>(b8) / s8;
         }
     }
-    return {r, g, b, srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b)};
+    return {r, g, b, srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b), ir, ig, ib, den};
 }
 
 Channels convert_reference(Space s, const PixelInput& p, BlackConvention black) {
     const double r = p.r, g = p.g, b = p.b;
     const double sum = r + g + b;
-    const bool is_black = sum <= 0.0;
-    const bool grey = black == BlackConvention::Grey;
     const double mx = std::max({r, g, b});
-    const double mn = std::min({r, g, b});
+    // The integer numerators (see PixelInput): exact sums and differences.
+    const double ir = p.ir, ig = p.ig, ib = p.ib;
+    const double isum = ir + ig + ib;
+    const double imx = std::max({ir, ig, ib}), imn = std::min({ir, ig, ib});
+    const bool is_black = isum <= 0.0;
+    const bool grey = black == BlackConvention::Grey;
 
     switch (s) {
         case Space::RGB:
@@ -110,11 +118,10 @@ Channels convert_reference(Space s, const PixelInput& p, BlackConvention black) 
         case Space::I1I2I3:
             return {sum / 3.0, (r - b) / 2.0, (2.0 * g - r - b) / 4.0};
         case Space::HSI: {
-            const double i = sum / 3.0;
-            // Clamped: for greys rounding can put 1 - mn/I a hair below 0.
-            const double sat = i > 0.0 ? std::max(0.0, 1.0 - mn / i) : 0.0;
-            const double h = to_hue_degrees(std::atan2(kSqrt3 / 2.0 * (g - b), r - (g + b) / 2.0));
-            return {h, sat, i};
+            // S = 1 - min/I = 1 - 3 min/S; clamped, as rounding could put it a hair below 0.
+            const double sat = isum > 0.0 ? std::max(0.0, 1.0 - 3.0 * imn / isum) : 0.0;
+            const double h = to_hue_degrees(std::atan2(kSqrt3 / 2.0 * (ig - ib), ir - (ig + ib) / 2.0));
+            return {h, sat, sum / 3.0};
         }
         case Space::YIQ: {
             const double y = 0.299 * r + 0.587 * g + 0.114 * b;
@@ -133,25 +140,25 @@ Channels convert_reference(Space s, const PixelInput& p, BlackConvention black) 
         }
         case Space::rg:
             if (is_black) return grey ? Channels{1.0 / 3.0, 1.0 / 3.0, 0.0} : Channels{0, 0, 0};
-            return {r / sum, g / sum, 0.0};
+            return {ir / isum, ig / isum, 0.0};
         case Space::HSV: {
-            const double c = mx - mn;
-            return {hexagonal_hue(r, g, b), c > 0.0 ? c / mx : 0.0, mx};
+            const double c = imx - imn;
+            return {hexagonal_hue(ir, ig, ib), c > 0.0 ? c / imx : 0.0, mx};
         }
         case Space::C1C2C3:
             if (is_black) {
                 const double v = grey ? kPi / 4.0 : 0.0;
                 return {v, v, v};
             }
-            return {std::atan2(r, std::max(g, b)), std::atan2(g, std::max(r, b)),
-                    std::atan2(b, std::max(r, g))};
+            return {std::atan2(ir, std::max(ig, ib)), std::atan2(ig, std::max(ir, ib)),
+                    std::atan2(ib, std::max(ir, ig))};
         case Space::Opp:
             return {(r - g) / kSqrt2, (r + g - 2.0 * b) / kSqrt6, sum / kSqrt3};
         case Space::Nopp: {
             // Both conventions agree at black: the grey-axis limit is (0, 0).
             if (is_black) return {0.0, 0.0, 0.0};
-            const double o3 = sum / kSqrt3;
-            return {(r - g) / kSqrt2 / o3, (r + g - 2.0 * b) / kSqrt6 / o3, 0.0};
+            // O1/O3 = sqrt(3/2) (R-G)/S, O2/O3 = (R+G-2B) / (sqrt2 S).
+            return {std::sqrt(1.5) * (ir - ig) / isum, (ir + ig - 2.0 * ib) / (kSqrt2 * isum), 0.0};
         }
         case Space::Copp:
             return {(r - g) / kSqrt2, (r + g - 2.0 * b) / kSqrt6, 0.0};
@@ -187,11 +194,13 @@ Channels convert_reference(Space s, const PixelInput& p, BlackConvention black) 
             return {y, 0.436 / (1.0 - 0.114) * (b - y), 0.615 / (1.0 - 0.299) * (r - y)};
         }
         case Space::HSL: {
-            const double l = (mx + mn) / 2.0;
-            const double c = mx - mn;
+            // L = (mx + mn) / 2; S = C / 2L if L <= 1/2, else C / (2 - 2L): in integers,
+            // 2L = (imx + imn) / den and 2 - 2L = (2 den - imx - imn) / den.
+            const double two_l = imx + imn;
+            const double c = imx - imn;
             double sat = 0.0;
-            if (c > 0.0) sat = l <= 0.5 ? c / (2.0 * l) : c / (2.0 - 2.0 * l);
-            return {hexagonal_hue(r, g, b), sat, l};
+            if (c > 0.0) sat = two_l <= p.den ? c / two_l : c / (2.0 * p.den - two_l);
+            return {hexagonal_hue(ir, ig, ib), sat, two_l / (2.0 * p.den)};
         }
         case Space::UVW: {
             const Xyz c = to_xyz(p);

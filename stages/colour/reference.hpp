@@ -29,10 +29,15 @@ inline constexpr double kRgbToXyz[3][3] = {
 inline constexpr double kWhiteX = 0.950456, kWhiteY = 1.0, kWhiteZ = 1.088754;
 
 // A pixel as the formulas see it: gamma-encoded R, G, B in [0, 1] after the
-// optional normalisation, and their linearised values.
+// optional normalisation, their linearised values, and the same pixel as
+// exact integers over a denominator (R = ir / den: den is 255, or R+G+B when
+// normalised). Ratios of the integers (chromaticities, hues, saturations) are
+// then computed without cancellation, and normalisation-invariant quantities
+// come out bit-identical for the original and the normalised pixel.
 struct PixelInput {
     double r, g, b;
     double lr, lg, lb;
+    double ir, ig, ib, den;
 };
 
 // Normalises (if asked) and linearises one 8-bit pixel.

@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "db/store.hpp"
+
+namespace chromasweep::db {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_db(const char* name) {
+    const fs::path p = fs::temp_directory_path() / (std::string("chromasweep_store_") + std::to_string(::getpid()) + "_" + name);
+    fs::remove(p);
+    return p;
+}
+
+TEST(Store, NewDatabaseGetsTheCurrentSchema) {
+    const auto p = temp_db("new.sqlite");
+    Store s(p.string());
+    EXPECT_EQ(s.schema_version(), current_schema_version());
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name IN ('jobs','artifacts','experiments','runs','experiment_jobs')"), 5);
+    fs::remove(p);
+}
+
+TEST(Store, MigratesForwardKeepingData) {
+    const auto p = temp_db("migrate.sqlite");
+    {
+        Store s(p.string());
+        s.upsert_experiment("old", "{}", "m.json", "/", "complete");
+    }
+    const std::vector<Migration> v2 = {{1, "ALTER TABLE experiments ADD COLUMN owner TEXT NOT NULL DEFAULT 'nobody';"}};
+    Store s(p.string(), Store::Mode::ReadWrite, v2);
+    EXPECT_EQ(s.schema_version(), 2);
+    Statement st(s.db(), "SELECT name, owner FROM experiments");
+    ASSERT_TRUE(st.step());
+    EXPECT_EQ(st.column_text(0), "old");
+    EXPECT_EQ(st.column_text(1), "nobody");
+    fs::remove(p);
+}
+
+TEST(Store, NewerSchemaIsRefusedAndLeftAlone) {
+    const auto p = temp_db("newer.sqlite");
+    {
+        Store s(p.string());
+        s.db().exec("UPDATE meta SET value='99' WHERE key='schema_version'");
+    }
+    try {
+        Store s(p.string());
+        FAIL() << "opened";
+    } catch (const DbError& e) {
+        EXPECT_NE(std::string(e.what()).find("newer chromasweep (schema version 99"), std::string::npos) << e.what();
+    }
+    Database raw(p.string());
+    EXPECT_EQ(query_int(raw, "SELECT CAST(value AS INTEGER) FROM meta WHERE key='schema_version'"), 99);
+    fs::remove(p);
+}
+
+TEST(Store, ForeignSqliteDatabaseIsRefused) {
+    const auto p = temp_db("foreign.sqlite");
+    {
+        Database d(p.string());
+        d.exec("CREATE TABLE photos(x)");
+    }
+    EXPECT_THROW(Store(p.string()), DbError);
+    Database d(p.string());
+    EXPECT_EQ(query_int(d, "SELECT count(*) FROM sqlite_master WHERE name='jobs'"), 0);
+    fs::remove(p);
+}
+
+TEST(Store, ArtifactsRoundTripAndCorruptionIsDetected) {
+    const auto p = temp_db("art.sqlite");
+    Store s(p.string());
+    FinishedJob f;
+    f.key = "00112233445566778899aabbccddeeff";
+    f.stage = "x";
+    f.version = "1";
+    f.params = "{}";
+    f.inputs = "[]";
+    f.status = "done";
+    f.reason = "new";
+    f.artifact = {1, 2, 3, 4, 5};
+    f.artifact_type = "T";
+    f.store_artifact = true;
+    s.write_batch({f}, 1);
+    EXPECT_EQ(s.read_artifact(f.key), f.artifact);
+    EXPECT_EQ(s.read_artifact("ffffffffffffffffffffffffffffffff"), std::nullopt);
+    s.db().exec("UPDATE artifacts SET data = x'0102030406'");
+    EXPECT_THROW(s.read_artifact(f.key), CorruptArtifact);
+    fs::remove(p);
+}
+
+TEST(Store, GcKeepsReferencedJobs) {
+    const auto p = temp_db("gc.sqlite");
+    Store s(p.string());
+    const auto e = s.upsert_experiment("e", "{}", "m.json", "/", "complete");
+    std::vector<FinishedJob> batch(2);
+    for (int i = 0; i < 2; ++i) {
+        batch[i].key = std::string(31, '0') + std::to_string(i);
+        batch[i].stage = "x", batch[i].version = "1", batch[i].params = "{}", batch[i].inputs = "[]";
+        batch[i].status = "done", batch[i].reason = "new";
+    }
+    s.write_batch(batch, 1);
+    s.replace_membership(e.id, {{"n", "{}", batch[0].key, "x"}});
+    EXPECT_EQ(s.gc(), 1);
+    EXPECT_EQ(s.job_states().count(batch[0].key), 1u);
+    fs::remove(p);
+}
+
+}  // namespace
+}  // namespace chromasweep::db

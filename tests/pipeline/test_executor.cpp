@@ -1,0 +1,242 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+#include <thread>
+
+#include "db/store.hpp"
+#include "pipeline/executor.hpp"
+#include "toy_stages.hpp"
+
+namespace chromasweep::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One temporary database per test, removed afterwards.
+class Executor : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() / ("chromasweep_exec_" + std::to_string(::getpid()) + "_" +
+                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        testing::register_toy_stages(reg_);
+        testing::register_toy_stages(reg_v2_, "2");
+        testing::toy_counters().reset();
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    std::string db_path() const { return (dir_ / "r.sqlite").string(); }
+
+    RunSummary run(const std::string& text, int jobs = 2, bool fail_fast = false, const StageRegistry* reg = nullptr,
+                   const std::atomic<bool>* stop = nullptr) {
+        manifests_.push_back(std::make_unique<Manifest>(parse_manifest(text, "m.json", dir_, reg ? *reg : reg_)));
+        const Plan plan = make_plan(*manifests_.back());
+        db::Store store(db_path());
+        const auto row = store.upsert_experiment(manifests_.back()->experiment, text, "m.json", dir_.string(), "running");
+        RunOptions o;
+        o.jobs = jobs;
+        o.fail_fast = fail_fast;
+        o.progress = ProgressMode::None;
+        o.log = &log_;
+        o.stop = stop;
+        return run_plan(plan, store, row.id, o);
+    }
+
+    std::vector<std::int64_t> sorted_results() {
+        db::Store store(db_path());
+        db::Statement st(store.db(), "SELECT value FROM toy_results ORDER BY value");
+        std::vector<std::int64_t> out;
+        while (st.step()) out.push_back(st.column_int(0));
+        return out;
+    }
+
+    std::string one(const std::string& sql) {
+        db::Store store(db_path());
+        db::Statement st(store.db(), sql);
+        return st.step() ? st.column_text(0) : "";
+    }
+
+    fs::path dir_;
+    StageRegistry reg_, reg_v2_;
+    std::ostringstream log_;
+    std::vector<std::unique_ptr<Manifest>> manifests_;
+};
+
+// 4 constants -> 4 sums -> 4 spins.
+const char* kChain = R"({"experiment": "e", "nodes": {
+    "a": {"stage": "toy.constant", "sweep": {"value": [1, 2, 3, 4]}},
+    "b": {"stage": "toy.sum", "inputs": ["a"], "params": {"add": 10}},
+    "c": {"stage": "toy.spin", "inputs": ["b"], "params": {"iterations": 100}}}})";
+
+std::string with(std::string text, const std::string& from, const std::string& to) {
+    text.replace(text.find(from), from.size(), to);
+    return text;
+}
+
+TEST_F(Executor, FirstRunExecutesEverythingAndARerunNothing) {
+    const RunSummary first = run(kChain);
+    EXPECT_EQ(first.counts.executed, 12);
+    EXPECT_EQ(first.status, "complete");
+    EXPECT_EQ(sorted_results(), (std::vector<std::int64_t>{11, 12, 13, 14}));
+    testing::toy_counters().reset();
+    const RunSummary again = run(kChain);
+    EXPECT_EQ(again.counts.executed, 0);
+    EXPECT_EQ(again.counts.cached, 12);
+    EXPECT_EQ(again.line(), "executed 0, cached 12, failed 0, skipped 0");
+    EXPECT_EQ(testing::toy_counters().constant + testing::toy_counters().sum + testing::toy_counters().spin, 0);
+}
+
+TEST_F(Executor, ChangedParametersRerunThatStageAndDownstreamOnly) {
+    run(kChain);
+    testing::toy_counters().reset();
+    const RunSummary s = run(with(kChain, "\"add\": 10", "\"add\": 20"));
+    EXPECT_EQ(s.counts.executed, 8);  // 4 sums + 4 spins
+    EXPECT_EQ(s.counts.cached, 4);
+    EXPECT_EQ(testing::toy_counters().constant, 0);
+    EXPECT_EQ(testing::toy_counters().sum, 4);
+    EXPECT_EQ(one("SELECT count(*) FROM jobs WHERE stage='toy.sum' AND reason='parameters changed'"), "4");
+    EXPECT_EQ(one("SELECT count(*) FROM jobs WHERE stage='toy.spin' AND reason='input changed'"), "4");
+}
+
+TEST_F(Executor, StageVersionBumpRerunsThatStageAndDownstream) {
+    run(kChain);
+    testing::toy_counters().reset();
+    const RunSummary s = run(kChain, 2, false, &reg_v2_);
+    EXPECT_EQ(s.counts.executed, 8);
+    EXPECT_EQ(testing::toy_counters().constant, 0);
+    EXPECT_EQ(one("SELECT count(*) FROM jobs WHERE stage='toy.sum' AND reason='stage version changed'"), "4");
+}
+
+TEST_F(Executor, OneMoreSweepValueRunsOnlyTheNewJobs) {
+    run(kChain);
+    testing::toy_counters().reset();
+    const RunSummary s = run(with(kChain, "[1, 2, 3, 4]", "[1, 2, 3, 4, 5]"));
+    EXPECT_EQ(s.counts.executed, 3);
+    EXPECT_EQ(s.counts.cached, 12);
+    EXPECT_EQ(testing::toy_counters().constant, 1);
+}
+
+TEST_F(Executor, FailureIsRecordedDownstreamSkippedAndIndependentJobsGoOn) {
+    const std::string m = with(kChain, "\"add\": 10}", "\"add\": 10, \"fail_if\": 12}");
+    const RunSummary s = run(m);
+    EXPECT_EQ(s.counts.failed, 1);
+    EXPECT_EQ(s.counts.skipped, 1);
+    EXPECT_EQ(s.counts.executed, 10);
+    EXPECT_EQ(s.status, "failed");
+    ASSERT_EQ(s.failures.size(), 1u);
+    EXPECT_NE(s.failures[0].find("toy.sum reached 12"), std::string::npos) << s.failures[0];
+    EXPECT_NE(s.failures[0].find("b [value=2]"), std::string::npos) << s.failures[0];
+    EXPECT_EQ(one("SELECT error FROM jobs WHERE status='failed'"), "toy.sum reached 12");
+    EXPECT_EQ(one("SELECT reason FROM jobs WHERE status='skipped'"), "an input failed");
+    // Fixed, the failed job and the one it held back run again; nothing else.
+    const RunSummary fixed = run(with(m, "\"fail_if\": 12", "\"fail_if\": 99"));
+    EXPECT_EQ(fixed.status, "complete");
+    EXPECT_EQ(fixed.counts.executed, 8);  // the sums' params changed, so all 4 sums and 4 spins
+}
+
+TEST_F(Executor, RetryAfterFailureSaysWhy) {
+    const std::string m = R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1, "fail": true}}}})";
+    EXPECT_EQ(run(m).counts.failed, 1);
+    EXPECT_EQ(run(m).counts.failed, 1);
+    EXPECT_EQ(one("SELECT reason FROM jobs"), "earlier attempt failed");
+}
+
+TEST_F(Executor, FailFastStopsSchedulingAtTheFirstFailure) {
+    const std::string m = R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "params": {"fail": true}, "sweep": {"value": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}},
+        "b": {"stage": "toy.sum", "inputs": ["a"]}}})";
+    const RunSummary s = run(m, 1, true);
+    EXPECT_EQ(s.counts.failed, 1);
+    EXPECT_GT(s.not_run, 0);
+    EXPECT_EQ(s.status, "failed");
+}
+
+TEST_F(Executor, StageExceptionsNeverEscapeOnOneTwoOrFourThreads) {
+    const std::string m = R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "sweep": {"value": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}},
+        "b": {"stage": "toy.sum", "inputs": ["a"], "params": {"fail_if": 7}},
+        "c": {"stage": "toy.spin", "inputs": ["b"], "params": {"iterations": 1000}}}})";
+    std::vector<std::int64_t> first;
+    for (int threads : {1, 2, 4}) {
+        fs::remove(db_path());
+        RunSummary s;
+        ASSERT_NO_THROW(s = run(m, threads)) << threads;
+        EXPECT_EQ(s.counts.failed, 1) << threads;
+        EXPECT_EQ(s.counts.skipped, 1) << threads;
+        EXPECT_EQ(s.counts.executed, 34) << threads;
+        const auto r = sorted_results();
+        if (first.empty()) first = r;
+        EXPECT_EQ(r, first) << "results differ on " << threads << " threads";
+    }
+}
+
+TEST_F(Executor, CorruptArtifactIsReportedAndRecomputed) {
+    run(kChain);
+    {
+        db::Store store(db_path());
+        store.db().exec("UPDATE artifacts SET data = x'0102030405060708' WHERE job_key IN (SELECT key FROM jobs WHERE stage='toy.sum')");
+    }
+    // The spins need the sums again: each stored sum fails its checksum.
+    const RunSummary s = run(with(kChain, "\"iterations\": 100", "\"iterations\": 200"));
+    EXPECT_EQ(s.status, "complete");
+    EXPECT_EQ(s.counts.executed, 8);  // 4 spins + 4 repaired sums
+    EXPECT_NE(log_.str().find("does not match its checksum; recomputing it"), std::string::npos) << log_.str();
+    EXPECT_EQ(one("SELECT count(*) FROM jobs WHERE reason='stored artifact missing or corrupt'"), "4");
+    EXPECT_EQ(sorted_results(), (std::vector<std::int64_t>{11, 12, 13, 14}));
+    // Repaired: the next run reads them without complaint.
+    log_.str("");
+    run(with(kChain, "\"iterations\": 100", "\"iterations\": 300"));
+    EXPECT_EQ(log_.str().find("checksum"), std::string::npos);
+}
+
+TEST_F(Executor, ViewsAreNeverStoredAndRebuiltOnlyWhenAConsumerRuns) {
+    const std::string m = R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "sweep": {"value": [1, 2, 3]}},
+        "v": {"stage": "toy.view", "inputs": ["a"], "params": {"add": 100}},
+        "b": {"stage": "toy.sum", "inputs": ["v"], "params": {"add": 1}}}})";
+    const RunSummary s = run(m);
+    EXPECT_EQ(s.counts.executed, 9);
+    EXPECT_EQ(one("SELECT count(*) FROM artifacts a JOIN jobs j ON j.key=a.job_key WHERE j.stage='toy.view'"), "0");
+    EXPECT_EQ(sorted_results(), (std::vector<std::int64_t>{102, 103, 104}));
+    testing::toy_counters().reset();
+    EXPECT_EQ(run(m).counts.executed, 0);
+    EXPECT_EQ(testing::toy_counters().view, 0);
+    const RunSummary changed = run(with(m, "\"add\": 1}", "\"add\": 2}"));
+    EXPECT_EQ(changed.counts.executed, 3);
+    EXPECT_EQ(changed.counts.rebuilt, 3);
+    EXPECT_EQ(testing::toy_counters().view, 3);
+}
+
+TEST_F(Executor, StopRequestKeepsFinishedWorkAndTheNextRunFinishesTheRest) {
+    const std::string m = R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "params": {"sleep_ms": 20}, "sweep": {"value": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]}},
+        "b": {"stage": "toy.sum", "inputs": ["a"]}}})";
+    std::atomic<bool> stop{false};
+    std::thread stopper([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(70));
+        stop = true;
+    });
+    const RunSummary s = run(m, 2, false, nullptr, &stop);
+    stopper.join();
+    EXPECT_EQ(s.status, "interrupted");
+    EXPECT_GT(s.not_run, 0);
+    const std::int64_t done = s.counts.executed;
+    EXPECT_GT(done, 0);
+    testing::toy_counters().reset();
+    const RunSummary rest = run(m);
+    EXPECT_EQ(rest.status, "complete");
+    EXPECT_EQ(rest.counts.executed, 32 - done);
+    EXPECT_EQ(rest.counts.cached, done);
+    EXPECT_GT(std::stoi(one("SELECT count(*) FROM jobs WHERE reason='earlier attempt interrupted'")), 0);
+}
+
+TEST_F(Executor, RunsAreRecordedWithTheirCounts) {
+    run(kChain);
+    run(kChain);
+    EXPECT_EQ(one("SELECT group_concat(executed || '/' || cached || '/' || status, ' ') FROM runs"), "12/0/complete 0/12/complete");
+}
+
+}  // namespace
+}  // namespace chromasweep::pipeline

@@ -1,0 +1,168 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "pipeline/manifest.hpp"
+#include "toy_stages.hpp"
+
+namespace chromasweep::pipeline {
+namespace {
+
+const StageRegistry& registry() {
+    static const StageRegistry r = [] {
+        StageRegistry x;
+        testing::register_toy_stages(x);
+        return x;
+    }();
+    return r;
+}
+
+Manifest parse(const std::string& text) { return parse_manifest(text, "m.json", ".", registry()); }
+
+std::vector<ManifestIssue> issues_of(const std::string& text) {
+    try {
+        parse(text);
+    } catch (const ManifestError& e) {
+        return e.issues();
+    }
+    return {};
+}
+
+TEST(Manifest, ValidManifestParsesWithDefaultsFilled) {
+    const Manifest m = parse(R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "params": {"value": 3}},
+        "b": {"stage": "toy.sum", "inputs": ["a"], "sweep": {"add": [1, 2]}}}})");
+    EXPECT_EQ(m.experiment, "e");
+    EXPECT_EQ(m.database, "results/e.sqlite");
+    ASSERT_EQ(m.nodes.size(), 2u);
+    EXPECT_EQ(m.nodes[0].params.at("fail"), false);
+    EXPECT_EQ(m.nodes[0].params.at("sleep_ms"), 0);
+    ASSERT_EQ(m.nodes[1].dims.size(), 1u);
+    EXPECT_EQ(m.nodes[1].dims[0].values.size(), 2u);
+}
+
+TEST(Manifest, NodesAreOrderedInputsFirst) {
+    const Manifest m = parse(R"({"experiment": "e", "nodes": {
+        "late": {"stage": "toy.sum", "inputs": ["early"]},
+        "early": {"stage": "toy.constant", "params": {"value": 1}}}})");
+    EXPECT_EQ(m.nodes[0].name, "early");
+    EXPECT_EQ(m.nodes[1].name, "late");
+}
+
+struct BadCase {
+    const char* what;
+    const char* json;
+    const char* pointer;
+    const char* message;
+};
+
+class MalformedManifest : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(MalformedManifest, IsRejectedNamingThePointer) {
+    const BadCase& c = GetParam();
+    const auto issues = issues_of(c.json);
+    ASSERT_FALSE(issues.empty()) << c.what << ": accepted";
+    bool found = false;
+    std::string all;
+    for (const auto& i : issues) {
+        all += i.pointer + ": " + i.message + "\n";
+        if (i.pointer == c.pointer && i.message.find(c.message) != std::string::npos) found = true;
+    }
+    EXPECT_TRUE(found) << c.what << ": wanted " << c.pointer << ": ..." << c.message << "...\ngot:\n" << all;
+}
+
+const BadCase kBad[] = {
+    {"not JSON", R"({"experiment": )", "", "not valid JSON at line 1"},
+    {"not an object", R"([1, 2])", "", "a manifest is a JSON object"},
+    {"unknown top key", R"({"experiment": "e", "nodez": {}, "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}}}})",
+     "/nodez", "unknown key 'nodez'"},
+    {"no experiment", R"({"nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}}}})", "/experiment", "missing"},
+    {"bad experiment name", R"({"experiment": "a b", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}}}})",
+     "/experiment", "letters, digits"},
+    {"no nodes", R"({"experiment": "e", "nodes": {}})", "/nodes", "non-empty object"},
+    {"unknown stage", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.sun"}}})", "/nodes/a/stage",
+     "unknown stage 'toy.sun' (known: toy.constant, toy.spin, toy.sum, toy.view); did you mean 'toy.sum'?"},
+    {"misspelt parameter", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"valeu": 1}}}})",
+     "/nodes/a/params/valeu", "unknown parameter 'valeu' of stage toy.constant"},
+    {"suggestion", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"valeu": 1}}}})",
+     "/nodes/a/params/valeu", "did you mean 'value'?"},
+    {"missing required", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant"}}})", "/nodes/a/params",
+     "needs parameter 'value'"},
+    {"wrong type", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": "3"}}}})",
+     "/nodes/a/params/value", "expected an integer, got a string"},
+    {"wrong type bool", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1, "fail": 1}}}})",
+     "/nodes/a/params/fail", "expected true or false"},
+    {"out of range", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1, "sleep_ms": -5}}}})",
+     "/nodes/a/params/sleep_ms", "-5 is outside [0, 60000]"},
+    {"sweep value out of range",
+     R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "sweep": {"sleep_ms": [1, 2, 70000]}}}})",
+     "/nodes/a/sweep/sleep_ms/2", "70000 is outside"},
+    {"list in params", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": [1, 2]}}}})",
+     "/nodes/a/params/value", "put them under /nodes/a/sweep/value"},
+    {"empty sweep", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "sweep": {"value": []}}}})",
+     "/nodes/a/sweep/value", "an empty array"},
+    {"given twice",
+     R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "sweep": {"value": [1, 2]}}}})",
+     "/nodes/a/sweep/value", "more than once"},
+    {"zip lengths", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "zip": [{"value": [1, 2], "sleep_ms": [1]}]}}})",
+     "/nodes/a/zip/0/sleep_ms", "equal lengths"},
+    {"missing input", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}},
+                                                       "b": {"stage": "toy.sum", "inputs": ["c"]}}})",
+     "/nodes/b/inputs/0", "missing input node 'c'"},
+    {"wrong arity", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "inputs": ["a"]}}})",
+     "/nodes/a/inputs", "takes 0 inputs, got 1"},
+    {"cycle", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.sum", "inputs": ["b"]}, "b": {"stage": "toy.sum", "inputs": ["a"]}}})",
+     "/nodes/b/inputs", "cycle: a -> b -> a"},
+    {"unknown node key", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "sweeps": {}}}})",
+     "/nodes/a/sweeps", "unknown key 'sweeps' in a node"},
+    {"dimension swept twice", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "sweep": {"value": [1, 2]}},
+                                                               "b": {"stage": "toy.spin", "inputs": ["a"]},
+                                                               "c": {"stage": "toy.constant", "sweep": {"value": [3]}},
+                                                               "d": {"stage": "toy.sum", "inputs": ["b", "c"], "sweep": {"add": [1]}},
+                                                               "e": {"stage": "toy.sum", "inputs": ["a"], "sweep": {"add": [1]}},
+                                                               "f": {"stage": "toy.sum", "inputs": ["e"], "sweep": {"add": [2]}}}})",
+     "/nodes/f", "parameter 'add' is swept here and also upstream by node 'e'"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Table, MalformedManifest, ::testing::ValuesIn(kBad), [](const ::testing::TestParamInfo<BadCase>& p) {
+    std::string n = p.param.what;
+    for (char& ch : n)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    return n;
+});
+
+TEST(Manifest, ReportsEveryProblemNotJustTheFirst) {
+    const auto issues = issues_of(R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "params": {"value": "x", "fail": 3}},
+        "b": {"stage": "nope"}}})");
+    EXPECT_EQ(issues.size(), 3u);
+}
+
+TEST(Manifest, MissingSourceFileIsNamed) {
+    StageRegistry reg;
+    StageDef d;
+    d.name = "reader";
+    d.version = "1";
+    d.params = {{"path", ParamType::Path, Json(), 0, 0, {}, false, "a file"}};
+    d.output = &testing::int_type();
+    d.parse = [](const Json&) -> std::any { return 0; };
+    d.run = [](const std::any&, std::span<const Value>, const JobContext&) { return make_value<std::int64_t>(0, testing::int_type()); };
+    reg.add(d);
+    try {
+        parse_manifest(R"({"experiment": "e", "nodes": {"r": {"stage": "reader", "params": {"path": "no/such.png"}}}})", "m.json", "/tmp", reg);
+        FAIL() << "accepted";
+    } catch (const ManifestError& e) {
+        ASSERT_EQ(e.issues().size(), 1u);
+        EXPECT_EQ(e.issues()[0].pointer, "/nodes/r/params/path");
+        EXPECT_NE(e.issues()[0].message.find("source file not found: /tmp/no/such.png"), std::string::npos) << e.issues()[0].message;
+        EXPECT_NE(std::string(e.what()).find("m.json: /nodes/r/params/path: source file not found"), std::string::npos);
+    }
+}
+
+TEST(Manifest, UnreadableFileIsAManifestError) {
+    EXPECT_THROW(load_manifest("/nonexistent/manifest.json", registry()), ManifestError);
+}
+
+}  // namespace
+}  // namespace chromasweep::pipeline

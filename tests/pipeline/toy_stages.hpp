@@ -1,0 +1,27 @@
+// Toy stages for testing the engine: integers in, integers out.
+//   toy.constant {value, fail, sleep_ms}         -> Int
+//   toy.sum      inputs Int... {add, fail_if}     -> Int (sum of inputs + add; fails when it equals fail_if)
+//   toy.spin     input Int {iterations}           -> Int (CPU-bound busy loop, for scaling tests)
+//   toy.view     input Int {add}                  -> Int, not persisted (a view)
+// `version_suffix` lets a test bump every toy stage's version.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include "pipeline/stage.hpp"
+
+namespace chromasweep::testing {
+
+const pipeline::DataType& int_type();
+
+// How many times each toy stage ran, process-wide (for incremental tests).
+struct ToyCounters {
+    std::atomic<long> constant{0}, sum{0}, spin{0}, view{0};
+    void reset() { constant = sum = spin = view = 0; }
+};
+ToyCounters& toy_counters();
+
+void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_version = "1");
+
+}  // namespace chromasweep::testing
