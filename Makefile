@@ -4,7 +4,7 @@
 #   make build       Release build into build/ (build/chromasweep)
 #   make run         deps + build + the default example; prints where its results are
 #   make test        deps + build + every test (ctest), with its summary
-#   make bench       benchmarks, with the ratio tables of docs/benchmarks.md
+#   make bench       benchmarks, with the tables of docs/benchmarks.md
 #   make asan        ASan + UBSan build in build-asan/, running the tests
 #   make deps-optional  scikit-image and scikit-learn for the optional cross-checks
 #   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
@@ -56,6 +56,7 @@ test: deps build
 bench: deps build
 	@mkdir -p $(BUILD)/bench-results
 	/usr/bin/python3 scripts/bench_colour_report.py $(BUILD) --json $(BUILD)/bench-results/colour_convert.json
+	/usr/bin/python3 scripts/bench_pipeline_report.py $(BUILD)
 
 asan: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCHROMASWEEP_SANITIZE=ON -DCHROMASWEEP_BENCH=OFF

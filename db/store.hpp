@@ -107,6 +107,10 @@ public:
     void ensure_result_table(const std::string& name, const std::vector<std::pair<std::string, std::string>>& columns);
     // (Re)creates a view over the result tables; sql is the SELECT.
     void ensure_view(const std::string& name, const std::string& select_sql);
+    // <table>_by_experiment: a result table with experiment, node and coordinates.
+    void ensure_result_view(const std::string& table);
+    // job_overview: every job of every experiment with its status, reason and time.
+    void ensure_overview_view();
 
     // Removes jobs (and their artifacts and result rows) that no experiment
     // references. Returns the number of jobs removed.

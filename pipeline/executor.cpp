@@ -387,7 +387,11 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
 
     // Result tables exist before any row is written.
     for (const NodeSpec& node : plan.manifest->nodes)
-        if (node.stage->results) store.ensure_result_table(node.stage->results->name, node.stage->results->columns);
+        if (node.stage->results) {
+            store.ensure_result_table(node.stage->results->name, node.stage->results->columns);
+            store.ensure_result_view(node.stage->results->name);
+        }
+    store.ensure_overview_view();
 
     const auto states = store.job_states();
     const auto previous = store.membership(experiment_id);
@@ -395,9 +399,15 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
 
     std::vector<db::MembershipRow> rows;
     rows.reserve(plan.jobs.size());
-    for (const Job& job : plan.jobs)
+    bool same = previous.size() == plan.jobs.size();
+    for (const Job& job : plan.jobs) {
         rows.push_back({plan.node_of(job).name, coords_json(plan, job), job.key.hex(), plan.stage_of(job).name});
-    store.replace_membership(experiment_id, rows);
+        if (same) {
+            const auto it = previous.find(rows.back().node + '\n' + rows.back().coords);
+            same = it != previous.end() && it->second == rows.back().key;
+        }
+    }
+    if (!same) store.replace_membership(experiment_id, rows);  // unchanged on a plain rerun: no rewrite
     store.set_experiment_status(experiment_id, "running");
     const std::int64_t run_id = store.begin_run(experiment_id, opt.jobs, summary.planned);
 

@@ -36,7 +36,7 @@ ProgressReporter::~ProgressReporter() {
     cv_.notify_all();
     if (thread_.joinable()) {
         thread_.join();
-        if (mode_ == ProgressMode::Bar) print(true);
+        print(true);  // clears the bar; in plain mode, the last line
     }
 }
 

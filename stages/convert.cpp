@@ -23,7 +23,29 @@ void radix_sort(std::vector<std::uint32_t>& keys) {
 }
 
 constexpr std::uint32_t kMagic = 0x43435343;  // "CSCC"
-constexpr std::uint32_t kFormat = 1;
+// Format 2: entries as varint cell deltas (they are sorted), a label byte and
+// a varint count: about 3.5 bytes an entry instead of 9 (measured on the
+// example experiment: 108 kB a table in format 1, 37 kB in format 2).
+constexpr std::uint32_t kFormat = 2;
+
+void put_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
+    while (v >= 0x80) {
+        out.push_back(static_cast<std::uint8_t>(v | 0x80));
+        v >>= 7;
+    }
+    out.push_back(static_cast<std::uint8_t>(v));
+}
+
+std::uint64_t get_varint(std::span<const std::uint8_t> b, std::size_t& at) {
+    std::uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+        if (at >= b.size()) throw std::runtime_error("cell counts: truncated data");
+        const std::uint8_t byte = b[at++];
+        v |= static_cast<std::uint64_t>(byte & 0x7f) << shift;
+        if (!(byte & 0x80)) return v;
+    }
+    throw std::runtime_error("cell counts: malformed number");
+}
 
 template <class T>
 void put(std::vector<std::uint8_t>& out, const T& v) {
@@ -98,7 +120,7 @@ CellCounts convert_counts(const NormalisedImage& in, const ConvertParams& p) {
 
 std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
     std::vector<std::uint8_t> out;
-    out.reserve(64 + c.cells.size() * 9);
+    out.reserve(64 + c.cells.size() * 4);
     put(out, kMagic);
     put(out, kFormat);
     put(out, static_cast<std::int32_t>(c.space));
@@ -110,18 +132,20 @@ std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
     put(out, c.distinct_colours);
     put(out, c.singular_pixels);
     put(out, static_cast<std::uint64_t>(c.cells.size()));
-    const std::size_t at = out.size(), n = c.cells.size();
-    out.resize(at + 9 * n);
-    std::memcpy(out.data() + at, c.cells.data(), 4 * n);
-    std::memcpy(out.data() + at + 4 * n, c.labels.data(), n);
-    std::memcpy(out.data() + at + 5 * n, c.counts.data(), 4 * n);
+    std::uint32_t prev = 0;
+    for (std::size_t i = 0; i < c.cells.size(); ++i) {
+        put_varint(out, c.cells[i] - prev);
+        prev = c.cells[i];
+        out.push_back(c.labels[i]);
+        put_varint(out, c.counts[i]);
+    }
     return out;
 }
 
 CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes) {
     std::size_t at = 0;
     if (get<std::uint32_t>(bytes, at) != kMagic || get<std::uint32_t>(bytes, at) != kFormat)
-        throw std::runtime_error("cell counts: not a chromasweep cell table (format 1)");
+        throw std::runtime_error("cell counts: not a chromasweep cell table (format 2)");
     CellCounts c;
     c.space = static_cast<Space>(get<std::int32_t>(bytes, at));
     c.normalised = get<std::int32_t>(bytes, at) != 0;
@@ -132,13 +156,19 @@ CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes) {
     c.distinct_colours = get<std::uint64_t>(bytes, at);
     c.singular_pixels = get<std::uint64_t>(bytes, at);
     const auto n = get<std::uint64_t>(bytes, at);
-    if (at + n * 9 != bytes.size()) throw std::runtime_error("cell counts: size does not match its entry count");
+    if (n > bytes.size()) throw std::runtime_error("cell counts: entry count larger than the data");
     c.cells.resize(n);
     c.labels.resize(n);
     c.counts.resize(n);
-    std::memcpy(c.cells.data(), bytes.data() + at, 4 * n);
-    std::memcpy(c.labels.data(), bytes.data() + at + 4 * n, n);
-    std::memcpy(c.counts.data(), bytes.data() + at + 5 * n, 4 * n);
+    std::uint64_t cell = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        cell += get_varint(bytes, at);
+        if (at >= bytes.size()) throw std::runtime_error("cell counts: truncated data");
+        c.cells[i] = static_cast<std::uint32_t>(cell);
+        c.labels[i] = bytes[at++];
+        c.counts[i] = static_cast<std::uint32_t>(get_varint(bytes, at));
+    }
+    if (at != bytes.size()) throw std::runtime_error("cell counts: trailing bytes");
     return c;
 }
 

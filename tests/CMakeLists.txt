@@ -47,3 +47,10 @@ add_test(NAME cli.colour_binary
 add_test(NAME optional.skimage_colour
   COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_skimage.py" "$<TARGET_FILE:chromasweep>")
 set_tests_properties(optional.skimage_colour PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The committed manifest schema is what the stages say it is.
+add_test(NAME experiments.schema_is_current
+  COMMAND bash -c "diff <($<TARGET_FILE:chromasweep> stages --schema) ${PROJECT_SOURCE_DIR}/experiments/manifest.schema.json && echo schema current")
+# Every manifest in experiments/ is valid and plans.
+add_test(NAME experiments.manifests_plan
+  COMMAND bash -c "set -e; for m in ${PROJECT_SOURCE_DIR}/experiments/*.json; do case $m in *.schema.json) continue;; esac; $<TARGET_FILE:chromasweep> plan $m --db /nonexistent/plan-only.sqlite | tail -1; done")

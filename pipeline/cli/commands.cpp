@@ -14,6 +14,7 @@
 #include "db/lock.hpp"
 #include "db/store.hpp"
 #include "pipeline/cli/colour_command.hpp"
+#include "pipeline/cli/stages_command.hpp"
 #include "pipeline/executor.hpp"
 #include "pipeline/manifest.hpp"
 #include "pipeline/plan.hpp"
@@ -425,6 +426,10 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     query->add_option("--format", format, "csv | table | json")->check(CLI::IsMember({"csv", "table", "json"}))->capture_default_str();
     add_common(query, common, false, true);
 
+    bool schema = false;
+    auto* stages = app.add_subcommand("stages", "List the stages with their inputs, outputs and parameters");
+    stages->add_flag("--schema", schema, "Print the manifest JSON Schema instead");
+
     auto* gc = app.add_subcommand("gc", "Remove jobs and artifacts no experiment references");
     gc->add_flag("--vacuum", vacuum, "Also compact the database file");
     add_common(gc, common, false, true);
@@ -457,6 +462,11 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (status->parsed()) return cmd_status(common);
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common);
+        if (stages->parsed()) {
+            if (schema) std::cout << manifest_schema(registry).dump(2) << '\n';
+            else print_stages(registry, std::cout);
+            return 0;
+        }
     } catch (const ManifestError& e) {
         print_manifest_error(e);
         return kBadInput;

@@ -95,7 +95,7 @@ StageDef normalise_stage() {
 StageDef convert_stage() {
     StageDef d;
     d.name = "convert";
-    d.version = "1";
+    d.version = "2";  // 2: compact cell-table encoding
     d.doc = "Joint counts of (colour cell, label) in one space at the finest bin count";
     d.params = {
         {"space", ParamType::Choice, Json(), 0, 0, space_names(), true, "colour space (case-insensitive)"},

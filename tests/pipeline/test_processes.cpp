@@ -238,3 +238,31 @@ TEST_F(Processes, GcRemovesOnlyUnreferencedJobs) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Processes, ProgressPrintsPlainLinesWhenNotATerminalAndNothingWhenQuiet) {
+    const std::string db = (dir_ / "p.sqlite").string();
+    const Output lines = run({"submit", manifest(), "--db", db, "--progress", "lines"}, dir_);
+    EXPECT_EQ(lines.status, 0);
+    EXPECT_NE(lines.err.find("progress: 240/240 jobs"), std::string::npos) << lines.err;
+    EXPECT_NE(lines.out.find("sweep: executed 240, cached 0, failed 0, skipped 0"), std::string::npos) << lines.out;
+    const Output quiet = run({"submit", manifest(), "--db", (dir_ / "q.sqlite").string(), "--quiet"}, dir_);
+    EXPECT_EQ(quiet.err, "");
+    EXPECT_NE(quiet.out.find("executed 240"), std::string::npos);
+}
+
+TEST_F(Processes, StatusShowsPerStageCountsAndTheViewsExist) {
+    const std::string db = (dir_ / "s.sqlite").string();
+    ASSERT_EQ(run({"submit", manifest(), "--db", db, "--quiet"}, dir_).status, 0);
+    const Output st = run({"status", "--db", db}, dir_);
+    EXPECT_NE(st.out.find("experiment sweep: complete"), std::string::npos) << st.out;
+    EXPECT_NE(st.out.find("last run"), std::string::npos);
+    EXPECT_NE(st.out.find("toy.spin"), std::string::npos);
+    const Output v = run({"query", "--db", db, "SELECT count(*) FROM toy_results_by_experiment WHERE experiment='sweep'"}, dir_);
+    EXPECT_EQ(v.out, "count(*)\n120\n");
+    const Output o = run({"query", "--db", db, "SELECT status, count(*) FROM job_overview GROUP BY status"}, dir_);
+    EXPECT_EQ(o.out, "status,count(*)\ndone,240\n");
+}
+
+}  // namespace
