@@ -108,6 +108,13 @@ Manifest manifest_from_row(const db::ExperimentRow& row, const pipeline::StageRe
     return pipeline::parse_manifest(row.manifest, row.manifest_path, row.base_dir, reg);
 }
 
+// Commands on an existing database say so when it is missing, and never create one.
+bool database_exists(const std::string& path) {
+    if (fs::exists(path)) return true;
+    std::cerr << "chromasweep: no database at '" << path << "'\n";
+    return false;
+}
+
 std::string resolve_db(const Common& c, const Manifest* m) {
     if (!c.db.empty()) return c.db;
     return m ? m->database : std::string();
@@ -178,10 +185,7 @@ int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline:
 // ---- resume / worker ------------------------------------------------------
 
 int cmd_resume(const std::string& experiment, const Common& c, const pipeline::StageRegistry& reg) {
-    if (!fs::exists(c.db)) {
-        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
-        return kBadInput;
-    }
+    if (!database_exists(c.db)) return kBadInput;
     auto lock = lock_db(c.db, "resume", c.wait);
     if (!lock) return kBusy;
     db::Store store(c.db);
@@ -206,10 +210,7 @@ int cmd_resume(const std::string& experiment, const Common& c, const pipeline::S
 }
 
 int cmd_worker(const Common& c, const pipeline::StageRegistry& reg) {
-    if (!fs::exists(c.db)) {
-        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
-        return kBadInput;
-    }
+    if (!database_exists(c.db)) return kBadInput;
     auto lock = lock_db(c.db, "worker", c.wait);
     if (!lock) return kBusy;
     db::Store store(c.db);
@@ -233,10 +234,7 @@ int cmd_worker(const Common& c, const pipeline::StageRegistry& reg) {
 // ---- status ---------------------------------------------------------------
 
 int cmd_status(const Common& c) {
-    if (!fs::exists(c.db)) {
-        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
-        return kBadInput;
-    }
+    if (!database_exists(c.db)) return kBadInput;
     db::Store store(c.db, db::Store::Mode::ReadOnly);
     const auto exps = store.experiments();
     if (exps.empty()) std::cout << "no experiments in " << c.db << '\n';
@@ -292,10 +290,7 @@ std::string csv_escape(const std::string& s) {
 }
 
 int cmd_query(const std::string& sql, const std::string& format, const Common& c) {
-    if (!fs::exists(c.db)) {
-        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
-        return kBadInput;
-    }
+    if (!database_exists(c.db)) return kBadInput;
     db::OpenOptions ro;
     ro.read_only = true;
     db::Database dbh(c.db, ro);  // read-only: a query never changes results
@@ -353,10 +348,7 @@ int cmd_query(const std::string& sql, const std::string& format, const Common& c
 // ---- gc -------------------------------------------------------------------
 
 int cmd_gc(bool vacuum, const Common& c) {
-    if (!fs::exists(c.db)) {
-        std::cerr << "chromasweep: no database at '" << c.db << "'\n";
-        return kBadInput;
-    }
+    if (!database_exists(c.db)) return kBadInput;
     auto lock = lock_db(c.db, "gc", c.wait);
     if (!lock) return kBusy;
     db::Store store(c.db);

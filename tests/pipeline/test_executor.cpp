@@ -6,6 +6,7 @@
 
 #include "db/store.hpp"
 #include "pipeline/executor.hpp"
+#include "temp_dir.hpp"
 #include "toy_stages.hpp"
 
 namespace chromasweep::pipeline {
@@ -17,16 +18,12 @@ namespace fs = std::filesystem;
 class Executor : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() / ("chromasweep_exec_" + std::to_string(::getpid()) + "_" +
-                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
+        tmp_ = std::make_unique<testing::TempDir>("chromasweep_exec");
+        dir_ = tmp_->path();
         testing::register_toy_stages(reg_);
         testing::register_toy_stages(reg_v2_, "2");
         testing::toy_counters().reset();
     }
-    void TearDown() override { fs::remove_all(dir_); }
-
     std::string db_path() const { return (dir_ / "r.sqlite").string(); }
 
     RunSummary run(const std::string& text, int jobs = 2, bool fail_fast = false, const StageRegistry* reg = nullptr,
@@ -58,6 +55,7 @@ protected:
         return st.step() ? st.column_text(0) : "";
     }
 
+    std::unique_ptr<testing::TempDir> tmp_;
     fs::path dir_;
     StageRegistry reg_, reg_v2_;
     std::ostringstream log_;

@@ -141,16 +141,9 @@ TEST(Manifest, ReportsEveryProblemNotJustTheFirst) {
 
 TEST(Manifest, MissingSourceFileIsNamed) {
     StageRegistry reg;
-    StageDef d;
-    d.name = "reader";
-    d.version = "1";
-    d.params = {{"path", ParamType::Path, Json(), 0, 0, {}, false, "a file"}};
-    d.output = &testing::int_type();
-    d.parse = [](const Json&) -> std::any { return 0; };
-    d.run = [](const std::any&, std::span<const Value>, const JobContext&) { return make_value<std::int64_t>(0, testing::int_type()); };
-    reg.add(d);
+    reg.add(testing::path_reader_stage());
     try {
-        parse_manifest(R"({"experiment": "e", "nodes": {"r": {"stage": "reader", "params": {"path": "no/such.png"}}}})", "m.json", "/tmp", reg);
+        parse_manifest(R"({"experiment": "e", "nodes": {"r": {"stage": "toy.reader", "params": {"path": "no/such.png"}}}})", "m.json", "/tmp", reg);
         FAIL() << "accepted";
     } catch (const ManifestError& e) {
         ASSERT_EQ(e.issues().size(), 1u);

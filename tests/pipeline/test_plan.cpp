@@ -139,21 +139,14 @@ TEST(Plan, VersionBumpChangesThatStageAndDownstreamNotUpstream) {
 
 TEST(Plan, SourceFilesCountByContentNotPath) {
     StageRegistry reg;
-    StageDef d;
-    d.name = "reader";
-    d.version = "1";
-    d.params = {{"path", ParamType::Path, Json(), 0, 0, {}, false, "a file"}};
-    d.output = &testing::int_type();
-    d.parse = [](const Json&) -> std::any { return 0; };
-    d.run = [](const std::any&, std::span<const Value>, const JobContext&) { return make_value<std::int64_t>(0, testing::int_type()); };
-    reg.add(d);
+    reg.add(testing::path_reader_stage());
     const auto dir = std::filesystem::temp_directory_path() / "chromasweep_plan_source";
     std::filesystem::create_directories(dir);
     auto write = [&](const char* name, const char* text) { std::ofstream(dir / name) << text; };
     write("one.txt", "same bytes");
     write("two.txt", "same bytes");
     auto key = [&](const char* file) {
-        const std::string m = std::string(R"({"experiment": "e", "nodes": {"r": {"stage": "reader", "params": {"path": ")") + file + "\"}}}}";
+        const std::string m = std::string(R"({"experiment": "e", "nodes": {"r": {"stage": "toy.reader", "params": {"path": ")") + file + "\"}}}}";
         return plan_of(m, reg).plan.jobs[0].key;  // relative to /tmp? no: absolute below
     };
     const std::string one = (dir / "one.txt").string(), two = (dir / "two.txt").string();

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "db/sqlite.hpp"
+#include "temp_dir.hpp"
 
 extern char** environ;
 
@@ -68,10 +69,8 @@ Output run(const std::vector<std::string>& args, const fs::path& dir) {
 class Processes : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() / ("chromasweep_proc_" + std::to_string(::getpid()) + "_" +
-                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
+        tmp_ = std::make_unique<chromasweep::testing::TempDir>("chromasweep_proc");
+        dir_ = tmp_->path();
         // 60 constants that each take 5 ms, 60 sums, 60 spins: about half a second on two threads.
         std::ofstream(dir_ / "m.json") << R"({"experiment": "sweep", "nodes": {
             "a": {"stage": "toy.constant", "params": {"sleep_ms": 5},
@@ -80,7 +79,6 @@ protected:
             "c": {"stage": "toy.spin", "inputs": ["b"], "params": {"iterations": 20000}},
             "d": {"stage": "toy.sum", "inputs": ["c", "b"]}}})";
     }
-    void TearDown() override { fs::remove_all(dir_); }
     static std::string values() {
         std::string s;
         for (int i = 1; i <= 60; ++i) s += (i > 1 ? ", " : "") + std::to_string(i);
@@ -94,6 +92,7 @@ protected:
                    dir_)
             .out;
     }
+    std::unique_ptr<chromasweep::testing::TempDir> tmp_;
     fs::path dir_;
 };
 

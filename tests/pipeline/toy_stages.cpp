@@ -119,4 +119,17 @@ void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_ve
     reg.add(std::move(view));
 }
 
+pipeline::StageDef path_reader_stage() {
+    StageDef d;
+    d.name = "toy.reader";
+    d.version = "1";
+    d.params = {{"path", ParamType::Path, Json(), 0, 0, {}, false, "a file"}};
+    d.output = &int_type();
+    d.parse = [](const Json&) -> std::any { return 0; };
+    d.run = [](const std::any&, std::span<const Value>, const pipeline::JobContext&) {
+        return pipeline::make_value<std::int64_t>(0, int_type());
+    };
+    return d;
+}
+
 }  // namespace chromasweep::testing

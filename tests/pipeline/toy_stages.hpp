@@ -24,4 +24,7 @@ ToyCounters& toy_counters();
 
 void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_version = "1");
 
+// toy.reader {path}: a stage with a source-file parameter (for key and validation tests).
+pipeline::StageDef path_reader_stage();
+
 }  // namespace chromasweep::testing
