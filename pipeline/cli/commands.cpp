@@ -84,6 +84,11 @@ std::optional<db::WriterLock> lock_db(const std::string& path, const std::string
     return db::WriterLock::acquire(path, what);
 }
 
+int stopped_before_start() {
+    std::cerr << "chromasweep: stopped before anything was run\n";
+    return kInterrupted;
+}
+
 int exit_status(const pipeline::RunSummary& s) {
     if (s.status == "interrupted") return kInterrupted;
     return s.status == "complete" ? 0 : 1;
@@ -92,6 +97,7 @@ int exit_status(const pipeline::RunSummary& s) {
 // Plans and runs one experiment whose row exists; prints the outcome.
 int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c) {
     const pipeline::Plan plan = pipeline::make_plan(m);
+    if (g_stop) return stopped_before_start();
     if (!c.quiet)
         std::cerr << "chromasweep: experiment " << m.experiment << ": " << plan.jobs.size() << " jobs, --jobs " << c.jobs << ", database "
                   << store.path() << '\n';
@@ -123,8 +129,10 @@ std::string resolve_db(const Common& c, const Manifest* m) {
 // ---- submit ---------------------------------------------------------------
 
 int cmd_submit(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg) {
+    install_signal_handlers();  // first: a stop request before the run must also be clean
     const Manifest m = pipeline::load_manifest(path, reg);
     pipeline::make_plan(m);  // every error before anything is written
+    if (g_stop) return stopped_before_start();
     const std::string dbp = resolve_db(c, &m);
     if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
     auto lock = lock_db(dbp, std::string(queue ? "submit --queue " : "submit ") + m.experiment, c.wait);
@@ -136,7 +144,6 @@ int cmd_submit(const std::string& path, bool queue, const Common& c, const pipel
         std::cout << "queued experiment " << m.experiment << " in " << dbp << "; run it with: chromasweep worker --db " << dbp << '\n';
         return 0;
     }
-    install_signal_handlers();
     return run_experiment(m, store, row, c);
 }
 
@@ -186,10 +193,10 @@ int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline:
 
 int cmd_resume(const std::string& experiment, const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
+    install_signal_handlers();
     auto lock = lock_db(c.db, "resume", c.wait);
     if (!lock) return kBusy;
     db::Store store(c.db);
-    install_signal_handlers();
     int status = 0, ran = 0;
     for (const auto& row : store.experiments()) {
         const bool unfinished = row.status == "running" || row.status == "interrupted";
@@ -211,10 +218,10 @@ int cmd_resume(const std::string& experiment, const Common& c, const pipeline::S
 
 int cmd_worker(const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
+    install_signal_handlers();
     auto lock = lock_db(c.db, "worker", c.wait);
     if (!lock) return kBusy;
     db::Store store(c.db);
-    install_signal_handlers();
     int status = 0, ran = 0;
     while (!g_stop) {
         std::optional<db::ExperimentRow> next;

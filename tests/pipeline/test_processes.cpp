@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -85,6 +86,11 @@ protected:
         return s;
     }
     std::string manifest() const { return (dir_ / "m.json").string(); }
+    int done_jobs(const std::string& db) {
+        if (!fs::exists(db)) return 0;
+        const Output o = run({"query", "--db", db, "SELECT count(*) FROM jobs WHERE status='done'"}, dir_);
+        return o.status == 0 ? std::stoi(o.out.substr(o.out.find('\n') + 1)) : 0;
+    }
     std::string results_of(const std::string& db) {
         return run({"query", "--db", db,
                     "SELECT ej.node, ej.coords, r.value FROM experiment_jobs ej JOIN toy_results r ON r.job_key = ej.job_key "
@@ -262,6 +268,51 @@ TEST_F(Processes, StatusShowsPerStageCountsAndTheViewsExist) {
     EXPECT_EQ(v.out, "count(*)\n120\n");
     const Output o = run({"query", "--db", db, "SELECT status, count(*) FROM job_overview GROUP BY status"}, dir_);
     EXPECT_EQ(o.out, "status,count(*)\ndone,240\n");
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Processes, SigintOrSigtermStopsCleanlyAndResumeFinishes) {
+    // 40 jobs of 50 ms on two threads: a second of work to interrupt.
+    const std::string slow = (dir_ / "slow.json").string();
+    std::ofstream(slow) << R"({"experiment": "sweep", "nodes": {"a": {"stage": "toy.constant", "params": {"sleep_ms": 50},
+        "sweep": {"value": [1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,27,28,29,30,31,32,33,34,35,36,37,38,39,40]}}}})";
+    for (const int sig : {SIGINT, SIGTERM}) {
+        const std::string db = (dir_ / ("sig" + std::to_string(sig) + ".sqlite")).string();
+        const std::string out = (dir_ / "sig.txt").string();
+        const pid_t pid = spawn({kToy, "submit", slow, "--db", db, "--quiet"}, out);
+        // Signal once some jobs are done (not after a fixed time: sanitizer builds start slowly).
+        for (int i = 0; i < 400 && done_jobs(db) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+        ASSERT_GT(done_jobs(db), 0);
+        kill(pid, sig);
+        EXPECT_EQ(wait_status(pid), 130) << "signal " << sig;
+        EXPECT_NE(slurp(out + ".err").find("interrupted; finished work is kept"), std::string::npos) << slurp(out + ".err");
+        EXPECT_NE(slurp(out).find("(interrupted)"), std::string::npos) << slurp(out);
+        EXPECT_NE(run({"status", "--db", db}, dir_).out.find("experiment sweep: interrupted"), std::string::npos);
+        const Output r = run({"resume", "--db", db, "--quiet"}, dir_);
+        EXPECT_EQ(r.status, 0) << r.err;
+        EXPECT_NE(run({"status", "--db", db}, dir_).out.find("experiment sweep: complete"), std::string::npos);
+    }
+}
+
+TEST_F(Processes, TheExampleExperimentKilledAndResumedMatchesACleanRun) {
+    const std::string example = std::string(CHROMASWEEP_SOURCE_DIR) + "/experiments/colour-tables.json";
+    const std::string sql = "SELECT node, coords, space, normalised, pixels, distinct_colours, cells FROM convert_summary_by_experiment "
+                            "ORDER BY node, coords";
+    const std::string clean = (dir_ / "clean.sqlite").string(), killed = (dir_ / "killed.sqlite").string();
+    ASSERT_EQ(run({"submit", example, "--db", clean, "--quiet"}, dir_).status, 0);
+    const std::string want = run({"query", "--db", clean, sql}, dir_).out;
+    ASSERT_GT(std::count(want.begin(), want.end(), '\n'), 336);
+    const pid_t pid = spawn({kToy, "submit", example, "--db", killed, "--quiet"}, (dir_ / "k.txt").string());
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    kill(pid, SIGKILL);
+    wait_status(pid);
+    const Output r = run({"resume", "--db", killed, "--quiet"}, dir_);
+    EXPECT_EQ(r.status, 0) << r.err << r.out;
+    EXPECT_EQ(run({"query", "--db", killed, sql}, dir_).out, want);
+    EXPECT_EQ(run({"query", "--db", killed, "PRAGMA integrity_check"}, dir_).out, "integrity_check\nok\n");
 }
 
 }  // namespace
