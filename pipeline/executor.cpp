@@ -185,7 +185,9 @@ Value Execution::obtain(std::uint32_t j) {
     if (s.value.data) return s.value;
     const Job& job = plan_.jobs[j];
     const StageDef& st = plan_.stage_of(job);
-    if (dec_[j].run) return s.value = compute(j);  // not reached: producers run first
+    // A job that runs has set its value before its consumers start; only the
+    // repair of a corrupt artifact upstream can ask sooner, and then it is computed here.
+    if (dec_[j].run) return s.value = compute(j);
     if (!st.persist) {
         ++rebuilt_;  // a view: rebuilt from its inputs, never stored
         return s.value = compute(j);

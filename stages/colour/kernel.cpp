@@ -15,7 +15,6 @@ const KernelTables& kernel_tables() {
         static std::vector<float> ratio(766 * 256, 0.0f);
         KernelTables t{};
         for (int v = 0; v < 256; ++v) {
-            t.unit[v] = static_cast<float>(v / 255.0);
             t.linear[v] = static_cast<float>(srgb_to_linear(v / 255.0));
         }
         for (int s = 1; s <= 765; ++s)

@@ -86,6 +86,16 @@ protected:
         return s;
     }
     std::string manifest() const { return (dir_ / "m.json").string(); }
+    // 200 jobs of 25 ms on two threads: 2.5 s of work, long enough that a
+    // signal or a second process lands while it runs, even under a sanitizer.
+    std::string slow_manifest() const {
+        const std::string path = (dir_ / "slow.json").string();
+        std::string values;
+        for (int i = 1; i <= 200; ++i) values += (i > 1 ? "," : "") + std::to_string(i);
+        std::ofstream(path) << R"({"experiment": "sweep", "nodes": {"a": {"stage": "toy.constant", "params": {"sleep_ms": 25},
+            "sweep": {"value": [)" << values << "]}}}}";
+        return path;
+    }
     int done_jobs(const std::string& db) {
         if (!fs::exists(db)) return 0;
         const Output o = run({"query", "--db", db, "SELECT count(*) FROM jobs WHERE status='done'"}, dir_);
@@ -154,16 +164,19 @@ TEST_F(Processes, ResubmittingAKilledSweepAlsoCompletesIt) {
 
 TEST_F(Processes, SecondWriterRefusesClearlyOrWaitsWithWait) {
     const std::string db = (dir_ / "r.sqlite").string();
-    const pid_t first = spawn({kToy, "submit", manifest(), "--db", db, "--quiet"}, (dir_ / "first.txt").string());
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    const Output refused = run({"submit", manifest(), "--db", db, "--quiet"}, dir_);
+    const std::string slow = slow_manifest();
+    const pid_t first = spawn({kToy, "submit", slow, "--db", db, "--quiet"}, (dir_ / "first.txt").string());
+    // Until the first process holds the lock (it writes its pid into the lock file).
+    for (int i = 0; i < 400 && slurp(db + ".lock").find("pid " + std::to_string(first)) == std::string::npos; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const Output refused = run({"submit", slow, "--db", db, "--quiet"}, dir_);
     EXPECT_EQ(refused.status, 3) << refused.err;
     EXPECT_NE(refused.err.find("is in use by pid " + std::to_string(first)), std::string::npos) << refused.err;
     EXPECT_NE(refused.err.find("--wait"), std::string::npos);
-    const Output waited = run({"submit", manifest(), "--db", db, "--quiet", "--wait"}, dir_);
+    const Output waited = run({"submit", slow, "--db", db, "--quiet", "--wait"}, dir_);
     EXPECT_EQ(waited.status, 0) << waited.err;
     EXPECT_EQ(wait_status(first), 0);
-    EXPECT_NE(waited.out.find("executed 0, cached 240"), std::string::npos) << waited.out;
+    EXPECT_NE(waited.out.find("executed 0, cached 200"), std::string::npos) << waited.out;
     // Readers never wait: status and query work while nobody writes, and the data is whole.
     EXPECT_EQ(run({"query", "--db", db, "PRAGMA integrity_check"}, dir_).out, "integrity_check\nok\n");
 }
@@ -275,10 +288,7 @@ TEST_F(Processes, StatusShowsPerStageCountsAndTheViewsExist) {
 namespace {
 
 TEST_F(Processes, SigintOrSigtermStopsCleanlyAndResumeFinishes) {
-    // 40 jobs of 50 ms on two threads: a second of work to interrupt.
-    const std::string slow = (dir_ / "slow.json").string();
-    std::ofstream(slow) << R"({"experiment": "sweep", "nodes": {"a": {"stage": "toy.constant", "params": {"sleep_ms": 50},
-        "sweep": {"value": [1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,27,28,29,30,31,32,33,34,35,36,37,38,39,40]}}}})";
+    const std::string slow = slow_manifest();
     for (const int sig : {SIGINT, SIGTERM}) {
         const std::string db = (dir_ / ("sig" + std::to_string(sig) + ".sqlite")).string();
         const std::string out = (dir_ / "sig.txt").string();
@@ -309,7 +319,10 @@ TEST_F(Processes, TheExampleExperimentKilledAndResumedMatchesACleanRun) {
     std::this_thread::sleep_for(std::chrono::milliseconds(800));
     kill(pid, SIGKILL);
     wait_status(pid);
-    const Output r = run({"resume", "--db", killed, "--quiet"}, dir_);
+    // Resume; or, if the kill came before the experiment was recorded, run the manifest again.
+    const Output exp = run({"query", "--db", killed, "SELECT count(*) FROM experiments"}, dir_);
+    const bool recorded = exp.status == 0 && exp.out == "count(*)\n1\n";
+    const Output r = recorded ? run({"resume", "--db", killed, "--quiet"}, dir_) : run({"submit", example, "--db", killed, "--quiet"}, dir_);
     EXPECT_EQ(r.status, 0) << r.err << r.out;
     EXPECT_EQ(run({"query", "--db", killed, sql}, dir_).out, want);
     EXPECT_EQ(run({"query", "--db", killed, "PRAGMA integrity_check"}, dir_).out, "integrity_check\nok\n");

@@ -10,7 +10,6 @@
 namespace chromasweep::detail {
 
 struct KernelTables {
-    float unit[256];    // v / 255
     float linear[256];  // srgb_to_linear(v / 255)
     // srgb_to_linear(v / s) for the normalised input, at [s * 256 + v], s in 1..765.
     const float* linear_ratio;
