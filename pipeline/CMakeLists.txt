@@ -18,7 +18,8 @@ add_library(chromasweep_cli STATIC
   cli/colour_command.cpp
   cli/stage_table.cpp
   cli/commands.cpp
-  cli/stages_command.cpp)
+  cli/stages_command.cpp
+  cli/scene_json.cpp)
 target_link_libraries(chromasweep_cli
   PUBLIC chromasweep_pipeline chromasweep_stages CLI11::CLI11
   PRIVATE chromasweep_warnings)

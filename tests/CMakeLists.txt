@@ -23,6 +23,8 @@ chromasweep_test(test_colour
     stages/test_convert.cpp
   LIBS chromasweep_stages)
 
+chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp LIBS chromasweep_stages)
+
 chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp LIBS chromasweep_db)
 
 # The engine, with toy stages; and the real command line with them, for the
@@ -55,3 +57,5 @@ add_test(NAME experiments.schema_is_current
 # Every manifest in experiments/ is valid and plans.
 add_test(NAME experiments.manifests_plan
   COMMAND bash -c "set -e; for m in ${PROJECT_SOURCE_DIR}/experiments/*.json; do case $m in *.schema.json) continue;; esac; $<TARGET_FILE:chromasweep> plan $m --db /nonexistent/plan-only.sqlite | tail -1; done")
+add_test(NAME cli.render_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/render_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -14,7 +15,12 @@
 #include "db/lock.hpp"
 #include "db/store.hpp"
 #include "pipeline/cli/colour_command.hpp"
+#include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/stages_command.hpp"
+#include "stages/render/renderer.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include "pipeline/executor.hpp"
 #include "pipeline/manifest.hpp"
 #include "pipeline/plan.hpp"
@@ -368,6 +374,29 @@ int cmd_gc(bool vacuum, const Common& c) {
     return 0;
 }
 
+// ---- render ---------------------------------------------------------------
+
+int cmd_render(const std::string& scene_path, const std::string& out, const std::string& labels, const std::string& depth, int supersample,
+               bool no_shadows) {
+    const render::Scene scene = load_scene(scene_path);
+    render::RenderOptions o;
+    o.supersample = supersample;
+    o.shadows = !no_shadows;
+    o.depth = !depth.empty();
+    const auto t0 = std::chrono::steady_clock::now();
+    const render::Rendered r = render::render_scene(scene, o);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cv::Mat bgr;
+    cv::cvtColor(r.image.rgb, bgr, cv::COLOR_RGB2BGR);
+    if (!cv::imwrite(out, bgr)) throw std::runtime_error("cannot write '" + out + "'");
+    if (!labels.empty() && !cv::imwrite(labels, r.image.labels)) throw std::runtime_error("cannot write '" + labels + "'");
+    if (!depth.empty() && !cv::imwrite(depth, r.depth))
+        throw std::runtime_error("cannot write '" + depth + "' (this OpenCV may lack the format; try .tiff)");
+    std::cout << "rendered " << scene.camera.width << "x" << scene.camera.height << ", " << r.rays << " rays in " << std::fixed
+              << std::setprecision(3) << secs << " s -> " << out << '\n';
+    return 0;
+}
+
 void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db) {
     auto* db = cmd->add_option("--db", c.db, needs_db ? "Database file" : "Database file (overrides the manifest's)");
     if (needs_db) db->required();
@@ -425,6 +454,17 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     query->add_option("--format", format, "csv | table | json")->check(CLI::IsMember({"csv", "table", "json"}))->capture_default_str();
     add_common(query, common, false, true);
 
+    std::string scene_path, render_out, render_labels, render_depth;
+    int supersample = 1;
+    bool no_shadows = false;
+    auto* rend = app.add_subcommand("render", "Render one scene (JSON, docs/scenes.md) to an sRGB image and a label mask");
+    rend->add_option("--scene", scene_path, "Scene file")->required();
+    rend->add_option("--out", render_out, "Image (PNG)")->required();
+    rend->add_option("--labels", render_labels, "Label mask (8-bit PNG: 0 background, 1..12 colour groups)");
+    rend->add_option("--depth", render_depth, "Depth along the centre ray, metres (32-bit float; .exr or .tiff)");
+    rend->add_option("--supersample", supersample, "n x n colour samples a pixel")->check(CLI::Range(1, 16))->capture_default_str();
+    rend->add_flag("--no-shadows", no_shadows, "Skip shadow rays");
+
     bool schema = false;
     auto* stages = app.add_subcommand("stages", "List the stages with their inputs, outputs and parameters");
     stages->add_flag("--schema", schema, "Print the manifest JSON Schema instead");
@@ -461,6 +501,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (status->parsed()) return cmd_status(common);
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common);
+        if (rend->parsed()) return cmd_render(scene_path, render_out, render_labels, render_depth, supersample, no_shadows);
         if (stages->parsed()) {
             if (schema) std::cout << manifest_schema(registry).dump(2) << '\n';
             else print_stages(registry, std::cout);

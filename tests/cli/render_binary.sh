@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# build/chromasweep render: writes the image, labels and depth; bad scenes exit 2 naming the pointer.
+set -u
+bin=$1
+src=$2
+d=$(mktemp -d)
+trap 'rm -rf "$d"' EXIT
+fail=0
+check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+"$bin" render --scene "$src/experiments/scenes/study-spheres.json" --out "$d/i.png" --labels "$d/l.png" --depth "$d/z.tiff" > "$d/out" 2>&1
+check "render exits 0" "[ $? = 0 ]"
+check "image, labels and depth written" "[ -s $d/i.png ] && [ -s $d/l.png ] && [ -s $d/z.tiff ]"
+check "reports its rays" "grep -q 'rays in' $d/out"
+echo '{"primitives": [{"shape": "sphere", "colour": "purple"}]}' > "$d/bad.json"
+out=$("$bin" render --scene "$d/bad.json" --out "$d/x.png" 2>&1); st=$?
+check "bad colour exits 2" "[ $st = 2 ]"
+check "bad colour names the pointer" "[[ \"$out\" == *'/primitives/0/colour: unknown colour group'* ]]"
+out=$("$bin" render --scene "$d/none.json" --out "$d/x.png" 2>&1); st=$?
+check "missing scene exits 2" "[ $st = 2 ] && [[ \"$out\" == *'cannot read the scene file'* ]]"
+check "nothing written on error" "[ ! -e $d/x.png ]"
+exit $fail

@@ -1,0 +1,245 @@
+// The renderer against geometry worked out independently: analytic ray
+// intersections in double precision for spheres, boxes, cylinders and the
+// ground, and analytic shadows.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "stages/render/renderer.hpp"
+
+namespace chromasweep::render {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Nearest t > 0 where o + t d meets the primitive, or inf.
+double intersect(const Primitive& p, const Vec3& o, const Vec3& d) {
+    switch (p.shape) {
+        case Shape::Sphere: {
+            const Vec3 oc = sub(o, p.position);
+            const double b = dot(oc, d), c = dot(oc, oc) - p.size[0] * p.size[0], disc = b * b - c;
+            if (disc < 0) return kInf;
+            const double t = -b - std::sqrt(disc);
+            return t > 0 ? t : kInf;
+        }
+        case Shape::Box: {
+            const double a = -p.yaw_deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
+            const Vec3 ol = sub(o, p.position);
+            const Vec3 lo{c * ol[0] + s * ol[2], ol[1], -s * ol[0] + c * ol[2]}, ld{c * d[0] + s * d[2], d[1], -s * d[0] + c * d[2]};
+            double t0 = 0, t1 = kInf;
+            for (int k = 0; k < 3; ++k) {
+                double ta = (-p.size[k] - lo[k]) / ld[k], tb = (p.size[k] - lo[k]) / ld[k];
+                if (ta > tb) std::swap(ta, tb);
+                t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+            }
+            return t0 <= t1 && t0 > 0 ? t0 : kInf;
+        }
+        case Shape::Cylinder: {
+            const double r = p.size[0], h = p.size[1];
+            const double ox = o[0] - p.position[0], oz = o[2] - p.position[2];
+            double best = kInf;
+            const double A = d[0] * d[0] + d[2] * d[2], B = ox * d[0] + oz * d[2], C = ox * ox + oz * oz - r * r;
+            if (A > 0 && B * B - A * C >= 0) {
+                const double t = (-B - std::sqrt(B * B - A * C)) / A;
+                const double y = o[1] + t * d[1] - p.position[1];
+                if (t > 0 && std::abs(y) <= h) best = t;
+            }
+            for (double cap : {-h, h}) {
+                const double t = (p.position[1] + cap - o[1]) / d[1];
+                const double x = ox + t * d[0], z = oz + t * d[2];
+                if (t > 0 && x * x + z * z <= r * r) best = std::min(best, t);
+            }
+            return best;
+        }
+        case Shape::Plane: {  // a square of half-extent size[0]
+            const double t = (p.position[1] - o[1]) / d[1];
+            const double x = o[0] + t * d[0] - p.position[0], z = o[2] + t * d[2] - p.position[2];
+            return t > 0 && std::abs(x) <= p.size[0] && std::abs(z) <= p.size[0] ? t : kInf;
+        }
+    }
+    return kInf;
+}
+
+Vec3 pixel_ray(const Camera& cam, double px, double py) {
+    auto norm = [](Vec3 v) {
+        const double n = std::sqrt(dot(v, v));
+        return Vec3{v[0] / n, v[1] / n, v[2] / n};
+    };
+    const Vec3 f = norm(sub(cam.look_at, cam.position));
+    const Vec3 r = norm({f[1] * cam.up[2] - f[2] * cam.up[1], f[2] * cam.up[0] - f[0] * cam.up[2], f[0] * cam.up[1] - f[1] * cam.up[0]});
+    const Vec3 u{r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]};
+    const double tx = std::tan(cam.hfov_deg * kPi / 360.0), ty = tx * cam.height / cam.width;
+    const double x = (2 * px / cam.width - 1) * tx, y = (1 - 2 * py / cam.height) * ty;
+    return norm({f[0] + x * r[0] + y * u[0], f[1] + x * r[1] + y * u[1], f[2] + x * r[2] + y * u[2]});
+}
+
+// The label the geometry says for each pixel centre.
+cv::Mat analytic_labels(const Scene& s) {
+    cv::Mat m(s.camera.height, s.camera.width, CV_8UC1);
+    for (int y = 0; y < m.rows; ++y)
+        for (int x = 0; x < m.cols; ++x) {
+            const Vec3 d = pixel_ray(s.camera, x + 0.5, y + 0.5);
+            double best = kInf;
+            std::uint8_t label = 0;
+            for (const Primitive& p : s.primitives) {
+                const double t = intersect(p, s.camera.position, d);
+                if (t < best) best = t, label = p.label;
+            }
+            m.at<std::uint8_t>(y, x) = label;
+        }
+    return m;
+}
+
+double iou(const cv::Mat& a, const cv::Mat& b, std::uint8_t label) {
+    int inter = 0, uni = 0;
+    for (int i = 0; i < a.rows * a.cols; ++i) {
+        const bool x = a.data[i] == label, y = b.data[i] == label;
+        inter += x && y;
+        uni += x || y;
+    }
+    return uni ? static_cast<double>(inter) / uni : 1.0;
+}
+
+Scene base_scene(int w = 320, int h = 256) {
+    Scene s;
+    s.camera.width = w;
+    s.camera.height = h;
+    s.camera.position = {0, 1, -3};
+    s.camera.look_at = {0, 0.4, 0};
+    Primitive ground;
+    ground.shape = Shape::Plane;
+    ground.size = {50, 0, 0};
+    ground.label = 0;
+    s.primitives.push_back(ground);
+    s.lights.push_back({LightKind::Directional, {0.3, -1, 0.2}, 2.0});
+    return s;
+}
+
+Primitive object(Shape shape, Vec3 pos, Vec3 size, std::uint8_t label, double yaw = 0) {
+    Primitive p;
+    p.shape = shape;
+    p.position = pos;
+    p.size = size;
+    p.yaw_deg = yaw;
+    p.label = label;
+    return p;
+}
+
+TEST(Renderer, SphereMaskMatchesItsAnalyticProjectionFromSeveralPoses) {
+    for (const Vec3 cam : {Vec3{0, 1, -3}, Vec3{2, 1, -2.2}, Vec3{-1.5, 1.6, -1.2}, Vec3{0.3, 0.5, -1.0}}) {
+        Scene s = base_scene();
+        s.camera.position = cam;
+        s.camera.look_at = {0, 0.35, 0};
+        s.primitives.push_back(object(Shape::Sphere, {0, 0.35, 0}, {0.35, 0, 0}, 7));
+        const Rendered r = render_scene(s);
+        EXPECT_GE(iou(r.image.labels, analytic_labels(s), 7), 0.99) << cam[0] << "," << cam[1] << "," << cam[2];
+    }
+}
+
+TEST(Renderer, BoxAndCylinderSilhouettesMatchTheirAnalyticShapes) {
+    for (const double yaw : {0.0, 30.0, 63.0}) {
+        Scene s = base_scene();
+        s.primitives.push_back(object(Shape::Box, {-0.6, 0.3, 0.2}, {0.3, 0.3, 0.3}, 3, yaw));
+        s.primitives.push_back(object(Shape::Cylinder, {0.6, 0.35, 0.1}, {0.25, 0.35, 0}, 9));
+        const Rendered r = render_scene(s);
+        const cv::Mat want = analytic_labels(s);
+        EXPECT_GE(iou(r.image.labels, want, 3), 0.99) << "box, yaw " << yaw;
+        EXPECT_GE(iou(r.image.labels, want, 9), 0.99) << "cylinder";
+    }
+}
+
+TEST(Renderer, EveryLabelledPixelIsTheObjectTheGeometrySays) {
+    Scene s = base_scene(400, 320);
+    for (int i = 0; i < 12; ++i) {
+        const double a = 2 * kPi * i / 12;
+        const Shape shape = i % 3 == 0 ? Shape::Sphere : i % 3 == 1 ? Shape::Box : Shape::Cylinder;
+        s.primitives.push_back(object(shape, {2 * std::cos(a), 0.3, 2 * std::sin(a)}, {0.3, 0.3, 0.3}, static_cast<std::uint8_t>(i + 1), 15.0 * i));
+    }
+    s.camera.position = {0, 1, -2.9};
+    s.camera.look_at = {0, 0.3, 0};
+    const Rendered r = render_scene(s);
+    const cv::Mat want = analytic_labels(s);
+    int differ = 0, labelled = 0;
+    for (int i = 0; i < want.rows * want.cols; ++i) {
+        differ += want.data[i] != r.image.labels.data[i];
+        labelled += want.data[i] != 0;
+    }
+    EXPECT_GT(labelled, 1000);
+    // Only pixel centres within float rounding of a silhouette may disagree.
+    EXPECT_LE(differ, labelled / 200) << differ << " of " << labelled;
+}
+
+TEST(Renderer, ShadowFallsWhereTheGeometryPutsIt) {
+    Scene s = base_scene();
+    s.ambient = 0.1;
+    s.lights = {{LightKind::Directional, {0.4, -1.0, 0.3}, 2.0}};
+    s.primitives.push_back(object(Shape::Sphere, {0, 0.6, -1.2}, {0.3, 0, 0}, 5));
+    const Rendered r = render_scene(s);
+    // A ground pixel is in shadow when the ray from its point towards the light meets the sphere.
+    const Vec3 to_light = [&] {
+        const Vec3 l = s.lights[0].vector;
+        const double n = std::sqrt(dot(l, l));
+        return Vec3{-l[0] / n, -l[1] / n, -l[2] / n};
+    }();
+    int agree = 0, ground = 0, shadowed = 0;
+    for (int y = 0; y < s.camera.height; ++y)
+        for (int x = 0; x < s.camera.width; ++x) {
+            if (r.image.labels.at<std::uint8_t>(y, x) != 0) continue;
+            const Vec3 d = pixel_ray(s.camera, x + 0.5, y + 0.5);
+            const double t = intersect(s.primitives[0], s.camera.position, d);
+            if (!std::isfinite(t)) continue;
+            const Vec3 q{s.camera.position[0] + t * d[0], 1e-6, s.camera.position[2] + t * d[2]};
+            const bool in_shadow = std::isfinite(intersect(s.primitives[1], q, to_light));
+            const bool dark = r.image.rgb.at<cv::Vec3b>(y, x)[1] < 140;  // lit ground ~200, shadowed ~90
+            ++ground;
+            shadowed += in_shadow;
+            agree += in_shadow == dark;
+        }
+    EXPECT_GT(shadowed, 200);
+    EXPECT_GE(static_cast<double>(agree) / ground, 0.995) << agree << " of " << ground;
+}
+
+TEST(Renderer, RenderingTwiceIsByteIdentical) {
+    Scene s = base_scene();
+    s.primitives.push_back(object(Shape::Sphere, {0, 0.35, 0}, {0.35, 0, 0}, 2));
+    s.lights.push_back({LightKind::Point, {1, 10, -1}, 150.0});
+    RenderOptions o;
+    o.supersample = 2;
+    const Rendered a = render_scene(s, o), b = render_scene(s, o);
+    EXPECT_EQ(cv::norm(a.image.rgb, b.image.rgb, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(a.image.labels, b.image.labels, cv::NORM_INF), 0.0);
+}
+
+TEST(Renderer, GlossyMaterialAddsAHighlightAndDepthIsTheHitDistance) {
+    Scene s = base_scene();
+    s.lights = {{LightKind::Directional, {0, -0.3, 1}, 2.0}};
+    Primitive matte = object(Shape::Sphere, {-0.5, 0.3, 0}, {0.3, 0, 0}, 1);
+    Primitive glossy = object(Shape::Sphere, {0.5, 0.3, 0}, {0.3, 0, 0}, 2);
+    matte.material.srgb = glossy.material.srgb = {60, 60, 200};
+    glossy.material.specular = 0.8;
+    s.primitives.push_back(matte);
+    s.primitives.push_back(glossy);
+    RenderOptions o;
+    o.depth = true;
+    const Rendered r = render_scene(s, o);
+    auto brightest = [&](std::uint8_t label) {
+        int best = 0;
+        for (int i = 0; i < r.image.labels.rows * r.image.labels.cols; ++i)
+            if (r.image.labels.data[i] == label) best = std::max(best, int(r.image.rgb.data[3 * i]));
+        return best;
+    };
+    EXPECT_GT(brightest(2), brightest(1) + 60);
+    const int cx = s.camera.width / 2, cy = s.camera.height * 3 / 4;
+    const Vec3 d = pixel_ray(s.camera, cx + 0.5, cy + 0.5);
+    const double t = intersect(s.primitives[0], s.camera.position, d);
+    EXPECT_NEAR(r.depth.at<float>(cy, cx), t, 1e-3 * t);
+}
+
+}  // namespace
+}  // namespace chromasweep::render
