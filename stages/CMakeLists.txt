@@ -20,6 +20,7 @@ add_library(chromasweep_stages STATIC
   swatches.cpp
   convert.cpp
   render/renderer.cpp
+  render/study_scene.cpp
   colour/quantise.cpp
   colour/ranges.cpp
   colour/kernel.cpp

@@ -59,3 +59,6 @@ add_test(NAME experiments.manifests_plan
   COMMAND bash -c "set -e; for m in ${PROJECT_SOURCE_DIR}/experiments/*.json; do case $m in *.schema.json) continue;; esac; $<TARGET_FILE:chromasweep> plan $m --db /nonexistent/plan-only.sqlite | tail -1; done")
 add_test(NAME cli.render_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/render_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
+# The paper's synthetic manifest expands to exactly the study's 4752 renders.
+add_test(NAME experiments.paper_synthetic_plans_4752_renders
+  COMMAND bash -c "$<TARGET_FILE:chromasweep> plan ${PROJECT_SOURCE_DIR}/experiments/paper-synthetic.json --db /nonexistent/x.sqlite | grep -E '^render +render +4752 '")

@@ -18,6 +18,7 @@
 #include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/stages_command.hpp"
 #include "stages/render/renderer.hpp"
+#include "stages/render/study_scene.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -376,9 +377,28 @@ int cmd_gc(bool vacuum, const Common& c) {
 
 // ---- render ---------------------------------------------------------------
 
-int cmd_render(const std::string& scene_path, const std::string& out, const std::string& labels, const std::string& depth, int supersample,
-               bool no_shadows) {
-    const render::Scene scene = load_scene(scene_path);
+struct StudyArgs {
+    std::string shape;
+    int camera = 0, lighting = 0, width = 1280, height = 1024;
+};
+
+render::Scene study_from_args(const StudyArgs& a) {
+    render::StudySceneParams p;
+    if (a.shape == "sphere") p.shape = render::StudyShape::Sphere;
+    else if (a.shape == "cylinder") p.shape = render::StudyShape::Cylinder;
+    else if (a.shape == "cube") p.shape = render::StudyShape::Cube;
+    else throw std::runtime_error("--study takes sphere, cylinder or cube, got '" + a.shape + "'");
+    p.camera = a.camera;
+    p.lighting = a.lighting;
+    p.width = a.width;
+    p.height = a.height;
+    return render::study_scene(p);
+}
+
+int cmd_render(const std::string& scene_path, const StudyArgs& study, const std::string& out, const std::string& labels, const std::string& depth,
+               int supersample, bool no_shadows) {
+    if (scene_path.empty() == study.shape.empty()) throw std::runtime_error("render takes either --scene FILE or --study SHAPE");
+    const render::Scene scene = study.shape.empty() ? load_scene(scene_path) : study_from_args(study);
     render::RenderOptions o;
     o.supersample = supersample;
     o.shadows = !no_shadows;
@@ -458,7 +478,13 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     int supersample = 1;
     bool no_shadows = false;
     auto* rend = app.add_subcommand("render", "Render one scene (JSON, docs/scenes.md) to an sRGB image and a label mask");
-    rend->add_option("--scene", scene_path, "Scene file")->required();
+    StudyArgs study;
+    rend->add_option("--scene", scene_path, "Scene file (JSON)");
+    rend->add_option("--study", study.shape, "Or the study's scene: sphere | cylinder | cube");
+    rend->add_option("--camera", study.camera, "Study camera pose 0-11")->check(CLI::Range(0, 11));
+    rend->add_option("--lighting", study.lighting, "Study lighting 0-131")->check(CLI::Range(0, 131));
+    rend->add_option("--width", study.width, "Study image width")->check(CLI::Range(8, 8192));
+    rend->add_option("--height", study.height, "Study image height")->check(CLI::Range(8, 8192));
     rend->add_option("--out", render_out, "Image (PNG)")->required();
     rend->add_option("--labels", render_labels, "Label mask (8-bit PNG: 0 background, 1..12 colour groups)");
     rend->add_option("--depth", render_depth, "Depth along the centre ray, metres (32-bit float; .exr or .tiff)");
@@ -501,7 +527,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (status->parsed()) return cmd_status(common);
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common);
-        if (rend->parsed()) return cmd_render(scene_path, render_out, render_labels, render_depth, supersample, no_shadows);
+        if (rend->parsed()) return cmd_render(scene_path, study, render_out, render_labels, render_depth, supersample, no_shadows);
         if (stages->parsed()) {
             if (schema) std::cout << manifest_schema(registry).dump(2) << '\n';
             else print_stages(registry, std::cout);

@@ -5,6 +5,8 @@
 #include "stages/colour/space.hpp"
 #include "stages/convert.hpp"
 #include "stages/image.hpp"
+#include "stages/render/renderer.hpp"
+#include "stages/render/study_scene.hpp"
 #include "stages/swatches.hpp"
 
 namespace chromasweep::cli {
@@ -130,9 +132,57 @@ StageDef convert_stage() {
     return d;
 }
 
+struct RenderParams {
+    render::StudySceneParams scene;
+    render::RenderOptions options;
+};
+
+StageDef render_stage() {
+    StageDef d;
+    d.name = "render";
+    d.version = "1";
+    d.doc = "The study's synthetic scene: 12 objects of one shape, one camera pose, one of 132 lightings (docs/scenes.md)";
+    d.params = {
+        {"shape", ParamType::Choice, Json(), 0, 0, {"sphere", "cylinder", "cube"}, false, "the objects' shape"},
+        {"camera", ParamType::Int, Json(), 0, 11, {}, false, "camera pose on the 3 m circle"},
+        {"lighting", ParamType::Int, Json(), 0, 131, {}, false, "0-11 directional, 12-131 point (position, rotation, intensity)"},
+        {"material", ParamType::Choice, "mixed", 0, 0, {"mixed", "matte", "glossy"}, false, "mixed: every other object glossy"},
+        {"width", ParamType::Int, 1280, 8, 8192, {}, false, "image width"},
+        {"height", ParamType::Int, 1024, 8, 8192, {}, false, "image height"},
+        {"supersample", ParamType::Int, 1, 1, 8, {}, false, "n x n colour samples a pixel"},
+        {"shadows", ParamType::Bool, true, 0, 0, {}, false, "cast shadow rays"},
+    };
+    d.output = &labelled_image_type();
+    d.parse = [](const Json& j) -> std::any {
+        RenderParams p;
+        const std::string shape = j.at("shape").get<std::string>(), mat = j.at("material").get<std::string>();
+        p.scene.shape = shape == "sphere" ? render::StudyShape::Sphere : shape == "cylinder" ? render::StudyShape::Cylinder : render::StudyShape::Cube;
+        p.scene.material = mat == "matte" ? render::StudyMaterial::Matte : mat == "glossy" ? render::StudyMaterial::Glossy : render::StudyMaterial::Mixed;
+        p.scene.camera = j.at("camera").get<int>();
+        p.scene.lighting = j.at("lighting").get<int>();
+        p.scene.width = j.at("width").get<int>();
+        p.scene.height = j.at("height").get<int>();
+        p.options.supersample = j.at("supersample").get<int>();
+        p.options.shadows = j.at("shadows").get<bool>();
+        return p;
+    };
+    d.run = [](const std::any& a, std::span<const Value>, const pipeline::JobContext&) {
+        const auto& p = std::any_cast<const RenderParams&>(a);
+        return pipeline::make_value(render::render_scene(render::study_scene(p.scene), p.options).image, labelled_image_type());
+    };
+    d.results = pipeline::ResultTable{
+        "render_summary", {{"pixels", "INTEGER"}, {"labelled_pixels", "INTEGER"}}, [](const Value& v) {
+            const auto& img = v.as<LabelledImage>();
+            return std::vector<std::vector<pipeline::Cell>>{
+                {static_cast<std::int64_t>(img.labels.total()), static_cast<std::int64_t>(cv::countNonZero(img.labels))}};
+        }};
+    return d;
+}
+
 }  // namespace
 
 void register_stages(pipeline::StageRegistry& registry) {
+    registry.add(render_stage());
     registry.add(swatches_stage());
     registry.add(normalise_stage());
     registry.add(convert_stage());

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <set>
+#include <tuple>
 
 #include "stages/render/renderer.hpp"
 
@@ -239,6 +241,72 @@ TEST(Renderer, GlossyMaterialAddsAHighlightAndDepthIsTheHitDistance) {
     const Vec3 d = pixel_ray(s.camera, cx + 0.5, cy + 0.5);
     const double t = intersect(s.primitives[0], s.camera.position, d);
     EXPECT_NEAR(r.depth.at<float>(cy, cx), t, 1e-3 * t);
+}
+
+}  // namespace
+}  // namespace chromasweep::render
+
+#include "stages/render/study_scene.hpp"
+
+namespace chromasweep::render {
+namespace {
+
+TEST(StudyScene, EveryCameraFacesItsNearestObjectFromOneMetre) {
+    for (int cam = 0; cam < kStudyCameras; ++cam) {
+        StudySceneParams p;
+        p.camera = cam;
+        p.width = 160;
+        p.height = 128;
+        const Scene s = study_scene(p);
+        const Primitive& nearest = s.primitives[static_cast<std::size_t>(cam) + 1];
+        const double dx = s.camera.position[0] - nearest.position[0], dz = s.camera.position[2] - nearest.position[2];
+        EXPECT_NEAR(std::sqrt(dx * dx + dz * dz), 1.0, 1e-9);
+        EXPECT_EQ(s.camera.position[1], 1.0);
+        const Rendered r = render_scene(s);
+        EXPECT_EQ(r.image.labels.at<std::uint8_t>(64, 80), nearest.label) << "camera " << cam;
+    }
+}
+
+TEST(StudyScene, TwelveObjectsWithTheTwelveLabelsOnTheTwoMetreCircle) {
+    for (StudyShape shape : {StudyShape::Sphere, StudyShape::Cylinder, StudyShape::Cube}) {
+        StudySceneParams p;
+        p.shape = shape;
+        const Scene s = study_scene(p);
+        ASSERT_EQ(s.primitives.size(), 13u);
+        std::set<int> labels;
+        for (std::size_t i = 1; i < s.primitives.size(); ++i) {
+            labels.insert(s.primitives[i].label);
+            EXPECT_NEAR(std::hypot(s.primitives[i].position[0], s.primitives[i].position[2]), 2.0, 1e-9);
+        }
+        EXPECT_EQ(labels.size(), 12u);
+        EXPECT_EQ(*labels.begin(), 1);
+        EXPECT_EQ(*labels.rbegin(), 12);
+    }
+}
+
+// The study's point-light arc has 5 positions in pi/6 steps within
+// [-pi/3, pi/3] from the zenith, turned 6 times: its middle position is the
+// zenith whatever the turn, so 4 intensities x 5 of its 6 turns repeat.
+TEST(StudyScene, The132LightingsRepeatOnlyAtTheZenithAndOutOfRangeIsRejected) {
+    std::set<std::tuple<int, double, double, double, double>> seen;
+    int directional = 0;
+    for (int i = 0; i < kStudyLightings; ++i) {
+        const Light l = study_lighting(i);
+        directional += l.kind == LightKind::Directional;
+        if (l.kind == LightKind::Point) {
+            EXPECT_NEAR(std::sqrt(dot(l.vector, l.vector)), 10.0, 1e-9);
+        }
+        const bool zenith = l.kind == LightKind::Point && std::abs(l.vector[1] - 10.0) < 1e-9;
+        const bool fresh = seen.insert({static_cast<int>(l.kind), std::round(l.vector[0] * 1e6), std::round(l.vector[1] * 1e6), std::round(l.vector[2] * 1e6), l.intensity}).second;
+        EXPECT_TRUE(fresh || zenith) << "lighting " << i << " repeats another away from the zenith";
+    }
+    EXPECT_EQ(directional, 12);
+    EXPECT_EQ(seen.size(), 12u + 4u * (4u * 6u + 1u));  // 112 distinct
+    EXPECT_THROW(study_lighting(132), std::out_of_range);
+    EXPECT_THROW(study_lighting(-1), std::out_of_range);
+    StudySceneParams bad;
+    bad.camera = 12;
+    EXPECT_THROW(study_scene(bad), std::out_of_range);
 }
 
 }  // namespace
