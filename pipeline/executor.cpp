@@ -33,11 +33,13 @@ public:
     ~Writer() { finish(); }
 
     void push(db::FinishedJob&& f) {
+        bool full;
         {
             std::lock_guard<std::mutex> g(m_);
             queue_.push_back(std::move(f));
+            full = queue_.size() >= opt_.batch_jobs;
         }
-        if (queue_.size() >= opt_.batch_jobs) cv_.notify_one();
+        if (full) cv_.notify_one();
     }
     // Writes what is queued and stops; returns the first database error, if any.
     std::string finish() {
@@ -126,7 +128,7 @@ private:
     std::vector<std::uint32_t> consumer_start_, consumers_;  // CSR: consumers that run
     tbb::enumerable_thread_specific<std::unique_ptr<db::Store>> readers_;
     std::atomic<bool> stop_all_{false};
-    std::mutex failures_m_;
+    std::mutex failures_m_, log_m_;
     std::vector<std::string> failures_;
     std::atomic<std::int64_t> repaired_{0}, rebuilt_{0};
     Writer writer_;
@@ -199,7 +201,11 @@ Value Execution::obtain(std::uint32_t j) {
     } catch (const db::CorruptArtifact& e) {
         problem = e.what();
     }
-    log_ << "warning: " << plan_.node_of(job).name << " [" << plan_.coords_text(job) << "]: " << problem << "; recomputing it\n";
+    {
+        // Workers repair in parallel; the log is one stream.
+        std::lock_guard<std::mutex> log_guard(log_m_);
+        log_ << "warning: " << plan_.node_of(job).name << " [" << plan_.coords_text(job) << "]: " << problem << "; recomputing it\n";
+    }
     const double t0 = db::now_seconds(), s0 = steady_now();
     s.value = compute(j);
     writer_.push(record_done(j, s.value, Reason::ArtifactCorrupt, t0, steady_now() - s0));
