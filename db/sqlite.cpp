@@ -137,7 +137,7 @@ int Statement::column_count() const { return sqlite3_column_count(stmt_); }
 
 std::string Statement::column_name(int i) const { return sqlite3_column_name(stmt_, i); }
 
-bool Statement::is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+bool Statement::is_null(int i) const { return column_type(i) == ColumnType::Null; }
 
 std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(stmt_, i); }
 
@@ -156,7 +156,11 @@ std::vector<std::uint8_t> Statement::column_blob(int i) const {
     return p ? std::vector<std::uint8_t>(p, p + n) : std::vector<std::uint8_t>();
 }
 
-int Statement::column_type(int i) const { return sqlite3_column_type(stmt_, i); }
+static_assert(static_cast<int>(ColumnType::Integer) == SQLITE_INTEGER && static_cast<int>(ColumnType::Float) == SQLITE_FLOAT &&
+              static_cast<int>(ColumnType::Text) == SQLITE_TEXT && static_cast<int>(ColumnType::Blob) == SQLITE_BLOB &&
+              static_cast<int>(ColumnType::Null) == SQLITE_NULL);
+
+ColumnType Statement::column_type(int i) const { return static_cast<ColumnType>(sqlite3_column_type(stmt_, i)); }
 
 Transaction::Transaction(Database& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
 

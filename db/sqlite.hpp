@@ -19,6 +19,9 @@ struct sqlite3_stmt;
 
 namespace chromasweep::db {
 
+// SQLite's fundamental column types (the values of SQLITE_INTEGER ... SQLITE_NULL).
+enum class ColumnType { Integer = 1, Float = 2, Text = 3, Blob = 4, Null = 5 };
+
 class DbError : public std::runtime_error {
 public:
     DbError(const std::string& what, int code) : std::runtime_error(what), code_(code) {}
@@ -87,8 +90,7 @@ public:
     double column_double(int i) const;
     std::string column_text(int i) const;
     std::vector<std::uint8_t> column_blob(int i) const;
-    // SQLITE_INTEGER, SQLITE_FLOAT, SQLITE_TEXT, SQLITE_BLOB or SQLITE_NULL.
-    int column_type(int i) const;
+    ColumnType column_type(int i) const;
 
 private:
     Database* db_;

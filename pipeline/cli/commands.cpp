@@ -285,13 +285,13 @@ int cmd_status(const Common& c) {
 
 std::string cell_text(db::Statement& st, int i) {
     switch (st.column_type(i)) {
-        case 5: return "";  // SQLITE_NULL
-        case 2: {           // SQLITE_FLOAT
+        case db::ColumnType::Null: return "";
+        case db::ColumnType::Float: {
             char buf[40];
             std::snprintf(buf, sizeof buf, "%.10g", st.column_double(i));
             return buf;
         }
-        case 4: return "<blob " + std::to_string(st.column_blob(i).size()) + " bytes>";
+        case db::ColumnType::Blob: return "<blob " + std::to_string(st.column_blob(i).size()) + " bytes>";
         default: return st.column_text(i);
     }
 }
@@ -320,9 +320,9 @@ int cmd_query(const std::string& sql, const std::string& format, const Common& c
             pipeline::Json r = pipeline::Json::object();
             for (int i = 0; i < n; ++i) {
                 switch (st.column_type(i)) {
-                    case 1: r[names[i]] = st.column_int(i); break;
-                    case 2: r[names[i]] = st.column_double(i); break;
-                    case 5: r[names[i]] = nullptr; break;
+                    case db::ColumnType::Integer: r[names[i]] = st.column_int(i); break;
+                    case db::ColumnType::Float: r[names[i]] = st.column_double(i); break;
+                    case db::ColumnType::Null: r[names[i]] = nullptr; break;
                     default: r[names[i]] = cell_text(st, i);
                 }
             }
@@ -384,10 +384,9 @@ struct StudyArgs {
 
 render::Scene study_from_args(const StudyArgs& a) {
     render::StudySceneParams p;
-    if (a.shape == "sphere") p.shape = render::StudyShape::Sphere;
-    else if (a.shape == "cylinder") p.shape = render::StudyShape::Cylinder;
-    else if (a.shape == "cube") p.shape = render::StudyShape::Cube;
-    else throw std::runtime_error("--study takes sphere, cylinder or cube, got '" + a.shape + "'");
+    const auto shape = render::study_shape_from_name(a.shape);
+    if (!shape) throw std::runtime_error("--study takes sphere, cylinder or cube, got '" + a.shape + "'");
+    p.shape = *shape;
     p.camera = a.camera;
     p.lighting = a.lighting;
     p.width = a.width;

@@ -155,9 +155,9 @@ StageDef render_stage() {
     d.output = &labelled_image_type();
     d.parse = [](const Json& j) -> std::any {
         RenderParams p;
-        const std::string shape = j.at("shape").get<std::string>(), mat = j.at("material").get<std::string>();
-        p.scene.shape = shape == "sphere" ? render::StudyShape::Sphere : shape == "cylinder" ? render::StudyShape::Cylinder : render::StudyShape::Cube;
-        p.scene.material = mat == "matte" ? render::StudyMaterial::Matte : mat == "glossy" ? render::StudyMaterial::Glossy : render::StudyMaterial::Mixed;
+        // Both names were validated against the choices above.
+        p.scene.shape = *render::study_shape_from_name(j.at("shape").get<std::string>());
+        p.scene.material = *render::study_material_from_name(j.at("material").get<std::string>());
         p.scene.camera = j.at("camera").get<int>();
         p.scene.lighting = j.at("lighting").get<int>();
         p.scene.width = j.at("width").get<int>();

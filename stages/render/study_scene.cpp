@@ -27,6 +27,20 @@ int label_of(const char* code) {
 
 }  // namespace
 
+std::optional<StudyShape> study_shape_from_name(std::string_view name) {
+    if (name == "sphere") return StudyShape::Sphere;
+    if (name == "cylinder") return StudyShape::Cylinder;
+    if (name == "cube") return StudyShape::Cube;
+    return std::nullopt;
+}
+
+std::optional<StudyMaterial> study_material_from_name(std::string_view name) {
+    if (name == "mixed") return StudyMaterial::Mixed;
+    if (name == "matte") return StudyMaterial::Matte;
+    if (name == "glossy") return StudyMaterial::Glossy;
+    return std::nullopt;
+}
+
 Light study_lighting(int index) {
     if (index < 0 || index >= kStudyLightings) throw std::out_of_range("lighting index " + std::to_string(index) + " is outside 0..131");
     if (index < 12) {

@@ -12,6 +12,9 @@
 //            index 12 + 30 * level + 6 * position + rotation.
 #pragma once
 
+#include <optional>
+#include <string_view>
+
 #include "stages/render/scene.hpp"
 
 namespace chromasweep::render {
@@ -26,6 +29,10 @@ struct StudySceneParams {
     StudyMaterial material = StudyMaterial::Mixed;
     int width = 1280, height = 1024;
 };
+
+// "sphere" | "cylinder" | "cube" and "mixed" | "matte" | "glossy"; nullopt otherwise.
+std::optional<StudyShape> study_shape_from_name(std::string_view name);
+std::optional<StudyMaterial> study_material_from_name(std::string_view name);
 
 inline constexpr int kStudyCameras = 12;
 inline constexpr int kStudyLightings = 132;

@@ -129,8 +129,7 @@ TEST_F(Processes, KilledSweepResumesToTheCleanRunsResults) {
         kill(pid, SIGKILL);
         wait_status(pid);
         // What had finished before the kill.
-        const Output before = run({"query", "--db", db, "SELECT count(*) FROM jobs WHERE status='done'"}, dir_);
-        const int done_before = before.status == 0 ? std::stoi(before.out.substr(before.out.find('\n') + 1)) : 0;
+        const int done_before = done_jobs(db);
         // Killed before it recorded the experiment, there is nothing to
         // resume: the documented way back is running the manifest again.
         const Output exp = run({"query", "--db", db, "SELECT count(*) FROM experiments"}, dir_);
