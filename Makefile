@@ -5,8 +5,9 @@
 #   make run         deps + build + the default example; prints where its results are
 #   make test        deps + build + every test (ctest), with its summary
 #   make bench       benchmarks, with the tables of docs/benchmarks.md
+#   make bench-sweep the study's 4752 renders through the pipeline (about 6 minutes)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
-#   make deps-optional  scikit-image and scikit-learn for the optional cross-checks
+#   make deps-optional  scikit-image, scikit-learn and POV-Ray for the optional cross-checks
 #   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
 
 SHELL := /bin/bash
@@ -20,7 +21,7 @@ DEPS := cmake make g++ pkg-config python3 \
 	libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
 	libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libsqlite3-dev \
 	libgtest-dev libgmock-dev libbenchmark-dev
-OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn
+OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn povray
 
 define install_missing
 	@missing=$$(for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
@@ -33,7 +34,7 @@ define install_missing
 	fi
 endef
 
-.PHONY: deps deps-optional build run test bench asan regen-ranges clean
+.PHONY: deps deps-optional build run test bench bench-sweep asan regen-ranges clean
 
 deps:
 	$(call install_missing,$(DEPS))
@@ -57,6 +58,11 @@ bench: deps build
 	@mkdir -p $(BUILD)/bench-results
 	/usr/bin/python3 scripts/bench_colour_report.py $(BUILD) --json $(BUILD)/bench-results/colour_convert.json
 	/usr/bin/python3 scripts/bench_pipeline_report.py $(BUILD)
+	/usr/bin/python3 scripts/bench_render_report.py $(BUILD)
+
+# The full 4752-render sweep through the pipeline (about 6 minutes, 0.8 GB in a temporary database).
+bench-sweep: deps build
+	/usr/bin/python3 scripts/bench_render_report.py $(BUILD) --sweep
 
 asan: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCHROMASWEEP_SANITIZE=ON -DCHROMASWEEP_BENCH=OFF

@@ -7,3 +7,6 @@ add_executable(bench_colour_convert
   colour_convert/opencv.cpp)
 target_link_libraries(bench_colour_convert PRIVATE chromasweep_stages benchmark::benchmark
   benchmark::benchmark_main chromasweep_warnings)
+
+add_executable(bench_render render/bench_render.cpp)
+target_link_libraries(bench_render PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)

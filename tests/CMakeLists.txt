@@ -39,7 +39,7 @@ chromasweep_test(test_pipeline
 chromasweep_test(test_processes SOURCES pipeline/test_processes.cpp LIBS chromasweep_db)
 add_dependencies(test_processes chromasweep_toy)
 
-chromasweep_test(test_cli SOURCES cli/test_colour_command.cpp LIBS chromasweep_cli)
+chromasweep_test(test_cli SOURCES cli/test_colour_command.cpp cli/test_scene_json.cpp LIBS chromasweep_cli)
 
 # The real binary: exit codes and messages as a user sees them.
 add_test(NAME cli.colour_binary
@@ -50,6 +50,11 @@ add_test(NAME cli.colour_binary
 add_test(NAME optional.skimage_colour
   COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_skimage.py" "$<TARGET_FILE:chromasweep>")
 set_tests_properties(optional.skimage_colour PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Optional cross-check of the renderer against POV-Ray (apt-get install povray).
+add_test(NAME optional.povray_render
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_povray.py" "$<TARGET_FILE:chromasweep>")
+set_tests_properties(optional.povray_render PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -394,14 +395,29 @@ render::Scene study_from_args(const StudyArgs& a) {
     return render::study_scene(p);
 }
 
-int cmd_render(const std::string& scene_path, const StudyArgs& study, const std::string& out, const std::string& labels, const std::string& depth,
-               int supersample, bool no_shadows) {
-    if (scene_path.empty() == study.shape.empty()) throw std::runtime_error("render takes either --scene FILE or --study SHAPE");
-    const render::Scene scene = study.shape.empty() ? load_scene(scene_path) : study_from_args(study);
+struct RenderArgs {
+    std::string scene, out, labels, depth, save_scene;
+    int supersample = 1, threads = 1;
+    bool no_shadows = false;
+};
+
+int cmd_render(const RenderArgs& a, const StudyArgs& study) {
+    if (a.scene.empty() == study.shape.empty()) throw std::runtime_error("render takes either --scene FILE or --study SHAPE");
+    if (a.out.empty() && a.save_scene.empty()) throw std::runtime_error("render needs --out IMAGE (or --save-scene FILE alone)");
+    const render::Scene scene = study.shape.empty() ? load_scene(a.scene) : study_from_args(study);
+    if (!a.save_scene.empty()) {
+        std::ofstream f(a.save_scene);
+        f << scene_to_json(scene).dump(2) << '\n';
+        if (!f.flush()) throw std::runtime_error("cannot write '" + a.save_scene + "'");
+        std::cout << "scene -> " << a.save_scene << '\n';
+        if (a.out.empty()) return 0;
+    }
+    const std::string &out = a.out, &labels = a.labels, &depth = a.depth;
     render::RenderOptions o;
-    o.supersample = supersample;
-    o.shadows = !no_shadows;
+    o.supersample = a.supersample;
+    o.shadows = !a.no_shadows;
     o.depth = !depth.empty();
+    o.threads = a.threads;
     const auto t0 = std::chrono::steady_clock::now();
     const render::Rendered r = render::render_scene(scene, o);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -473,22 +489,22 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     query->add_option("--format", format, "csv | table | json")->check(CLI::IsMember({"csv", "table", "json"}))->capture_default_str();
     add_common(query, common, false, true);
 
-    std::string scene_path, render_out, render_labels, render_depth;
-    int supersample = 1;
-    bool no_shadows = false;
+    RenderArgs ra;
     auto* rend = app.add_subcommand("render", "Render one scene (JSON, docs/scenes.md) to an sRGB image and a label mask");
     StudyArgs study;
-    rend->add_option("--scene", scene_path, "Scene file (JSON)");
+    rend->add_option("--scene", ra.scene, "Scene file (JSON)");
     rend->add_option("--study", study.shape, "Or the study's scene: sphere | cylinder | cube");
     rend->add_option("--camera", study.camera, "Study camera pose 0-11")->check(CLI::Range(0, 11));
     rend->add_option("--lighting", study.lighting, "Study lighting 0-131")->check(CLI::Range(0, 131));
     rend->add_option("--width", study.width, "Study image width")->check(CLI::Range(8, 8192));
     rend->add_option("--height", study.height, "Study image height")->check(CLI::Range(8, 8192));
-    rend->add_option("--out", render_out, "Image (PNG)")->required();
-    rend->add_option("--labels", render_labels, "Label mask (8-bit PNG: 0 background, 1..12 colour groups)");
-    rend->add_option("--depth", render_depth, "Depth along the centre ray, metres (32-bit float; .exr or .tiff)");
-    rend->add_option("--supersample", supersample, "n x n colour samples a pixel")->check(CLI::Range(1, 16))->capture_default_str();
-    rend->add_flag("--no-shadows", no_shadows, "Skip shadow rays");
+    rend->add_option("--out", ra.out, "Image (PNG)");
+    rend->add_option("--labels", ra.labels, "Label mask (8-bit PNG: 0 background, 1..12 colour groups)");
+    rend->add_option("--depth", ra.depth, "Depth along the centre ray, metres (32-bit float; .exr or .tiff)");
+    rend->add_option("--supersample", ra.supersample, "n x n colour samples a pixel")->check(CLI::Range(1, 16))->capture_default_str();
+    rend->add_option("--threads", ra.threads, "Threads for this image")->check(CLI::Range(1, 256))->capture_default_str();
+    rend->add_flag("--no-shadows", ra.no_shadows, "Skip shadow rays");
+    rend->add_option("--save-scene", ra.save_scene, "Also write the scene as JSON (docs/scenes.md), e.g. a --study scene");
 
     bool schema = false;
     auto* stages = app.add_subcommand("stages", "List the stages with their inputs, outputs and parameters");
@@ -526,7 +542,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (status->parsed()) return cmd_status(common);
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common);
-        if (rend->parsed()) return cmd_render(scene_path, study, render_out, render_labels, render_depth, supersample, no_shadows);
+        if (rend->parsed()) return cmd_render(ra, study);
         if (stages->parsed()) {
             if (schema) std::cout << manifest_schema(registry).dump(2) << '\n';
             else print_stages(registry, std::cout);

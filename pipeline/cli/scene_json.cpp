@@ -139,6 +139,50 @@ render::Scene parse_scene(const json& j, const std::string& file) {
     return s;
 }
 
+json scene_to_json(const render::Scene& s) {
+    auto vec = [](const render::Vec3& v) { return json::array({v[0], v[1], v[2]}); };
+    auto rgb = [](const std::array<std::uint8_t, 3>& c) { return json::array({c[0], c[1], c[2]}); };
+    json j;
+    j["camera"] = {{"position", vec(s.camera.position)}, {"look_at", vec(s.camera.look_at)}, {"up", vec(s.camera.up)},
+                   {"hfov_deg", s.camera.hfov_deg},     {"width", s.camera.width},           {"height", s.camera.height}};
+    j["ambient"] = s.ambient;
+    j["exposure"] = s.exposure;
+    j["background"] = rgb(s.background);
+    j["lights"] = json::array();
+    for (const render::Light& l : s.lights) {
+        if (l.kind == render::LightKind::Directional)
+            j["lights"].push_back({{"type", "directional"}, {"direction", vec(l.vector)}, {"intensity", l.intensity}});
+        else
+            j["lights"].push_back({{"type", "point"}, {"position", vec(l.vector)}, {"intensity", l.intensity}});
+    }
+    j["primitives"] = json::array();
+    for (const render::Primitive& p : s.primitives) {
+        json q;
+        switch (p.shape) {
+            case render::Shape::Sphere:
+                q = {{"shape", "sphere"}, {"position", vec(p.position)}, {"radius", p.size[0]}};
+                break;
+            case render::Shape::Box:
+                q = {{"shape", "box"}, {"position", vec(p.position)}, {"half_extents", vec(p.size)}};
+                break;
+            case render::Shape::Cylinder:
+                q = {{"shape", "cylinder"}, {"position", vec(p.position)}, {"radius", p.size[0]}, {"half_height", p.size[1]}};
+                break;
+            case render::Shape::Plane:
+                q = {{"shape", "plane"}, {"height", p.position[1]}, {"half_extent", p.size[0]}};
+                break;
+        }
+        if (p.shape != render::Shape::Plane) q["yaw_deg"] = p.yaw_deg;
+        q["colour"] = rgb(p.material.srgb);
+        q["material"] = p.material.specular > 0 ? "glossy" : "matte";
+        q["specular"] = p.material.specular;
+        q["shininess"] = p.material.shininess;
+        q["label"] = p.label;
+        j["primitives"].push_back(q);
+    }
+    return j;
+}
+
 render::Scene load_scene(const std::string& path) {
     std::ifstream in(path);
     if (!in) throw SceneError(path + ": cannot read the scene file");

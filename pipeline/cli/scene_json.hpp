@@ -18,4 +18,9 @@ struct SceneError : std::runtime_error {
 render::Scene parse_scene(const nlohmann::json& j, const std::string& file);
 render::Scene load_scene(const std::string& path);
 
+// The inverse of parse_scene: parse_scene(scene_to_json(s)) == s (tested),
+// so a study scene can be saved, edited and rendered by hand, or handed to
+// another renderer (scripts/scene_to_pov.py).
+nlohmann::json scene_to_json(const render::Scene& s);
+
 }  // namespace chromasweep::cli

@@ -140,7 +140,7 @@ struct RenderParams {
 StageDef render_stage() {
     StageDef d;
     d.name = "render";
-    d.version = "1";
+    d.version = "2";  // 2: 16-ray packets (supersampled silhouettes may differ from 1 by float rounding)
     d.doc = "The study's synthetic scene: 12 objects of one shape, one camera pose, one of 132 lightings (docs/scenes.md)";
     d.params = {
         {"shape", ParamType::Choice, Json(), 0, 0, {"sphere", "cylinder", "cube"}, false, "the objects' shape"},

@@ -5,10 +5,12 @@
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "stages/colour/reference.hpp"
@@ -34,6 +36,44 @@ double srgb_encode(double v) {
     v = std::clamp(v, 0.0, 1.0);
     return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
 }
+
+}  // namespace
+
+SrgbEncoder::SrgbEncoder() {
+    // threshold_[k]: the least linear value whose byte is above k, found by
+    // bisection on the byte function itself, so operator() agrees with
+    // lround(255 * srgb_encode(v)) for every v (tested).
+    auto byte = [](double v) { return std::lround(255.0 * srgb_encode(v)); };
+    for (int k = 0; k < 255; ++k) {
+        double lo = 0.0, hi = 1.0;  // byte(lo) <= k < byte(hi)
+        while (true) {
+            const double mid = lo + (hi - lo) / 2;
+            if (mid == lo || mid == hi) break;
+            (byte(mid) <= k ? lo : hi) = mid;
+        }
+        threshold_[static_cast<std::size_t>(k)] = hi;
+    }
+    threshold_[255] = std::numeric_limits<double>::infinity();
+    // first_[i]: the byte at the start of the i-th of kBins equal steps of
+    // [0, 1]. No step holds more than one threshold (the curve's steepest
+    // part, at the linear segment's end, climbs 0.8 of a byte a step), so
+    // operator() needs one lookup and at most one comparison; the constructor
+    // checks that.
+    for (std::size_t i = 0; i < kBins; ++i) {
+        const double v = static_cast<double>(i) / kBins;
+        first_[i] = static_cast<std::uint8_t>(std::upper_bound(threshold_.begin(), threshold_.end(), v) - threshold_.begin());
+        const double next = static_cast<double>(i + 1) / kBins;
+        if (first_[i] < 255 && threshold_[first_[i] + 1u] < next)
+            throw std::logic_error("SrgbEncoder: a step of the lookup holds two thresholds");
+    }
+}
+
+const SrgbEncoder& SrgbEncoder::instance() {
+    static const SrgbEncoder e;
+    return e;
+}
+
+namespace {
 
 // RAII over the Embree handles.
 struct Device {
@@ -152,6 +192,11 @@ struct Renderer::Impl {
         if (scene) rtcReleaseScene(scene);
     }
 
+    // Rays go to Embree 16 at a time (a 4 x 4 pixel tile, or one sub-sample
+    // of each of its pixels): packets are 2-4x faster than single rays here
+    // (../shared/SEARCH_AND_SCENES.md, docs/benchmarks.md).
+    static constexpr int kLanes = 16;
+
     struct Hit {
         bool hit = false;
         double t = 0;
@@ -159,76 +204,119 @@ struct Renderer::Impl {
         Vec3 normal{0, 1, 0};
     };
 
-    Hit trace(const Vec3& o, const Vec3& d) const {
+    struct Packet {
+        alignas(64) int valid[kLanes];  // -1: lane in use, 0: not
+        Vec3 dir[kLanes];
+        Hit hit[kLanes];
+    };
+
+    // The nearest hit of each valid lane's ray from `origin`.
+    void trace(const Vec3& origin, Packet& pk) const {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        RTCRayHit rh{};
-        rh.ray.org_x = static_cast<float>(o[0]), rh.ray.org_y = static_cast<float>(o[1]), rh.ray.org_z = static_cast<float>(o[2]);
-        rh.ray.dir_x = static_cast<float>(d[0]), rh.ray.dir_y = static_cast<float>(d[1]), rh.ray.dir_z = static_cast<float>(d[2]);
-        rh.ray.tnear = 0.0f;
-        rh.ray.tfar = std::numeric_limits<float>::infinity();
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &ctx, &rh);
-        Hit h;
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-        h.hit = true;
-        h.t = rh.ray.tfar;
-        h.primitive = primitive_of_geometry[rh.hit.geomID];
-        h.normal = normalize({rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
-        if (dot(h.normal, d) > 0) h.normal = mul(h.normal, -1.0);  // face the viewer
-        return h;
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // primary rays of one tile
+        RTCRayHit16 rh;
+        for (int i = 0; i < kLanes; ++i) {
+            rh.ray.org_x[i] = static_cast<float>(origin[0]);
+            rh.ray.org_y[i] = static_cast<float>(origin[1]);
+            rh.ray.org_z[i] = static_cast<float>(origin[2]);
+            rh.ray.dir_x[i] = static_cast<float>(pk.dir[i][0]);
+            rh.ray.dir_y[i] = static_cast<float>(pk.dir[i][1]);
+            rh.ray.dir_z[i] = static_cast<float>(pk.dir[i][2]);
+            rh.ray.tnear[i] = 0.0f;
+            rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+            rh.ray.time[i] = 0.0f;
+            rh.ray.mask[i] = 0xFFFFFFFFu;
+            rh.ray.id[i] = static_cast<unsigned>(i);
+            rh.ray.flags[i] = 0;
+            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(pk.valid, scene, &ctx, &rh);
+        for (int i = 0; i < kLanes; ++i) {
+            Hit& h = pk.hit[i];
+            h = Hit{};
+            if (!pk.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+            h.hit = true;
+            h.t = rh.ray.tfar[i];
+            h.primitive = primitive_of_geometry[rh.hit.geomID[i]];
+            h.normal = normalize({rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]});
+            if (dot(h.normal, pk.dir[i]) > 0) h.normal = mul(h.normal, -1.0);  // face the viewer
+        }
     }
 
-    bool occluded(const Vec3& o, const Vec3& d, double tfar) const {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        RTCRay r{};
-        r.org_x = static_cast<float>(o[0]), r.org_y = static_cast<float>(o[1]), r.org_z = static_cast<float>(o[2]);
-        r.dir_x = static_cast<float>(d[0]), r.dir_y = static_cast<float>(d[1]), r.dir_z = static_cast<float>(d[2]);
-        r.tnear = 0.0f;
-        r.tfar = static_cast<float>(tfar);
-        r.mask = 0xFFFFFFFFu;
-        r.flags = 0;
-        rtcOccluded1(scene, &ctx, &r);
-        return r.tfar < 0;  // Embree sets tfar to -inf on a hit
-    }
-
-    // Linear-light radiance towards the camera from a hit.
-    Vec3 shade(const Hit& h, const Vec3& p, const Vec3& view_dir, bool shadows, std::uint64_t& rays) const {
-        const Primitive& prim = desc.primitives[h.primitive];
-        const Vec3& a = albedo[h.primitive];
-        const Vec3 o = add(p, mul(h.normal, 1e-4));
-        double diffuse = desc.ambient, spec = 0.0;
+    // Linear-light radiance towards the camera from each lane's hit (zero
+    // where a lane is unused or hit nothing); shadow rays go as packets too.
+    void shade(const Vec3& origin, const Packet& pk, bool shadows, Vec3 (&radiance)[kLanes], std::uint64_t& rays) const {
+        Vec3 point[kLanes], offset[kLanes];
+        double diffuse[kLanes], spec[kLanes];
+        for (int i = 0; i < kLanes; ++i) {
+            radiance[i] = {0, 0, 0};
+            diffuse[i] = desc.ambient;
+            spec[i] = 0;
+            if (!pk.hit[i].hit) continue;
+            point[i] = add(origin, mul(pk.dir[i], pk.hit[i].t));
+            offset[i] = add(point[i], mul(pk.hit[i].normal, 1e-4));
+        }
         for (const Light& l : desc.lights) {
-            Vec3 to_light;
-            double e, dist;
-            if (l.kind == LightKind::Directional) {
-                to_light = normalize(mul(l.vector, -1.0));
-                e = l.intensity;
-                dist = std::numeric_limits<double>::infinity();
-            } else {
-                const Vec3 d = sub(l.vector, p);
-                dist = std::sqrt(dot(d, d));
-                to_light = mul(d, 1.0 / dist);
-                e = l.intensity / (dist * dist);
+            alignas(64) int lit[kLanes];
+            Vec3 to_light[kLanes];
+            double e[kLanes], dist[kLanes], cosine[kLanes];
+            int any = 0;
+            for (int i = 0; i < kLanes; ++i) {
+                lit[i] = 0;
+                if (!pk.hit[i].hit) continue;
+                if (l.kind == LightKind::Directional) {
+                    to_light[i] = normalize(mul(l.vector, -1.0));
+                    e[i] = l.intensity;
+                    dist[i] = std::numeric_limits<double>::infinity();
+                } else {
+                    const Vec3 d = sub(l.vector, point[i]);
+                    dist[i] = std::sqrt(dot(d, d));
+                    to_light[i] = mul(d, 1.0 / dist[i]);
+                    e[i] = l.intensity / (dist[i] * dist[i]);
+                }
+                cosine[i] = dot(pk.hit[i].normal, to_light[i]);
+                if (cosine[i] > 0) lit[i] = -1, ++any;
             }
-            const double cos = dot(h.normal, to_light);
-            if (cos <= 0) continue;
+            if (any == 0) continue;
             if (shadows) {
-                ++rays;
-                if (occluded(o, to_light, std::isinf(dist) ? std::numeric_limits<float>::infinity() : dist - 2e-4)) continue;
+                RTCIntersectContext ctx;
+                rtcInitIntersectContext(&ctx);
+                RTCRay16 r;
+                for (int i = 0; i < kLanes; ++i) {
+                    const Vec3& o = lit[i] ? offset[i] : origin;
+                    const Vec3& d = lit[i] ? to_light[i] : pk.dir[i];
+                    r.org_x[i] = static_cast<float>(o[0]), r.org_y[i] = static_cast<float>(o[1]), r.org_z[i] = static_cast<float>(o[2]);
+                    r.dir_x[i] = static_cast<float>(d[0]), r.dir_y[i] = static_cast<float>(d[1]), r.dir_z[i] = static_cast<float>(d[2]);
+                    r.tnear[i] = 0.0f;
+                    r.tfar[i] = !lit[i] || std::isinf(dist[i]) ? std::numeric_limits<float>::infinity() : static_cast<float>(dist[i] - 2e-4);
+                    r.time[i] = 0.0f;
+                    r.mask[i] = 0xFFFFFFFFu;
+                    r.id[i] = static_cast<unsigned>(i);
+                    r.flags[i] = 0;
+                }
+                rtcOccluded16(lit, scene, &ctx, &r);
+                rays += static_cast<std::uint64_t>(any);
+                for (int i = 0; i < kLanes; ++i)
+                    if (lit[i] && r.tfar[i] < 0) lit[i] = 0;  // Embree sets tfar to -inf when occluded
             }
-            diffuse += e * cos;
-            if (prim.material.specular > 0) {
-                const Vec3 half = normalize(sub(to_light, view_dir));
-                spec += e * std::pow(std::max(0.0, dot(h.normal, half)), prim.material.shininess);
+            for (int i = 0; i < kLanes; ++i) {
+                if (!lit[i]) continue;
+                diffuse[i] += e[i] * cosine[i];
+                const Material& m = desc.primitives[pk.hit[i].primitive].material;
+                if (m.specular > 0) {
+                    const Vec3 half = normalize(sub(to_light[i], pk.dir[i]));
+                    spec[i] += e[i] * std::pow(std::max(0.0, dot(pk.hit[i].normal, half)), m.shininess);
+                }
             }
         }
-        const double ks = prim.material.specular;
-        return {a[0] * diffuse + ks * spec, a[1] * diffuse + ks * spec, a[2] * diffuse + ks * spec};
+        for (int i = 0; i < kLanes; ++i) {
+            if (!pk.hit[i].hit) continue;
+            const Vec3& a = albedo[pk.hit[i].primitive];
+            const double ks = desc.primitives[pk.hit[i].primitive].material.specular * spec[i];
+            radiance[i] = {a[0] * diffuse[i] + ks, a[1] * diffuse[i] + ks, a[2] * diffuse[i] + ks};
+        }
     }
 };
 
@@ -236,8 +324,6 @@ Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {}
 Renderer::~Renderer() = default;
 
 Rendered Renderer::render(const RenderOptions& opt) const {
-    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
     const Camera& cam = impl_->desc.camera;
     const int w = cam.width, h = cam.height, n = std::max(1, opt.supersample);
     const Vec3 fwd = normalize(sub(cam.look_at, cam.position));
@@ -253,37 +339,70 @@ Rendered Renderer::render(const RenderOptions& opt) const {
     out.image.labels.create(h, w, CV_8UC1);
     if (opt.depth) out.depth.create(h, w, CV_32FC1);
     const auto& bg = impl_->desc.background;
-    for (int y = 0; y < h; ++y) {
-        auto* px = out.image.rgb.ptr<std::uint8_t>(y);
-        auto* lb = out.image.labels.ptr<std::uint8_t>(y);
-        for (int x = 0; x < w; ++x) {
-            // The label: the object hit by the ray through the pixel centre.
-            const Vec3 dc = direction(x + 0.5, y + 0.5);
-            const Impl::Hit centre = impl_->trace(cam.position, dc);
-            ++out.rays;
-            lb[x] = centre.hit ? impl_->desc.primitives[centre.primitive].label : 0;
-            if (opt.depth) out.depth.at<float>(y, x) = centre.hit ? static_cast<float>(centre.t) : 0.0f;
-            Vec3 sum{0, 0, 0};
-            for (int sy = 0; sy < n; ++sy)
-                for (int sx = 0; sx < n; ++sx) {
-                    Impl::Hit hit = centre;
-                    Vec3 d = dc;
-                    if (n > 1) {
-                        d = direction(x + (sx + 0.5) / n, y + (sy + 0.5) / n);
-                        hit = impl_->trace(cam.position, d);
-                        ++out.rays;
-                    }
-                    if (!hit.hit) {
-                        for (int k = 0; k < 3; ++k) sum[k] += srgb_to_linear(bg[k] / 255.0);
-                        continue;
-                    }
-                    const Vec3 p = add(cam.position, mul(d, hit.t));
-                    sum = add(sum, mul(impl_->shade(hit, p, d, opt.shadows, out.rays), impl_->desc.exposure));
+    const Vec3 background{srgb_to_linear(bg[0] / 255.0), srgb_to_linear(bg[1] / 255.0), srgb_to_linear(bg[2] / 255.0)};
+    const SrgbEncoder& encode = SrgbEncoder::instance();
+    constexpr int kSide = 4;  // 4 x 4 pixels = one packet of 16 rays
+    static_assert(kSide * kSide == Impl::kLanes);
+    const int bands = (h + kSide - 1) / kSide;
+    std::atomic<int> next_band{0};
+    std::atomic<std::uint64_t> rays{0};
+    // One worker: takes bands of 4 pixel rows until none are left. Every
+    // pixel depends only on its own rays, so the image is the same for any
+    // number of threads (tested).
+    auto work = [&] {
+        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+        Impl::Packet centre, sample;
+        Vec3 radiance[Impl::kLanes];
+        Vec3 sum[Impl::kLanes];
+        std::uint64_t traced = 0;
+        for (int band = next_band++; band < bands; band = next_band++) {
+            const int y0 = band * kSide;
+            for (int x0 = 0; x0 < w; x0 += kSide) {
+                // The label: the object hit by the ray through the pixel centre.
+                for (int i = 0; i < Impl::kLanes; ++i) {
+                    const int x = x0 + i % kSide, y = y0 + i / kSide;
+                    centre.valid[i] = x < w && y < h ? -1 : 0;
+                    centre.dir[i] = direction(x + 0.5, y + 0.5);
+                    sum[i] = {0, 0, 0};
+                    if (centre.valid[i]) ++traced;
                 }
-            for (int k = 0; k < 3; ++k)
-                px[3 * x + k] = static_cast<std::uint8_t>(std::lround(255.0 * srgb_encode(sum[k] / (n * n))));
+                impl_->trace(cam.position, centre);
+                for (int sy = 0; sy < n; ++sy)
+                    for (int sx = 0; sx < n; ++sx) {
+                        const Impl::Packet* pk = &centre;
+                        if (n > 1) {
+                            for (int i = 0; i < Impl::kLanes; ++i) {
+                                sample.valid[i] = centre.valid[i];
+                                sample.dir[i] = direction(x0 + i % kSide + (sx + 0.5) / n, y0 + i / kSide + (sy + 0.5) / n);
+                                if (sample.valid[i]) ++traced;
+                            }
+                            impl_->trace(cam.position, sample);
+                            pk = &sample;
+                        }
+                        impl_->shade(cam.position, *pk, opt.shadows, radiance, traced);
+                        for (int i = 0; i < Impl::kLanes; ++i)
+                            sum[i] = add(sum[i], pk->hit[i].hit ? mul(radiance[i], impl_->desc.exposure) : background);
+                    }
+                for (int i = 0; i < Impl::kLanes; ++i) {
+                    if (!centre.valid[i]) continue;
+                    const int x = x0 + i % kSide, y = y0 + i / kSide;
+                    const Impl::Hit& c = centre.hit[i];
+                    out.image.labels.ptr<std::uint8_t>(y)[x] = c.hit ? impl_->desc.primitives[c.primitive].label : 0;
+                    if (opt.depth) out.depth.ptr<float>(y)[x] = c.hit ? static_cast<float>(c.t) : 0.0f;
+                    auto* px = out.image.rgb.ptr<std::uint8_t>(y) + 3 * x;
+                    for (int k = 0; k < 3; ++k) px[k] = encode(sum[i][k] / (n * n));
+                }
+            }
         }
-    }
+        rays += traced;
+    };
+    const int threads = std::clamp(opt.threads, 1, bands);
+    std::vector<std::thread> helpers;
+    for (int t = 1; t < threads; ++t) helpers.emplace_back(work);
+    work();
+    for (auto& t : helpers) t.join();
+    out.rays = rays;
     return out;
 }
 

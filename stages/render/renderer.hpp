@@ -1,10 +1,13 @@
 // The Embree 3 renderer: one ray through each pixel centre for the exact
-// label, n x n rays for colour, shading in linear light (ambient + Lambert +
+// label, n x n rays for colour, traced as 16-ray packets (4 x 4 pixel tiles), shading in linear light (ambient + Lambert +
 // optional Blinn-Phong highlight, shadow rays for every light), then sRGB.
-// Thread-safety: a Renderer is built once per scene and may render from one
-// thread at a time; separate Renderers are independent.
+// Thread-safety: render() is const and Embree's scene is read-only once
+// built, so one Renderer may render from several threads; RenderOptions::threads
+// splits one image into bands of rows over that many threads.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <memory>
 
 #include <opencv2/core.hpp>
@@ -32,6 +35,28 @@ public:
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
+};
+
+// Linear light in [0, 1] (clamped outside) to an 8-bit sRGB value, rounded
+// to nearest, exactly as lround(255 * encode(v)): a table lookup and one
+// comparison with a precomputed threshold instead of a pow a channel (pow was
+// 12 % of a render; a binary search over the thresholds, 40 %).
+class SrgbEncoder {
+public:
+    static const SrgbEncoder& instance();
+    std::uint8_t operator()(double linear) const {
+        if (!(linear > 0.0)) return 0;  // NaN too
+        if (linear >= 1.0) return 255;
+        unsigned b = first_[static_cast<std::size_t>(linear * kBins)];
+        b += linear >= threshold_[b];
+        return static_cast<std::uint8_t>(b);
+    }
+
+private:
+    SrgbEncoder();
+    static constexpr std::size_t kBins = 4096;
+    std::array<double, 256> threshold_{};  // [255] = infinity
+    std::array<std::uint8_t, kBins> first_{};
 };
 
 // Convenience: build and render.

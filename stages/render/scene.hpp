@@ -62,6 +62,7 @@ struct RenderOptions {
     int supersample = 1;  // n x n colour samples a pixel; labels always from the pixel centre
     bool shadows = true;
     bool depth = false;   // also return the distance to the first hit along each centre ray
+    int threads = 1;      // threads for this one image (the pipeline runs images in parallel instead)
 };
 
 }  // namespace chromasweep::render

@@ -11,6 +11,12 @@ check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 check "render exits 0" "[ $? = 0 ]"
 check "image, labels and depth written" "[ -s $d/i.png ] && [ -s $d/l.png ] && [ -s $d/z.tiff ]"
 check "reports its rays" "grep -q 'rays in' $d/out"
+"$bin" render --study cube --camera 3 --lighting 77 --width 320 --height 256 --save-scene "$d/cube.json" --out "$d/study.png" > /dev/null 2>&1
+check "--save-scene writes the study scene" "[ -s $d/cube.json ]"
+"$bin" render --scene "$d/cube.json" --threads 2 --out "$d/saved.png" > /dev/null 2>&1
+check "the saved scene on 2 threads renders the same bytes as --study" "cmp -s $d/study.png $d/saved.png"
+out=$("$bin" render --study cube --threads 0 --out "$d/x.png" 2>&1); st=$?
+check "--threads 0 exits 2" "[ $st = 2 ] && [[ \"$out\" == *'--threads'* ]]"
 echo '{"primitives": [{"shape": "sphere", "colour": "purple"}]}' > "$d/bad.json"
 out=$("$bin" render --scene "$d/bad.json" --out "$d/x.png" 2>&1); st=$?
 check "bad colour exits 2" "[ $st = 2 ]"

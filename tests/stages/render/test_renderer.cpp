@@ -218,6 +218,52 @@ TEST(Renderer, RenderingTwiceIsByteIdentical) {
     EXPECT_EQ(cv::norm(a.image.labels, b.image.labels, cv::NORM_INF), 0.0);
 }
 
+TEST(Renderer, TwoThreadsGiveTheSameBytesAsOne) {
+    Scene s = base_scene();
+    s.camera.width = 203, s.camera.height = 97;  // bands and tiles that do not divide the image
+    s.primitives.push_back(object(Shape::Cylinder, {0.2, 0.3, 0}, {0.3, 0.3, 0}, 4));
+    s.primitives.push_back(object(Shape::Box, {-0.7, 0.2, 0.4}, {0.2, 0.2, 0.2}, 5));
+    s.lights.push_back({LightKind::Point, {2, 8, -1}, 90.0});
+    s.lights.push_back({LightKind::Directional, {0.3, -1, 0.2}, 0.7});
+    RenderOptions one, two;
+    one.supersample = two.supersample = 3;
+    one.depth = two.depth = true;
+    two.threads = 2;
+    const Renderer r(s);
+    const Rendered a = r.render(one), b = r.render(two);
+    EXPECT_EQ(cv::norm(a.image.rgb, b.image.rgb, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(a.image.labels, b.image.labels, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0);
+    EXPECT_EQ(a.rays, b.rays);
+    EXPECT_GT(cv::countNonZero(a.image.labels == 4), 100);
+}
+
+TEST(SrgbEncoder, AgreesWithRoundingTheSrgbCurveEverywhere) {
+    auto reference = [](double v) {
+        v = std::clamp(v, 0.0, 1.0);
+        const double e = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+        return static_cast<int>(std::lround(255.0 * e));
+    };
+    const SrgbEncoder& enc = SrgbEncoder::instance();
+    for (int i = -1000; i <= 1001000; ++i) {  // a grid over [-0.001, 1.001]
+        const double v = i * 1e-6;
+        ASSERT_EQ(enc(v), reference(v)) << v;
+    }
+    // Either side of every step of the byte, to the ulp.
+    for (int k = 0; k < 255; ++k) {
+        double lo = 0, hi = 1;
+        while (std::nextafter(lo, 1.0) < hi) {
+            const double mid = lo + (hi - lo) / 2;
+            (reference(mid) <= k ? lo : hi) = mid;
+        }
+        EXPECT_EQ(enc(lo), reference(lo)) << k;
+        EXPECT_EQ(enc(hi), reference(hi)) << k;
+        EXPECT_EQ(enc(hi), k + 1);
+    }
+    EXPECT_EQ(enc(-5.0), 0);
+    EXPECT_EQ(enc(7.0), 255);
+}
+
 TEST(Renderer, GlossyMaterialAddsAHighlightAndDepthIsTheHitDistance) {
     Scene s = base_scene();
     s.lights = {{LightKind::Directional, {0, -0.3, 1}, 2.0}};

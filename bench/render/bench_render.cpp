@@ -1,0 +1,107 @@
+// Renderer throughput on the study's scene (docs/benchmarks.md, "Renderer").
+//
+// Usage: bench_render [--reps N] [--width W] [--height H] [--camera K] [--lighting L]
+// For each study shape, best of N after a warm-up render:
+//   primary   1 thread, no shadow rays: the ray-casting rate alone;
+//   shaded    1 thread, shadows: ms a render, Mrays/s (primary + shadow rays);
+//   split     one image on 2 threads (RenderOptions::threads = 2);
+//   pairs     two images at once, one a thread, as the pipeline runs them:
+//             wall time over two renders.
+// Prints one JSON object a line; scripts/bench_render_report.py makes the table.
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "stages/render/renderer.hpp"
+#include "stages/render/study_scene.hpp"
+
+namespace {
+
+using namespace chromasweep::render;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct Timing {
+    double seconds = 1e300;
+    std::uint64_t rays = 0;
+};
+
+template <class F>
+Timing best_of(int reps, F&& f) {
+    f();  // warm-up
+    Timing best;
+    for (int i = 0; i < reps; ++i) {
+        const auto t0 = Clock::now();
+        const std::uint64_t rays = f();
+        const double s = seconds_since(t0);
+        if (s < best.seconds) best = {s, rays};
+    }
+    return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int reps = 5, width = 1280, height = 1024, camera = 0, lighting = 20;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const std::string a = argv[i];
+        const int v = std::atoi(argv[i + 1]);
+        if (a == "--reps") reps = v;
+        else if (a == "--width") width = v;
+        else if (a == "--height") height = v;
+        else if (a == "--camera") camera = v;
+        else if (a == "--lighting") lighting = v;
+        else {
+            std::cerr << "bench_render: unknown option " << a << '\n';
+            return 2;
+        }
+    }
+    for (const char* name : {"sphere", "cylinder", "cube"}) {
+        StudySceneParams p;
+        p.shape = *study_shape_from_name(name);
+        p.camera = camera;
+        p.lighting = lighting;
+        p.width = width;
+        p.height = height;
+        const Scene scene = study_scene(p);
+        const Renderer renderer(scene);
+        auto run = [&](bool shadows, int threads) {
+            return [&renderer, shadows, threads] {
+                RenderOptions o;
+                o.shadows = shadows;
+                o.threads = threads;
+                return renderer.render(o).rays;
+            };
+        };
+        auto report = [&](const char* mode, const Timing& t, int images) {
+            nlohmann::json j = {{"shape", name},
+                                {"mode", mode},
+                                {"width", width},
+                                {"height", height},
+                                {"ms_per_render", 1e3 * t.seconds / images},
+                                {"mrays_per_s", t.rays / t.seconds / 1e6},
+                                {"rays_per_render", t.rays / images}};
+            std::cout << j.dump() << std::endl;
+        };
+        report("primary", best_of(reps, run(false, 1)), 1);
+        report("shaded", best_of(reps, run(true, 1)), 1);
+        report("split", best_of(reps, run(true, 2)), 1);
+        report("pairs",
+               best_of(reps,
+                       [&] {
+                           std::uint64_t other = 0;
+                           std::thread t([&] { other = run(true, 1)(); });
+                           const std::uint64_t mine = run(true, 1)();
+                           t.join();
+                           return mine + other;
+                       }),
+               2);
+    }
+    return 0;
+}
