@@ -3,6 +3,7 @@
 #include <xxhash.h>
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 
 namespace chromasweep::db {
@@ -67,7 +68,10 @@ std::int64_t checksum(const std::vector<std::uint8_t>& data) {
 
 void bind_cell(Statement& st, int i, const Cell& c) {
     if (const auto* v = std::get_if<std::int64_t>(&c)) st.bind(i, *v);
-    else if (const auto* d = std::get_if<double>(&c)) st.bind(i, *d);
+    else if (const auto* d = std::get_if<double>(&c)) {
+        if (std::isnan(*d)) st.bind_null(i);  // undefined (e.g. the AP of an absent colour) is SQL NULL
+        else st.bind(i, *d);
+    }
     else st.bind(i, std::get<std::string>(c));
 }
 

@@ -398,6 +398,7 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
         if (node.stage->results) {
             store.ensure_result_table(node.stage->results->name, node.stage->results->columns);
             store.ensure_result_view(node.stage->results->name);
+            for (const auto& [view, select] : node.stage->results->views) store.ensure_view(view, select);
         }
     store.ensure_overview_view();
 

@@ -74,6 +74,9 @@ struct ResultTable {
     std::string name;
     std::vector<std::pair<std::string, std::string>> columns;  // name, SQL type
     std::function<std::vector<std::vector<Cell>>(const Value&)> rows;
+    // Views over <name>_by_experiment (and each other, in order) created with
+    // the table: (view name, SELECT).
+    std::vector<std::pair<std::string, std::string>> views;
 };
 
 // What a running job can see of its context (for error messages and logs).

@@ -19,6 +19,9 @@ add_library(chromasweep_stages STATIC
   image.cpp
   swatches.cpp
   convert.cpp
+  distinct.cpp
+  templates.cpp
+  backproject.cpp
   render/renderer.cpp
   render/study_scene.cpp
   colour/quantise.cpp

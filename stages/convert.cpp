@@ -6,21 +6,10 @@
 
 #include "stages/colour/quantise.hpp"
 #include "stages/colour/reference.hpp"
+#include "stages/distinct.hpp"
 
 namespace chromasweep {
 namespace {
-
-// LSD radix sort of 32-bit keys, 8 bits a pass.
-void radix_sort(std::vector<std::uint32_t>& keys) {
-    std::vector<std::uint32_t> tmp(keys.size());
-    for (int shift = 0; shift < 32; shift += 8) {
-        std::size_t count[257] = {};
-        for (std::uint32_t k : keys) ++count[((k >> shift) & 255) + 1];
-        for (int i = 0; i < 256; ++i) count[i + 1] += count[i];
-        for (std::uint32_t k : keys) tmp[count[(k >> shift) & 255]++] = k;
-        keys.swap(tmp);
-    }
-}
 
 constexpr std::uint32_t kMagic = 0x43435343;  // "CSCC"
 // Format 2: entries as varint cell deltas (they are sorted), a label byte and
@@ -66,45 +55,34 @@ T get(std::span<const std::uint8_t> b, std::size_t& at) {
 }  // namespace
 
 CellCounts convert_counts(const NormalisedImage& in, const ConvertParams& p) {
-    const LabelledImage& img = *in.image;
-    if (img.rgb.type() != CV_8UC3 || img.labels.type() != CV_8UC1 || img.rgb.size() != img.labels.size())
-        throw std::invalid_argument("convert: expected 8-bit RGB pixels and 8-bit labels of the same size");
+    if (in.colours) return convert_counts(*in.colours, in.pixelwise, p);
+    const DistinctColours colours = distinct_colours(*in.image);
+    return convert_counts(colours, in.pixelwise, p);
+}
+
+CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const ConvertParams& p) {
     CellCounts out;
     out.space = p.space;
-    out.normalised = in.pixelwise;
+    out.normalised = pixelwise;
     out.black = p.black;
     out.bins = p.bins;
     out.channels = channel_count(p.space);
+    out.pixels = colours.pixels;
+    out.distinct_colours = colours.colours;
 
-    // (R, G, B, label) packed in 32 bits, sorted: runs are distinct pairs.
-    std::vector<std::uint32_t> keys;
-    keys.reserve(img.rgb.total());
-    for (int y = 0; y < img.rgb.rows; ++y) {
-        const std::uint8_t* px = img.rgb.ptr<std::uint8_t>(y);
-        const std::uint8_t* lb = img.labels.ptr<std::uint8_t>(y);
-        for (int x = 0; x < img.rgb.cols; ++x)
-            keys.push_back(std::uint32_t{px[3 * x]} << 24 | std::uint32_t{px[3 * x + 1]} << 16 | std::uint32_t{px[3 * x + 2]} << 8 | lb[x]);
-    }
-    out.pixels = keys.size();
-    radix_sort(keys);
-
-    const ConvertOptions opt{in.pixelwise, p.black};
+    const ConvertOptions opt{pixelwise, p.black};
     const Quantiser q(p.space, opt, p.bins);
     std::vector<std::uint64_t> cell_label_count;  // (cell << 40 | label << 32 | count) before merging
+    cell_label_count.reserve(colours.keys.size());
     std::uint32_t last_rgb = 0xffffffffu, last_cell = 0;
-    for (std::size_t i = 0; i < keys.size();) {
-        std::size_t j = i + 1;
-        while (j < keys.size() && keys[j] == keys[i]) ++j;
-        const std::uint32_t rgb = keys[i] >> 8;
+    for (std::size_t i = 0; i < colours.keys.size(); ++i) {
+        const std::uint32_t key = colours.keys[i], rgb = key >> 8;
         if (rgb != last_rgb) {
             last_rgb = rgb;
-            ++out.distinct_colours;
-            last_cell = q.cell(convert_reference(p.space, static_cast<std::uint8_t>(rgb >> 16), static_cast<std::uint8_t>(rgb >> 8),
-                                                 static_cast<std::uint8_t>(rgb), opt));
+            last_cell = q.cell(convert_reference(p.space, DistinctColours::r(key), DistinctColours::g(key), DistinctColours::b(key), opt));
         }
-        if (rgb == 0) out.singular_pixels += j - i;
-        cell_label_count.push_back(std::uint64_t{last_cell} << 40 | std::uint64_t{keys[i] & 255} << 32 | (j - i));
-        i = j;
+        if (rgb == 0) out.singular_pixels += colours.counts[i];
+        cell_label_count.push_back(std::uint64_t{last_cell} << 40 | std::uint64_t{DistinctColours::label(key)} << 32 | colours.counts[i]);
     }
     std::sort(cell_label_count.begin(), cell_label_count.end());
     for (std::size_t i = 0; i < cell_label_count.size();) {

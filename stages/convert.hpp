@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "stages/colour/space.hpp"
+#include "stages/distinct.hpp"
 #include "stages/image.hpp"
 
 namespace chromasweep {
@@ -41,7 +42,10 @@ struct CellCounts {
     std::uint64_t singular_pixels = 0;   // R = G = B = 0: where the black convention applies
 };
 
+// Throws std::invalid_argument on images that are not 8-bit RGB + labels.
 CellCounts convert_counts(const NormalisedImage& img, const ConvertParams& p);
+// The same from an image's distinct colours (stages/distinct.hpp).
+CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const ConvertParams& p);
 
 std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c);
 CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes);

@@ -19,9 +19,15 @@ struct LabelledImage {
 // A LabelledImage as the convert stage should read it: original, or with
 // every pixel divided by its R+G+B. A view: it holds the image, not a copy,
 // and the division happens exactly inside convert (no rounding to 8 bits).
+struct DistinctColours;  // stages/distinct.hpp
+
 struct NormalisedImage {
     std::shared_ptr<const LabelledImage> image;
     bool pixelwise = false;
+    // The image's distinct (colour, label) pairs, if already computed (the
+    // normalise stage does, once for all the conversions that read it);
+    // convert computes them itself when absent.
+    std::shared_ptr<const DistinctColours> colours;
 };
 
 // PNG (fast compression) for both planes; decode checks sizes and types.

@@ -16,6 +16,7 @@
 #include "db/lock.hpp"
 #include "db/store.hpp"
 #include "pipeline/cli/colour_command.hpp"
+#include "pipeline/cli/report_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/stages_command.hpp"
 #include "stages/render/renderer.hpp"
@@ -176,7 +177,7 @@ int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline:
     }
     const auto dec = pipeline::decide(plan, states, previous);
     std::cout << "experiment " << m.experiment << " (" << db_note << ")\n";
-    std::cout << std::left << std::setw(16) << "node" << std::setw(12) << "stage" << std::right << std::setw(9) << "jobs" << std::setw(9)
+    std::cout << std::left << std::setw(22) << "node" << std::setw(13) << "stage" << std::right << std::setw(9) << "jobs" << std::setw(9)
               << "cached" << std::setw(9) << "to run" << "  why\n";
     std::size_t total = 0, total_run = 0;
     for (std::size_t n = 0; n < m.nodes.size(); ++n) {
@@ -187,7 +188,7 @@ int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline:
             if (dec[j].run) ++run, ++why[pipeline::reason_text(dec[j].reason)];
         std::string reasons;
         for (const auto& [r, k] : why) reasons += (reasons.empty() ? "" : ", ") + std::to_string(k) + " " + r;
-        std::cout << std::left << std::setw(16) << m.nodes[n].name << std::setw(12) << m.nodes[n].stage->name << std::right << std::setw(9)
+        std::cout << std::left << std::setw(22) << m.nodes[n].name << std::setw(13) << m.nodes[n].stage->name << std::right << std::setw(9)
                   << (e - b) << std::setw(9) << (e - b - run) << std::setw(9) << run << "  " << reasons
                   << (m.nodes[n].stage->persist ? "" : " (a view: rebuilt when needed, never stored)") << '\n';
         total += e - b;
@@ -268,13 +269,13 @@ int cmd_status(const Common& c) {
                          "sum(j.key IS NULL), coalesce(sum(j.seconds), 0) FROM experiment_jobs ej LEFT JOIN jobs j ON j.key = ej.job_key "
                          "WHERE ej.experiment_id=? GROUP BY ej.node, ej.stage ORDER BY ej.node");
         st.bind(1, e.id);
-        std::cout << "  " << std::left << std::setw(16) << "node" << std::setw(12) << "stage" << std::right << std::setw(9) << "jobs"
+        std::cout << "  " << std::left << std::setw(22) << "node" << std::setw(13) << "stage" << std::right << std::setw(9) << "jobs"
                   << std::setw(9) << "done" << std::setw(9) << "pending" << std::setw(9) << "failed" << std::setw(9) << "skipped"
                   << std::setw(12) << "cpu s" << '\n';
         while (st.step()) {
             char secs[32];
             std::snprintf(secs, sizeof secs, "%.2f", st.column_double(7));
-            std::cout << "  " << std::left << std::setw(16) << st.column_text(0) << std::setw(12) << st.column_text(1) << std::right
+            std::cout << "  " << std::left << std::setw(22) << st.column_text(0) << std::setw(13) << st.column_text(1) << std::right
                       << std::setw(9) << st.column_int(2) << std::setw(9) << st.column_int(3) << std::setw(9) << st.column_int(6)
                       << std::setw(9) << st.column_int(4) << std::setw(9) << st.column_int(5) << std::setw(12) << secs << '\n';
         }
@@ -506,6 +507,13 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     rend->add_flag("--no-shadows", ra.no_shadows, "Skip shadow rays");
     rend->add_option("--save-scene", ra.save_scene, "Also write the scene as JSON (docs/scenes.md), e.g. a --study scene");
 
+    ReportArgs report_args;
+    auto* report = app.add_subcommand("report", "Print the study's tables from a results database (detectability: Table 2 and the rankings)");
+    report->add_option("WHAT", report_args.what, "detectability")->check(CLI::IsMember({"detectability"}))->capture_default_str();
+    report->add_option("--experiment", report_args.experiment, "Experiment (default: the only one with such results)");
+    report->add_option("--top", report_args.top, "Spaces listed per colour and measure")->check(CLI::Range(1, 42))->capture_default_str();
+    add_common(report, common, false, true);
+
     bool schema = false;
     auto* stages = app.add_subcommand("stages", "List the stages with their inputs, outputs and parameters");
     stages->add_flag("--schema", schema, "Print the manifest JSON Schema instead");
@@ -543,6 +551,12 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common);
         if (rend->parsed()) return cmd_render(ra, study);
+        if (report->parsed()) {
+            if (!database_exists(common.db)) return kBadInput;
+            report_args.db = common.db;
+            run_report(report_args, std::cout);
+            return 0;
+        }
         if (stages->parsed()) {
             if (schema) std::cout << manifest_schema(registry).dump(2) << '\n';
             else print_stages(registry, std::cout);

@@ -3,11 +3,16 @@
 #include <stdexcept>
 
 #include "stages/colour/space.hpp"
+#include "db/analysis_views.hpp"
+#include "stages/backproject.hpp"
+#include "stages/colour/groups.hpp"
 #include "stages/convert.hpp"
+#include "stages/distinct.hpp"
 #include "stages/image.hpp"
 #include "stages/render/renderer.hpp"
 #include "stages/render/study_scene.hpp"
 #include "stages/swatches.hpp"
+#include "stages/templates.hpp"
 
 namespace chromasweep::cli {
 
@@ -46,7 +51,27 @@ const pipeline::DataType& cell_counts_type() {
     return t;
 }
 
+const pipeline::DataType& templates_type() {
+    static const pipeline::DataType t{
+        "Templates", [](const void* p) { return encode_templates(*static_cast<const Templates*>(p)); },
+        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const Templates>(decode_templates(b)); }};
+    return t;
+}
+
+const pipeline::DataType& detections_type() {
+    static const pipeline::DataType t{
+        "Detections", [](const void* p) { return encode_detections(*static_cast<const Detections*>(p)); },
+        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> {
+            return std::make_shared<const Detections>(decode_detections(b));
+        }};
+    return t;
+}
+
 namespace {
+
+std::string group_code(std::uint8_t label) {
+    return label >= 1 && label <= kGroupCount ? std::string(kGroups[label - 1u].code) : "label" + std::to_string(label);
+}
 
 std::vector<std::string> space_names() {
     std::vector<std::string> out;
@@ -88,7 +113,11 @@ StageDef normalise_stage() {
     d.persist = false;
     d.parse = [](const Json& j) -> std::any { return j.at("mode").get<std::string>() == "pixelwise"; };
     d.run = [](const std::any& p, std::span<const Value> in, const pipeline::JobContext&) {
-        NormalisedImage n{std::static_pointer_cast<const LabelledImage>(in[0].data), std::any_cast<bool>(p)};
+        auto image = std::static_pointer_cast<const LabelledImage>(in[0].data);
+        // Sorted once here for all the conversions of this image (the view
+        // stays in memory while its consumers run).
+        auto colours = std::make_shared<const DistinctColours>(distinct_colours(*image));
+        NormalisedImage n{std::move(image), std::any_cast<bool>(p), std::move(colours)};
         return pipeline::make_value(std::move(n), normalised_image_type());
     };
     return d;
@@ -128,7 +157,77 @@ StageDef convert_stage() {
             return std::vector<std::vector<pipeline::Cell>>{
                 {std::string(name(c.space)), std::int64_t{c.normalised}, std::int64_t{c.bins}, static_cast<std::int64_t>(c.pixels),
                  static_cast<std::int64_t>(c.distinct_colours), distinct_cells, static_cast<std::int64_t>(c.singular_pixels)}};
-        }};
+        },
+        {}};
+    return d;
+}
+
+StageDef template_stage() {
+    StageDef d;
+    d.name = "template";
+    d.version = "1";
+    d.doc = "One backprojection template per colour group: its pixels' cells in a reference image's counts";
+    d.inputs = {&cell_counts_type()};
+    d.output = &templates_type();
+    d.parse = [](const Json&) -> std::any { return {}; };
+    d.run = [](const std::any&, std::span<const Value> in, const pipeline::JobContext&) {
+        return pipeline::make_value(make_templates(in[0].as<CellCounts>()), templates_type());
+    };
+    d.results = pipeline::ResultTable{
+        "templates",
+        {{"space", "TEXT"}, {"normalised", "INTEGER"}, {"colour", "TEXT"}, {"label", "INTEGER"}, {"pixels", "INTEGER"}, {"cells", "INTEGER"}},
+        [](const Value& v) {
+            const auto& t = v.as<Templates>();
+            std::vector<std::vector<pipeline::Cell>> rows;
+            for (const auto& c : t.colours)
+                rows.push_back({std::string(name(t.space)), std::int64_t{t.normalised}, group_code(c.label), std::int64_t{c.label},
+                                static_cast<std::int64_t>(c.pixels), static_cast<std::int64_t>(c.cells.size())});
+            return rows;
+        },
+        {}};
+    return d;
+}
+
+StageDef backproject_stage() {
+    StageDef d;
+    d.name = "backproject";
+    d.version = "1";
+    d.doc = "Histogram backprojection of every template over an image: TP, FP, FN at theta and average precision, per colour";
+    d.params = {
+        {"bins", ParamType::Int, Json(), 1, 256, {}, false, "bins per channel; must divide the conversion's finest bins (16, 32, 64, 128)"},
+        {"theta", ParamType::Double, 0.1, 1e-9, 1.0, {}, false, "detected where the map, h / max h, is at least theta"},
+    };
+    d.inputs = {&cell_counts_type(), &templates_type()};
+    d.output = &detections_type();
+    d.parse = [](const Json& j) -> std::any { return BackprojectParams{j.at("bins").get<int>(), j.at("theta").get<double>()}; };
+    d.run = [](const std::any& p, std::span<const Value> in, const pipeline::JobContext&) {
+        return pipeline::make_value(detect(in[0].as<CellCounts>(), in[1].as<Templates>(), std::any_cast<const BackprojectParams&>(p)),
+                                    detections_type());
+    };
+    d.results = pipeline::ResultTable{
+        "backproject_counts",
+        {{"space", "TEXT"},
+         {"normalised", "INTEGER"},
+         {"bins", "INTEGER"},
+         {"theta", "REAL"},
+         {"colour", "TEXT"},
+         {"label", "INTEGER"},
+         {"pixels", "INTEGER"},
+         {"positives", "INTEGER"},
+         {"tp", "INTEGER"},
+         {"fp", "INTEGER"},
+         {"fn", "INTEGER"},
+         {"ap", "REAL"}},
+        [](const Value& v) {
+            const auto& det = v.as<Detections>();
+            std::vector<std::vector<pipeline::Cell>> rows;
+            for (const auto& c : det.colours)
+                rows.push_back({std::string(name(det.space)), std::int64_t{det.normalised}, std::int64_t{det.bins}, det.theta,
+                                group_code(c.label), std::int64_t{c.label}, static_cast<std::int64_t>(det.pixels), static_cast<std::int64_t>(c.positives),
+                                static_cast<std::int64_t>(c.tp), static_cast<std::int64_t>(c.fp), static_cast<std::int64_t>(c.fn), c.ap});
+            return rows;
+        },
+        db::detectability_views()};
     return d;
 }
 
@@ -175,7 +274,8 @@ StageDef render_stage() {
             const auto& img = v.as<LabelledImage>();
             return std::vector<std::vector<pipeline::Cell>>{
                 {static_cast<std::int64_t>(img.labels.total()), static_cast<std::int64_t>(cv::countNonZero(img.labels))}};
-        }};
+        },
+        {}};
     return d;
 }
 
@@ -186,6 +286,8 @@ void register_stages(pipeline::StageRegistry& registry) {
     registry.add(swatches_stage());
     registry.add(normalise_stage());
     registry.add(convert_stage());
+    registry.add(template_stage());
+    registry.add(backproject_stage());
 }
 
 }  // namespace chromasweep::cli

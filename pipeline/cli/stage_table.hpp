@@ -12,5 +12,7 @@ void register_stages(pipeline::StageRegistry& registry);
 const pipeline::DataType& labelled_image_type();
 const pipeline::DataType& normalised_image_type();
 const pipeline::DataType& cell_counts_type();
+const pipeline::DataType& templates_type();
+const pipeline::DataType& detections_type();
 
 }  // namespace chromasweep::cli

@@ -86,7 +86,8 @@ void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_ve
     };
     s.results = pipeline::ResultTable{"toy_results", {{"value", "INTEGER"}}, [](const Value& v) {
                                           return std::vector<std::vector<pipeline::Cell>>{{v.as<std::int64_t>()}};
-                                      }};
+                                      },
+                                      {}};
     reg.add(std::move(s));
 
     StageDef spin;

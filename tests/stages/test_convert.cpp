@@ -28,7 +28,7 @@ TEST(Convert, CountsEqualAPerPixelBruteForce) {
     auto img = std::make_shared<const LabelledImage>(make_swatches({96, 72, 3, 0.3, 6.0}));
     for (const SpaceInfo& s : all_spaces())
         for (const bool norm : {false, true}) {
-            const CellCounts c = convert_counts({img, norm}, {s.space, BlackConvention::Grey, 32});
+            const CellCounts c = convert_counts({img, norm, nullptr}, {s.space, BlackConvention::Grey, 32});
             const auto want = brute_force(*img, s.space, norm, 32);
             ASSERT_EQ(c.cells.size(), want.size()) << s.name << norm;
             std::size_t i = 0;
@@ -44,7 +44,7 @@ TEST(Convert, CountsEqualAPerPixelBruteForce) {
 
 TEST(Convert, CodecRoundTrips) {
     auto img = std::make_shared<const LabelledImage>(make_swatches({64, 48, 9, 0.5, 3.0}));
-    const CellCounts c = convert_counts({img, true}, {Space::Luv, BlackConvention::Zero, 128});
+    const CellCounts c = convert_counts({img, true, nullptr}, {Space::Luv, BlackConvention::Zero, 128});
     const CellCounts d = decode_cell_counts(encode_cell_counts(c));
     EXPECT_EQ(d.space, Space::Luv);
     EXPECT_TRUE(d.normalised);
@@ -63,7 +63,7 @@ TEST(Convert, BlackPixelsAreCountedAsSingular) {
     img.rgb = cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 0));
     img.rgb.at<cv::Vec3b>(0, 0) = {10, 20, 30};
     img.labels = cv::Mat(4, 4, CV_8UC1, cv::Scalar(0));
-    const CellCounts c = convert_counts({std::make_shared<const LabelledImage>(img), false}, {Space::rg, BlackConvention::Grey, 128});
+    const CellCounts c = convert_counts({std::make_shared<const LabelledImage>(img), false, nullptr}, {Space::rg, BlackConvention::Grey, 128});
     EXPECT_EQ(c.singular_pixels, 15u);
     EXPECT_EQ(c.distinct_colours, 2u);
 }
@@ -71,8 +71,8 @@ TEST(Convert, BlackPixelsAreCountedAsSingular) {
 TEST(Convert, NormalisationInvariantSpacesGiveIdenticalCounts) {
     auto img = std::make_shared<const LabelledImage>(make_swatches({80, 60, 5, 0.2, 5.0}));
     for (Space s : {Space::C1C2C3, Space::rg, Space::Nopp}) {
-        const CellCounts a = convert_counts({img, false}, {s, BlackConvention::Grey, 128});
-        const CellCounts b = convert_counts({img, true}, {s, BlackConvention::Grey, 128});
+        const CellCounts a = convert_counts({img, false, nullptr}, {s, BlackConvention::Grey, 128});
+        const CellCounts b = convert_counts({img, true, nullptr}, {s, BlackConvention::Grey, 128});
         EXPECT_EQ(a.cells, b.cells) << name(s);
         EXPECT_EQ(a.counts, b.counts) << name(s);
     }

@@ -1,0 +1,29 @@
+#include "db/analysis_views.hpp"
+
+namespace chromasweep::db {
+
+std::vector<ViewDef> detectability_views() {
+    return {
+        {"detectability",
+         "SELECT experiment, node, theta, space, normalised, bins, colour, count(*) AS images, "
+         "sum(tp) AS tp, sum(fp) AS fp, sum(fn) AS fn, "
+         "CAST(sum(tp) AS REAL) / NULLIF(sum(tp) + sum(fn), 0) AS recall, "
+         "CAST(sum(tp) AS REAL) / NULLIF(sum(tp) + sum(fp), 0) AS precision, "
+         "2.0 * sum(tp) / NULLIF(2 * sum(tp) + sum(fp) + sum(fn), 0) AS f_measure, "
+         "avg(ap) AS ap "
+         "FROM backproject_counts_by_experiment GROUP BY experiment, node, theta, space, normalised, bins, colour"},
+        {"detectability_by_colour",
+         "SELECT experiment, node, theta, space, normalised, colour, count(*) AS bin_counts, sum(images) AS images, "
+         "avg(recall) AS recall, avg(coalesce(precision, 0)) AS precision, "
+         "avg(coalesce(f_measure, 0)) AS f_measure, avg(ap) AS ap "
+         "FROM detectability GROUP BY experiment, node, theta, space, normalised, colour"},
+        {"detectability_ranking",
+         "SELECT experiment, node, theta, space, normalised, space || CASE normalised WHEN 1 THEN '''' ELSE '' END AS label, "
+         "count(*) AS colours, avg(recall) AS recall, avg(precision) AS precision, avg(f_measure) AS f_measure, avg(ap) AS ap, "
+         "RANK() OVER (PARTITION BY experiment, node, theta, normalised ORDER BY avg(f_measure) DESC) AS rank_within, "
+         "RANK() OVER (PARTITION BY experiment, node, theta ORDER BY avg(f_measure) DESC) AS rank_combined "
+         "FROM detectability_by_colour GROUP BY experiment, node, theta, space, normalised"},
+    };
+}
+
+}  // namespace chromasweep::db

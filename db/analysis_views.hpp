@@ -1,0 +1,25 @@
+// The SQL views that turn stored per-image counts into the study's measures.
+// Each is (view name, SELECT) and is created by the pipeline when a stage
+// that feeds it runs (pipeline::ResultTable::views); docs/database.md lists
+// their columns.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace chromasweep::db {
+
+using ViewDef = std::pair<std::string, std::string>;
+
+// Over backproject_counts_by_experiment:
+//   detectability            per (experiment, node, theta, space, normalised, bins, colour):
+//                            images, tp, fp, fn summed over images; recall, precision and
+//                            F-measure of those sums (micro); ap = mean of per-image AP
+//   detectability_by_colour  the same averaged over the bin counts (the study's averaging);
+//                            a precision with nothing detected counts as 0
+//   detectability_ranking    per space and normalisation, averaged over colours; ranked by
+//                            F-measure within original, within normalised, and combined
+std::vector<ViewDef> detectability_views();
+
+}  // namespace chromasweep::db

@@ -1,0 +1,72 @@
+// Histogram backprojection (Swain & Ballard), scored against ground truth
+// from cell counts alone.
+//
+// A template's histogram h over the cells of `bins` equal-width bins per
+// channel gives every pixel the value h(cell(pixel)) / max h: the
+// backprojection map. A pixel is detected for a colour when its value is at
+// least theta. The map is a function of the cell alone, so the true
+// positives (detected pixels of that colour), false positives (detected
+// pixels of any other label, background included) and false negatives
+// follow from the image's joint (cell, label) counts, without the pixels
+// (DESIGN.md). Coarser bin counts are exact merges of the finest cells.
+//
+// Average precision, over every threshold: the pixels ranked by map value,
+// AP = sum over the distinct values v, descending, of (R(v) - R(v+)) P(v),
+// where R and P are recall and precision of "value >= v"; the last value is
+// 0 (every pixel detected) when some pixels' cells are not in the template.
+// This is scikit-learn's average_precision_score on per-pixel scores
+// (scripts/check_sklearn_ap.py checks it).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "stages/convert.hpp"
+#include "stages/templates.hpp"
+
+namespace chromasweep {
+
+// A cell at `from` bins a channel as a cell at `to` bins (to divides from).
+std::uint32_t merge_cell(std::uint32_t cell, int from, int to, int channels);
+
+// The same counts at a coarser bin count (bins divides c.bins); sorted by (cell, label).
+CellCounts merge_counts(const CellCounts& c, int bins);
+
+struct BackprojectParams {
+    int bins = 32;
+    double theta = 0.1;  // detected where h / max h >= theta
+};
+
+struct ColourDetection {
+    std::uint8_t label = 0;
+    std::uint64_t positives = 0;  // pixels of this label in the image
+    std::uint64_t tp = 0, fp = 0, fn = 0;
+    double ap = 0;                // NaN when the image has no pixel of this label
+    std::uint32_t template_cells = 0;
+};
+
+struct Detections {
+    Space space = Space::RGB;
+    bool normalised = false;
+    int bins = 0;
+    double theta = 0;
+    std::uint64_t pixels = 0;
+    std::vector<ColourDetection> colours;  // one per template colour, ascending label
+};
+
+// Throws std::invalid_argument when image and templates differ in space,
+// normalisation, black convention or finest bins, or bins does not divide them.
+Detections detect(const CellCounts& image, const Templates& templates, const BackprojectParams& p);
+
+std::vector<std::uint8_t> encode_detections(const Detections& d);
+Detections decode_detections(std::span<const std::uint8_t> bytes);
+
+// The backprojection map itself, for inspection: the template is the pixels
+// of `tpl` where `tpl_mask` is non-zero; result CV_8UC1, round(255 h / max h)
+// (0 everywhere if the template is empty). Both images 8-bit RGB.
+cv::Mat backproject_map(const cv::Mat& image_rgb, const cv::Mat& tpl_rgb, const cv::Mat& tpl_mask, Space space, bool pixelwise,
+                        BlackConvention black, int bins);
+
+}  // namespace chromasweep

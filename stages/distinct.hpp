@@ -1,0 +1,33 @@
+// An image's distinct (colour, label) pairs with their pixel counts: what
+// every colour-space conversion of the image needs, computed once.
+//
+// Sorting the 1.3 M pixels of a 1280x1024 render is most of a conversion's
+// cost, and it is the same for all 42 (space, normalisation) conversions of
+// the image; the normalise stage computes it once and hands it to them
+// (DESIGN.md; docs/benchmarks.md, "Detectability").
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "stages/image.hpp"
+
+namespace chromasweep {
+
+struct DistinctColours {
+    // Sorted ascending, each pair once: key = R << 24 | G << 16 | B << 8 | label.
+    std::vector<std::uint32_t> keys;
+    std::vector<std::uint32_t> counts;
+    std::uint64_t pixels = 0;
+    std::uint64_t colours = 0;  // distinct RGB values (a colour with two labels counts once)
+
+    static std::uint8_t r(std::uint32_t key) { return static_cast<std::uint8_t>(key >> 24); }
+    static std::uint8_t g(std::uint32_t key) { return static_cast<std::uint8_t>(key >> 16); }
+    static std::uint8_t b(std::uint32_t key) { return static_cast<std::uint8_t>(key >> 8); }
+    static std::uint8_t label(std::uint32_t key) { return static_cast<std::uint8_t>(key); }
+};
+
+// Throws std::invalid_argument unless rgb is CV_8UC3 and labels CV_8UC1 of one size.
+DistinctColours distinct_colours(const LabelledImage& img);
+
+}  // namespace chromasweep

@@ -1,0 +1,43 @@
+// Colour templates for histogram backprojection: one histogram per colour
+// group, at the finest bin count, in one space and normalisation.
+//
+// For the synthetic data a template is the object's pixels in a reference
+// render, taken from that render's cell counts (so it is exactly what the
+// image conversions would give for those pixels); the real-image issue adds
+// colour-checker templates. The pipeline's `template` stage wraps this.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "stages/convert.hpp"
+
+namespace chromasweep {
+
+struct ColourTemplate {
+    std::uint8_t label = 0;  // 1..12, the colour group (stages/colour/groups.hpp)
+    std::uint64_t pixels = 0;
+    std::vector<std::uint32_t> cells;   // ascending, at Templates::bins
+    std::vector<std::uint32_t> counts;  // pixels in each cell
+};
+
+struct Templates {
+    Space space = Space::RGB;
+    bool normalised = false;
+    BlackConvention black = BlackConvention::Grey;
+    int bins = 128;
+    int channels = 3;
+    std::vector<ColourTemplate> colours;  // ascending label, only labels with pixels
+
+    const ColourTemplate* find(std::uint8_t label) const;
+};
+
+// One template per label 1..255 present in the reference (0, background, is
+// never a template).
+Templates make_templates(const CellCounts& reference);
+
+std::vector<std::uint8_t> encode_templates(const Templates& t);
+Templates decode_templates(std::span<const std::uint8_t> bytes);  // throws std::runtime_error on bad data
+
+}  // namespace chromasweep
