@@ -21,6 +21,7 @@ chromasweep_test(test_colour
     stages/colour/test_kernel.cpp
     stages/colour/test_cube.cpp
     stages/test_convert.cpp
+    stages/test_backproject.cpp
   LIBS chromasweep_stages)
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp LIBS chromasweep_stages)
@@ -64,6 +65,8 @@ add_test(NAME experiments.manifests_plan
   COMMAND bash -c "set -e; for m in ${PROJECT_SOURCE_DIR}/experiments/*.json; do case $m in *.schema.json) continue;; esac; $<TARGET_FILE:chromasweep> plan $m --db /nonexistent/plan-only.sqlite | tail -1; done")
 add_test(NAME cli.render_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/render_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
+add_test(NAME cli.detect_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/detect_binary.sh" "$<TARGET_FILE:chromasweep>")
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.
 add_test(NAME experiments.paper_synthetic_plans_4752_renders
   COMMAND bash -c "$<TARGET_FILE:chromasweep> plan ${PROJECT_SOURCE_DIR}/experiments/paper-synthetic.json --db /nonexistent/x.sqlite | grep -E '^render +render +4752 '")

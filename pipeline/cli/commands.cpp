@@ -19,6 +19,8 @@
 #include "pipeline/cli/report_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/stages_command.hpp"
+#include "stages/backproject.hpp"
+#include "stages/colour/space.hpp"
 #include "stages/render/renderer.hpp"
 #include "stages/render/study_scene.hpp"
 
@@ -433,6 +435,50 @@ int cmd_render(const RenderArgs& a, const StudyArgs& study) {
     return 0;
 }
 
+// ---- backproject ------------------------------------------------------------
+
+struct BackprojectArgs {
+    std::string image, tpl, tpl_mask, space, out;
+    bool normalised = false, zero_black = false;
+    int bins = 32;
+};
+
+cv::Mat read_rgb(const std::string& path, const char* what) {
+    const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+    if (bgr.empty()) throw std::runtime_error(std::string(what) + " '" + path + "': cannot read it as an image");
+    cv::Mat rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    return rgb;
+}
+
+int cmd_backproject(const BackprojectArgs& a) {
+    const auto spec = parse_space_spec(a.space);
+    if (!spec) throw std::runtime_error("--space: unknown colour space '" + a.space + "' (known: " + known_space_names() + ")");
+    const bool normalised = a.normalised || spec->normalised;
+    const cv::Mat image = read_rgb(a.image, "--image"), tpl = read_rgb(a.tpl, "--template");
+    cv::Mat mask;
+    if (a.tpl_mask.empty()) {
+        cv::Mat any;
+        cv::reduce(tpl.reshape(1, static_cast<int>(tpl.total())), any, 1, cv::REDUCE_MAX);
+        mask = any.reshape(1, tpl.rows) > 0;  // the template's non-black pixels
+    } else {
+        mask = cv::imread(a.tpl_mask, cv::IMREAD_GRAYSCALE);
+        if (mask.empty()) throw std::runtime_error("--template-mask '" + a.tpl_mask + "': cannot read it as an image");
+        if (mask.size() != tpl.size())
+            throw std::runtime_error("--template-mask '" + a.tpl_mask + "' is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
+                                     ", the template " + std::to_string(tpl.cols) + "x" + std::to_string(tpl.rows));
+        mask = mask > 0;
+    }
+    const int pixels = cv::countNonZero(mask);
+    if (pixels == 0) throw std::runtime_error("the template has no pixels (all black, or an empty mask)");
+    const cv::Mat map = backproject_map(image, tpl, mask, spec->space, normalised, a.zero_black ? BlackConvention::Zero : BlackConvention::Grey,
+                                        a.bins);
+    if (!cv::imwrite(a.out, map)) throw std::runtime_error("cannot write '" + a.out + "'");
+    std::cout << "backprojected a " << pixels << "-pixel template in " << display_name(spec->space, normalised) << " at " << a.bins
+              << " bins over " << image.cols << "x" << image.rows << ": " << cv::countNonZero(map) << " pixels non-zero -> " << a.out << '\n';
+    return 0;
+}
+
 void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db) {
     auto* db = cmd->add_option("--db", c.db, needs_db ? "Database file" : "Database file (overrides the manifest's)");
     if (needs_db) db->required();
@@ -507,6 +553,17 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     rend->add_flag("--no-shadows", ra.no_shadows, "Skip shadow rays");
     rend->add_option("--save-scene", ra.save_scene, "Also write the scene as JSON (docs/scenes.md), e.g. a --study scene");
 
+    BackprojectArgs bp;
+    auto* backproj = app.add_subcommand("backproject", "Write one template's histogram backprojection over an image as an 8-bit map");
+    backproj->add_option("--image", bp.image, "Image (8-bit, any format OpenCV reads)")->required();
+    backproj->add_option("--template", bp.tpl, "Template image: its non-black pixels are the template")->required();
+    backproj->add_option("--template-mask", bp.tpl_mask, "Or: the template's pixels are where this mask is non-zero");
+    backproj->add_option("--space", bp.space, "Colour space (a trailing ' = normalised, as in XYZ')")->required();
+    backproj->add_flag("--normalised", bp.normalised, "Pixel-wise normalise both images first");
+    backproj->add_flag("--zero-black", bp.zero_black, "Black convention: zero instead of the grey-axis limit");
+    backproj->add_option("--bins", bp.bins, "Bins per channel")->check(CLI::Range(1, 256))->capture_default_str();
+    backproj->add_option("--out", bp.out, "The map: PNG, round(255 h / max h)")->required();
+
     ReportArgs report_args;
     auto* report = app.add_subcommand("report", "Print the study's tables from a results database (detectability: Table 2 and the rankings)");
     report->add_option("WHAT", report_args.what, "detectability")->check(CLI::IsMember({"detectability"}))->capture_default_str();
@@ -551,6 +608,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common);
         if (rend->parsed()) return cmd_render(ra, study);
+        if (backproj->parsed()) return cmd_backproject(bp);
         if (report->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
             report_args.db = common.db;
