@@ -5,7 +5,7 @@
 #   make run         deps + build + the default example; prints where its results are
 #   make test        deps + build + every test (ctest), with its summary
 #   make bench       benchmarks, with the tables of docs/benchmarks.md
-#   make bench-sweep the study's 4752 renders through the pipeline (about 6 minutes)
+#   make bench-sweep the study's 4752 renders and their detectability through the pipeline (~20 min)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
 #   make deps-optional  scikit-image, scikit-learn and POV-Ray for the optional cross-checks
 #   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
@@ -59,8 +59,10 @@ bench: deps build
 	/usr/bin/python3 scripts/bench_colour_report.py $(BUILD) --json $(BUILD)/bench-results/colour_convert.json
 	/usr/bin/python3 scripts/bench_pipeline_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_render_report.py $(BUILD)
+	/usr/bin/python3 scripts/bench_detectability_report.py $(BUILD)
 
-# The full 4752-render sweep through the pipeline (about 6 minutes, 0.8 GB in a temporary database).
+# The study's 4752 renders through the pipeline, then their detectability (about 20 minutes, a few GB
+# in a temporary database under build/).
 bench-sweep: deps build
 	/usr/bin/python3 scripts/bench_render_report.py $(BUILD) --sweep
 

@@ -10,3 +10,6 @@ target_link_libraries(bench_colour_convert PRIVATE chromasweep_stages benchmark:
 
 add_executable(bench_render render/bench_render.cpp)
 target_link_libraries(bench_render PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)
+
+add_executable(bench_detectability detectability/bench_detectability.cpp)
+target_link_libraries(bench_detectability PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)

@@ -20,6 +20,7 @@ Database::Database(const std::string& path, const OpenOptions& opt) : path_(path
     // The destructor does not run if the constructor throws: close here.
     try {
         sqlite3_extended_result_codes(db_, 1);
+        busy_timeout_ms_ = opt.busy_timeout_ms;
         check(sqlite3_busy_timeout(db_, opt.busy_timeout_ms), "busy_timeout");
         if (opt.wal && !opt.read_only && path != ":memory:" && !path.empty()) {
             exec("PRAGMA journal_mode=WAL");
@@ -38,15 +39,25 @@ Database::~Database() {
 }
 
 Database::Database(Database&& other) noexcept
-    : db_(std::exchange(other.db_, nullptr)), path_(std::move(other.path_)) {}
+    : db_(std::exchange(other.db_, nullptr)), path_(std::move(other.path_)), busy_timeout_ms_(other.busy_timeout_ms_) {}
 
 Database& Database::operator=(Database&& other) noexcept {
     if (this != &other) {
         if (db_) sqlite3_close_v2(db_);
         db_ = std::exchange(other.db_, nullptr);
         path_ = std::move(other.path_);
+        busy_timeout_ms_ = other.busy_timeout_ms_;
     }
     return *this;
+}
+
+bool Database::checkpoint_restart(int wait_ms) {
+    sqlite3_busy_timeout(db_, wait_ms);
+    const int rc = sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_RESTART, nullptr, nullptr);
+    sqlite3_busy_timeout(db_, busy_timeout_ms_);
+    if (rc == SQLITE_BUSY || rc == SQLITE_LOCKED) return false;
+    check(rc, "checkpoint");
+    return true;
 }
 
 void Database::check(int rc, std::string_view context) const {

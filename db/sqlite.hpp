@@ -53,12 +53,18 @@ public:
     const std::string& path() const { return path_; }
     sqlite3* handle() const { return db_; }
 
+    // A WAL checkpoint that also rewinds the log (SQLITE_CHECKPOINT_RESTART),
+    // waiting at most wait_ms for readers; false if they kept it busy. Without
+    // it a writer with readers always open grows the WAL without bound.
+    bool checkpoint_restart(int wait_ms);
+
     // Throws DbError unless rc is SQLITE_OK / SQLITE_ROW / SQLITE_DONE.
     void check(int rc, std::string_view context = {}) const;
 
 private:
     sqlite3* db_ = nullptr;
     std::string path_;
+    int busy_timeout_ms_ = 5000;
 };
 
 class Statement {

@@ -32,10 +32,14 @@ public:
         : store_(store), run_id_(run_id), opt_(opt), thread_([this] { loop(); }) {}
     ~Writer() { finish(); }
 
+    // Blocks while max_queued jobs wait to be written: when the database is
+    // the bottleneck, workers slow down instead of holding every finished
+    // result in memory (the paper sweep peaked at 6.2 GB without this).
     void push(db::FinishedJob&& f) {
         bool full;
         {
-            std::lock_guard<std::mutex> g(m_);
+            std::unique_lock<std::mutex> lk(m_);
+            room_.wait(lk, [this] { return queue_.size() < opt_.max_queued || done_ || failed_.load(); });
             queue_.push_back(std::move(f));
             full = queue_.size() >= opt_.batch_jobs;
         }
@@ -48,6 +52,7 @@ public:
             done_ = true;
         }
         cv_.notify_one();
+        room_.notify_all();
         if (thread_.joinable()) thread_.join();
         return fatal_;
     }
@@ -64,12 +69,18 @@ private:
                 batch.swap(queue_);
                 if (batch.empty() && done_) return;
             }
+            room_.notify_all();
             if (batch.empty() || !fatal_.empty()) {
                 batch.clear();
                 continue;
             }
             try {
                 store_.write_batch(batch, run_id_);
+                // Readers (the workers loading artifacts) are almost always
+                // open, which starves SQLite's own checkpoints: rewind the
+                // WAL now and then (measured: 1.5 GB of WAL after 3 minutes
+                // of the paper sweep without this).
+                if (++batches_ % kCheckpointEvery == 0) store_.db().checkpoint_restart(50);
             } catch (const std::exception& e) {
                 fatal_ = e.what();
                 failed_ = true;
@@ -82,8 +93,10 @@ private:
     std::int64_t run_id_;
     const RunOptions& opt_;
     std::mutex m_;
-    std::condition_variable cv_;
+    std::condition_variable cv_, room_;
     std::vector<db::FinishedJob> queue_;
+    static constexpr std::uint64_t kCheckpointEvery = 16;
+    std::uint64_t batches_ = 0;
     bool done_ = false;
     std::string fatal_;
     std::atomic<bool> failed_{false};

@@ -28,6 +28,7 @@ struct RunOptions {
     const std::atomic<bool>* stop = nullptr;  // set asynchronously to stop cleanly
     std::size_t batch_jobs = 512;  // most finished jobs in one transaction
     double batch_seconds = 0.05;   // longest a finished job waits to be written
+    std::size_t max_queued = 4096; // finished jobs waiting for the writer before workers wait
 };
 
 struct RunSummary {

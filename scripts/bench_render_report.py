@@ -9,9 +9,10 @@ Usage: bench_render_report.py BUILD_DIR [--reps N] [--sweep]
      whole command each (start, parse, render, write the PNG) and the
      render-only time each reports, on 1 and 2 threads; runs interleaved,
      best of N;
-  3. with --sweep: the full 4752-render sweep (experiments/paper-synthetic.json)
-     through the pipeline on 2 cores into a fresh database, storage
-     included, then its fully cached rerun.
+  3. with --sweep: the study's 4752 renders through the pipeline on 2 cores
+     into a fresh database, storage included; then the whole of
+     experiments/paper-synthetic.json (their detectability) on those cached
+     renders; then its fully cached rerun.
 """
 import argparse
 import json
@@ -84,19 +85,28 @@ def povray_table(build, reps):
 def sweep(build):
     binary = os.path.join(build, "chromasweep")
     manifest = os.path.join(ROOT, "experiments", "paper-synthetic.json")
+    with open(manifest) as f:
+        full = json.load(f)
     with tempfile.TemporaryDirectory(dir=os.path.join(build)) as d:
+        renders = os.path.join(d, "renders.json")
+        with open(renders, "w") as f:
+            json.dump({"experiment": "paper-synthetic-renders", "nodes": {"render": full["nodes"]["render"]}}, f)
         db = os.path.join(d, "sweep.sqlite")
-        first, out1 = timed([binary, "submit", manifest, "--db", db, "--jobs", "2", "--quiet"])
-        size = os.path.getsize(db)
-        again, out2 = timed([binary, "submit", manifest, "--db", db, "--jobs", "2", "--quiet"])
-    print("| the study's 4752 renders at 1280×1024 through the pipeline, --jobs 2 | figure | target |")
+        first, out1 = timed([binary, "submit", renders, "--db", db, "--jobs", "2", "--quiet"])
+        size1 = os.path.getsize(db)
+        second, out2 = timed([binary, "submit", manifest, "--db", db, "--jobs", "2", "--quiet"])
+        size2 = os.path.getsize(db)
+        again, out3 = timed([binary, "submit", manifest, "--db", db, "--jobs", "2", "--quiet"])
+    print("| experiments/paper-synthetic.json, --jobs 2, one database | figure | target |")
     print("|---|---:|---|")
-    print(f"| fresh database: whole command (render, PNG-encode, checksum, store) | **{first / 60:.1f} min** = {first / 4752 * 1e3:.0f} ms a render | < 10 min |")
-    print(f"| database | {size / 1e9:.2f} GB ({size / 4752 / 1e3:.0f} kB a render) | whole paper cache < 20 GB |")
-    print(f"| fully cached rerun | {again:.1f} s | |")
+    print(f"| 1. the 4752 renders at 1280×1024 alone (render, PNG-encode, checksum, store) | **{first / 60:.1f} min** = {first / 4752 * 1e3:.0f} ms a render | < 10 min |")
+    print(f"| database after the renders | {size1 / 1e9:.2f} GB ({size1 / 4752 / 1e3:.0f} kB a render) | |")
+    print(f"| 2. then their detectability (199,584 conversions, 798,336 backprojections; renders cached) | **{second / 60:.1f} min** | < 10 min |")
+    print(f"| database after both | {size2 / 1e9:.2f} GB (detectability: {(size2 - size1) / 4752 / 1e3:.0f} kB a render) | whole paper cache < 20 GB |")
+    print(f"| 3. fully cached rerun of the whole manifest | {again:.1f} s | |")
     print()
-    print(f"first run: {out1.strip()}")
-    print(f"rerun:     {out2.strip()}")
+    for label, out in (("renders", out1), ("detectability", out2), ("rerun", out3)):
+        print(f"{label}: {out.strip()}")
 
 
 def main():

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "stages/colour/quantise.hpp"
+#include "stages/detail/radix_sort.hpp"
 #include "stages/colour/reference.hpp"
 #include "stages/distinct.hpp"
 
@@ -32,7 +33,7 @@ Histogram merged_histogram(const ColourTemplate& t, int from, int to, int channe
     packed.reserve(t.cells.size());
     for (std::size_t i = 0; i < t.cells.size(); ++i)
         packed.push_back(std::uint64_t{merge_cell(t.cells[i], from, to, channels)} << 32 | t.counts[i]);
-    std::sort(packed.begin(), packed.end());
+    detail::radix_sort_bits(packed, 32, 32);
     Histogram h;
     for (std::size_t i = 0; i < packed.size();) {
         const std::uint32_t cell = static_cast<std::uint32_t>(packed[i] >> 32);
@@ -89,7 +90,7 @@ CellCounts merge_counts(const CellCounts& c, int bins) {
     for (std::size_t i = 0; i < c.cells.size(); ++i)
         packed.push_back(std::uint64_t{merge_cell(c.cells[i], c.bins, bins, c.channels)} << 40 | std::uint64_t{c.labels[i]} << 32 |
                          c.counts[i]);
-    std::sort(packed.begin(), packed.end());
+    detail::radix_sort_bits(packed, 32, 32);
     for (std::size_t i = 0; i < packed.size();) {
         const std::uint64_t head = packed[i] >> 32;
         std::uint64_t n = 0;

@@ -6,6 +6,7 @@
 
 #include "stages/colour/quantise.hpp"
 #include "stages/colour/reference.hpp"
+#include "stages/detail/radix_sort.hpp"
 #include "stages/distinct.hpp"
 
 namespace chromasweep {
@@ -84,7 +85,7 @@ CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const 
         if (rgb == 0) out.singular_pixels += colours.counts[i];
         cell_label_count.push_back(std::uint64_t{last_cell} << 40 | std::uint64_t{DistinctColours::label(key)} << 32 | colours.counts[i]);
     }
-    std::sort(cell_label_count.begin(), cell_label_count.end());
+    detail::radix_sort_bits(cell_label_count, 32, 32);  // by (cell, label); cells fit 24 bits
     for (std::size_t i = 0; i < cell_label_count.size();) {
         const std::uint64_t head = cell_label_count[i] >> 32;
         std::uint64_t total = 0;

@@ -1,21 +1,13 @@
 #include "stages/distinct.hpp"
 
+#include "stages/detail/radix_sort.hpp"
+
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 namespace chromasweep {
 namespace {
-
-// LSD radix sort of 32-bit keys, 8 bits a pass.
-void radix_sort(std::vector<std::uint32_t>& keys) {
-    std::vector<std::uint32_t> tmp(keys.size());
-    for (int shift = 0; shift < 32; shift += 8) {
-        std::size_t count[257] = {};
-        for (std::uint32_t k : keys) ++count[((k >> shift) & 255) + 1];
-        for (int i = 0; i < 256; ++i) count[i + 1] += count[i];
-        for (std::uint32_t k : keys) tmp[count[(k >> shift) & 255]++] = k;
-        keys.swap(tmp);
-    }
-}
 
 }  // namespace
 
@@ -32,7 +24,7 @@ DistinctColours distinct_colours(const LabelledImage& img) {
     }
     DistinctColours out;
     out.pixels = keys.size();
-    radix_sort(keys);
+    detail::radix_sort_bits(keys, 0, 32);
     for (std::size_t i = 0; i < keys.size();) {
         std::size_t j = i + 1;
         while (j < keys.size() && keys[j] == keys[i]) ++j;
@@ -42,6 +34,33 @@ DistinctColours distinct_colours(const LabelledImage& img) {
         i = j;
     }
     return out;
+}
+
+namespace {
+
+struct Memo {
+    std::weak_ptr<const LabelledImage> image;
+    std::once_flag once;
+    std::shared_ptr<const DistinctColours> table;
+};
+
+}  // namespace
+
+std::shared_ptr<const DistinctColours> shared_distinct_colours(const std::shared_ptr<const LabelledImage>& img) {
+    static std::mutex m;
+    // Keyed by the owning control block (owner_less), so a new image at a
+    // freed one's address is never confused with it.
+    static std::map<std::weak_ptr<const LabelledImage>, std::shared_ptr<Memo>, std::owner_less<std::weak_ptr<const LabelledImage>>> memo;
+    std::shared_ptr<Memo> entry;
+    {
+        std::lock_guard<std::mutex> g(m);
+        for (auto it = memo.begin(); it != memo.end();) it = it->first.expired() ? memo.erase(it) : std::next(it);
+        auto& e = memo[img];
+        if (!e) e = std::make_shared<Memo>(), e->image = img;
+        entry = e;
+    }
+    std::call_once(entry->once, [&] { entry->table = std::make_shared<const DistinctColours>(distinct_colours(*img)); });
+    return entry->table;
 }
 
 }  // namespace chromasweep

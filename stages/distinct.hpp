@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "stages/image.hpp"
@@ -29,5 +30,10 @@ struct DistinctColours {
 
 // Throws std::invalid_argument unless rgb is CV_8UC3 and labels CV_8UC1 of one size.
 DistinctColours distinct_colours(const LabelledImage& img);
+
+// The same, memoised per image object: while `img` lives, every call for it
+// (from any thread) returns the one table, computed once. The two normalise
+// jobs of a render share their input image, so they share this. Thread-safe.
+std::shared_ptr<const DistinctColours> shared_distinct_colours(const std::shared_ptr<const LabelledImage>& img);
 
 }  // namespace chromasweep

@@ -114,9 +114,9 @@ StageDef normalise_stage() {
     d.parse = [](const Json& j) -> std::any { return j.at("mode").get<std::string>() == "pixelwise"; };
     d.run = [](const std::any& p, std::span<const Value> in, const pipeline::JobContext&) {
         auto image = std::static_pointer_cast<const LabelledImage>(in[0].data);
-        // Sorted once here for all the conversions of this image (the view
-        // stays in memory while its consumers run).
-        auto colours = std::make_shared<const DistinctColours>(distinct_colours(*image));
+        // Sorted once for all the conversions of this image, original and
+        // normalised (the view stays in memory while its consumers run).
+        auto colours = shared_distinct_colours(image);
         NormalisedImage n{std::move(image), std::any_cast<bool>(p), std::move(colours)};
         return pipeline::make_value(std::move(n), normalised_image_type());
     };
