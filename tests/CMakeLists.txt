@@ -57,6 +57,11 @@ add_test(NAME optional.povray_render
   COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_povray.py" "$<TARGET_FILE:chromasweep>")
 set_tests_properties(optional.povray_render PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
+# Optional cross-check of backprojection's counts and AP against numpy and scikit-learn.
+add_test(NAME optional.sklearn_average_precision
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_sklearn_ap.py" "$<TARGET_FILE:chromasweep>")
+set_tests_properties(optional.sklearn_average_precision PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current
   COMMAND bash -c "diff <($<TARGET_FILE:chromasweep> stages --schema) ${PROJECT_SOURCE_DIR}/experiments/manifest.schema.json && echo schema current")

@@ -25,17 +25,32 @@ bool has_view(db::Database& d, const std::string& name) {
     return st.step();
 }
 
-struct Section {
-    std::string node;
-    double theta;
+// One row of detectability_by_colour.
+struct ColourScore {
+    std::string space, label, colour;
+    bool normalised = false;
+    double recall = 0, precision = 0, f = 0, ap = 0;
+    bool has_recall = false, has_ap = false;
+    std::int64_t images = 0, bin_counts = 0;
 };
 
+struct Section {
+    std::string node;
+    double theta = 0;
+    std::vector<ColourScore> rows;
+};
+
+// The study's Table 2 and rankings. The views are read once (one pass over
+// the stored counts: 30 s for the 9.6 M rows of the paper sweep); the
+// rankings average the per-colour rows here exactly as detectability_ranking
+// does (tests/cli/detect_binary.sh compares the two).
 void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
-    if (!has_view(d, "detectability_ranking"))
+    if (!has_view(d, "detectability_by_colour"))
         throw ReportError(a.db + ": no detectability results (run an experiment with a backproject node first)");
     std::vector<std::string> experiments;
     {
-        db::Statement st(d, "SELECT DISTINCT experiment FROM backproject_counts_by_experiment ORDER BY 1");
+        db::Statement st(d, "SELECT DISTINCT e.name FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
+                            "WHERE ej.stage = 'backproject' ORDER BY 1");
         while (st.step()) experiments.push_back(st.column_text(0));
     }
     std::string list;
@@ -43,7 +58,8 @@ void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     std::string experiment = a.experiment;
     if (experiment.empty()) {
         if (experiments.empty()) throw ReportError(a.db + ": no detectability results yet");
-        if (experiments.size() > 1) throw ReportError(a.db + ": several experiments have detectability results (" + list + "); choose one with --experiment");
+        if (experiments.size() > 1)
+            throw ReportError(a.db + ": several experiments have detectability results (" + list + "); choose one with --experiment");
         experiment = experiments[0];
     } else if (std::find(experiments.begin(), experiments.end(), experiment) == experiments.end()) {
         throw ReportError(a.db + ": experiment '" + experiment + "' has no detectability results (those that do: " +
@@ -51,79 +67,119 @@ void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     }
     std::vector<Section> sections;
     {
-        db::Statement st(d, "SELECT DISTINCT node, theta FROM detectability_ranking WHERE experiment=? ORDER BY 1, 2");
+        db::Statement st(d, "SELECT node, theta, space, normalised, colour, recall, precision, f_measure, ap, images, bin_counts "
+                            "FROM detectability_by_colour WHERE experiment=? ORDER BY node, theta");
         st.bind(1, experiment);
-        while (st.step()) sections.push_back({st.column_text(0), st.column_double(1)});
+        while (st.step()) {
+            const std::string node = st.column_text(0);
+            const double theta = st.column_double(1);
+            if (sections.empty() || sections.back().node != node || sections.back().theta != theta) sections.push_back({node, theta, {}});
+            ColourScore c;
+            c.space = st.column_text(2);
+            c.normalised = st.column_int(3) != 0;
+            c.label = c.space + (c.normalised ? "'" : "");
+            c.colour = st.column_text(4);
+            c.has_recall = !st.is_null(5);
+            c.recall = c.has_recall ? st.column_double(5) : 0;
+            c.precision = st.column_double(6);
+            c.f = st.column_double(7);
+            c.has_ap = !st.is_null(8);
+            c.ap = c.has_ap ? st.column_double(8) : 0;
+            c.images = st.column_int(9);
+            c.bin_counts = st.column_int(10);
+            sections.back().rows.push_back(std::move(c));
+        }
     }
+    if (sections.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished backprojections yet");
     for (const Section& s : sections) {
+        std::int64_t images = 0, bin_counts = 0;
+        for (const auto& r : s.rows) images = std::max(images, r.images / std::max<std::int64_t>(1, r.bin_counts)),
+                                     bin_counts = std::max(bin_counts, r.bin_counts);
         std::string bins;
-        std::int64_t images = 0;
         {
-            db::Statement st(d, "SELECT group_concat(bins, '/'), max(images) FROM (SELECT DISTINCT bins, images FROM detectability "
-                                "WHERE experiment=? AND node=? AND theta=? ORDER BY bins)");
-            st.bind(1, experiment).bind(2, s.node).bind(3, s.theta);
-            if (st.step()) bins = st.column_text(0), images = st.column_int(1);
+            db::Statement st(d, "SELECT DISTINCT json_extract(ej.coords, '$.bins') AS b FROM experiment_jobs ej JOIN experiments e "
+                                "ON e.id = ej.experiment_id WHERE e.name=? AND ej.node=? AND b IS NOT NULL ORDER BY b");
+            st.bind(1, experiment).bind(2, s.node);
+            while (st.step()) bins += (bins.empty() ? "" : "/") + st.column_text(0);
         }
         out << "Detectability (histogram backprojection): experiment " << experiment << ", node " << s.node << "\n"
-            << images << " images; detected where h / max h >= " << s.theta << "; scores averaged over " << bins
-            << " bins a channel, as the study does\n\n";
+            << images << " images; detected where h / max h >= " << s.theta << "; scores averaged over "
+            << (bins.empty() ? std::to_string(bin_counts) + " bin counts" : bins + " bins a channel") << ", as the study does\n\n";
 
         // The study's Table 2: per colour group, the top spaces for each measure and the best score.
         out << "Per colour group: the top " << a.top << " spaces for each measure (the best one's score)\n";
-        const char* measures[] = {"recall", "precision", "f_measure"};
-        std::vector<std::vector<std::string>> rows;
-        rows.push_back({"colour", "recall", "precision", "F-measure"});
+        std::vector<std::vector<std::string>> table;
+        table.push_back({"colour", "recall", "precision", "F-measure"});
         for (const ColourGroup& g : kGroups) {
+            std::vector<const ColourScore*> of;
+            for (const auto& r : s.rows)
+                if (r.colour == g.code) of.push_back(&r);
+            if (of.empty()) continue;
             std::vector<std::string> row{std::string(g.code)};
-            bool any = false;
-            for (const char* m : measures) {
-                db::Statement st(d, std::string("SELECT space || CASE normalised WHEN 1 THEN '''' ELSE '' END, ") + m +
-                                        " FROM detectability_by_colour WHERE experiment=? AND node=? AND theta=? AND colour=? AND " + m +
-                                        " IS NOT NULL ORDER BY " + m + " DESC, space, normalised LIMIT ?");
-                st.bind(1, experiment).bind(2, s.node).bind(3, s.theta).bind(4, std::string(g.code)).bind(5, std::int64_t{a.top});
+            for (int m = 0; m < 3; ++m) {
+                auto value = [m](const ColourScore* c) { return m == 0 ? c->recall : m == 1 ? c->precision : c->f; };
+                std::vector<const ColourScore*> ranked;
+                for (const ColourScore* c : of)
+                    if (m != 0 || c->has_recall) ranked.push_back(c);
+                std::stable_sort(ranked.begin(), ranked.end(), [&](const ColourScore* x, const ColourScore* y) {
+                    if (value(x) != value(y)) return value(x) > value(y);
+                    return x->space != y->space ? x->space < y->space : x->normalised < y->normalised;
+                });
                 std::string cell;
-                double best = 0;
-                int k = 0;
-                while (st.step()) {
-                    if (k++ == 0) best = st.column_double(1);
-                    cell += (cell.empty() ? "" : ", ") + st.column_text(0);
-                }
-                if (k > 0) any = true;
-                row.push_back(k > 0 ? cell + " (" + fixed(best) + ")" : "-");
+                for (std::size_t k = 0; k < ranked.size() && k < static_cast<std::size_t>(a.top); ++k)
+                    cell += (cell.empty() ? "" : ", ") + ranked[k]->label;
+                row.push_back(ranked.empty() ? "-" : cell + " (" + fixed(value(ranked[0])) + ")");
             }
-            if (any) rows.push_back(std::move(row));
+            table.push_back(std::move(row));
         }
         std::vector<std::size_t> w(4, 0);
-        for (const auto& r : rows)
+        for (const auto& r : table)
             for (std::size_t i = 0; i < r.size(); ++i) w[i] = std::max(w[i], r[i].size());
-        for (const auto& r : rows) {
+        for (const auto& r : table) {
             for (std::size_t i = 0; i < r.size(); ++i) out << (i ? "  " : "") << std::left << std::setw(static_cast<int>(w[i])) << r[i];
             out << '\n';
         }
 
-        // The overall ranking: original, normalised, combined.
+        // The overall ranking: the colours averaged per configuration (as detectability_ranking).
+        struct Overall {
+            std::string label, space;
+            bool normalised;
+            double recall = 0, precision = 0, f = 0, ap = 0;
+            int n = 0, n_recall = 0, n_ap = 0;
+        };
+        std::map<std::pair<std::string, bool>, Overall> by_config;
+        for (const auto& r : s.rows) {
+            Overall& o = by_config[{r.space, r.normalised}];
+            o.label = r.label, o.space = r.space, o.normalised = r.normalised;
+            ++o.n;
+            o.precision += r.precision, o.f += r.f;
+            if (r.has_recall) o.recall += r.recall, ++o.n_recall;
+            if (r.has_ap) o.ap += r.ap, ++o.n_ap;
+        }
+        std::vector<Overall> all;
+        for (auto& [_, o] : by_config) {
+            o.recall = o.n_recall ? o.recall / o.n_recall : 0;
+            o.precision /= o.n, o.f /= o.n;
+            o.ap = o.n_ap ? o.ap / o.n_ap : 0;
+            all.push_back(o);
+        }
+        std::stable_sort(all.begin(), all.end(), [](const Overall& x, const Overall& y) {
+            if (x.f != y.f) return x.f > y.f;
+            return x.space != y.space ? x.space < y.space : x.normalised < y.normalised;
+        });
         out << "\nOverall ranking by F-measure (mean over colours and bin counts; R, P, AP beside it)\n";
-        std::map<int, std::vector<std::string>> columns;  // 0 original, 1 normalised, 2 combined
-        std::size_t longest = 0;
-        for (int c = 0; c < 3; ++c) {
-            std::string sql =
-                "SELECT label, f_measure, recall, precision, ap FROM detectability_ranking WHERE experiment=? AND node=? AND theta=?";
-            if (c < 2) sql += " AND normalised=" + std::to_string(c);
-            sql += " ORDER BY f_measure DESC, space, normalised";
-            db::Statement st(d, sql);
-            st.bind(1, experiment).bind(2, s.node).bind(3, s.theta);
-            while (st.step()) {
-                std::string line = st.column_text(0);
-                line.resize(9, ' ');
-                line += fixed(st.column_double(1)) + " (R " + fixed(st.column_double(2), 2) + " P " + fixed(st.column_double(3), 2) +
-                        " AP " + (st.is_null(4) ? std::string("-") : fixed(st.column_double(4), 2)) + ")";
-                columns[c].push_back(line);
-            }
-            longest = std::max(longest, columns[c].size());
+        std::vector<std::string> columns[3];  // original, normalised, combined
+        for (const Overall& o : all) {
+            std::string line = o.label;
+            line.resize(9, ' ');
+            line += fixed(o.f) + " (R " + fixed(o.recall, 2) + " P " + fixed(o.precision, 2) + " AP " +
+                    (o.n_ap ? fixed(o.ap, 2) : std::string("-")) + ")";
+            columns[o.normalised ? 1 : 0].push_back(line);
+            columns[2].push_back(line);
         }
         const int width = 41;
         out << "rank  " << std::left << std::setw(width) << "original" << std::setw(width) << "normalised (')" << "combined\n";
-        for (std::size_t r = 0; r < longest; ++r) {
+        for (std::size_t r = 0; r < columns[2].size(); ++r) {
             out << std::left << std::setw(6) << (r + 1);
             for (int c = 0; c < 3; ++c) {
                 const std::string cell = r < columns[c].size() ? columns[c][r] : "";

@@ -46,6 +46,10 @@ out=$("$bin" report --db "$d/m.sqlite" detectability 2>&1); st=$?
 check "report exits 0" "[ $st = 0 ]"
 check "report has a row per colour group" "[ \$(echo \"$out\" | grep -cE '^(bg|b|g|gy|o|or|r|rv|vb|v|yo|y) ') = 12 ]"
 check "report ranks original, normalised and combined" "[[ \"$out\" == *'original'*'normalised'*'combined'* ]]"
+check "report names the bin counts it averages" "[[ \"$out\" == *'averaged over 16/32 bins a channel'* ]]"
+top_view=$("$bin" query --db "$d/m.sqlite" "SELECT label || ' ' || printf('%.3f', f_measure) FROM detectability_ranking ORDER BY f_measure DESC, space, normalised LIMIT 1" | tail -1)
+top_report=$(echo "$out" | awk '/^1 /{print $(NF-7), $(NF-6)}')
+check "report's combined first place is the ranking view's ($top_view)" "[ \"$top_view\" = \"$top_report\" ]"
 out=$("$bin" report --db "$d/m.sqlite" detectability --experiment nope 2>&1); st=$?
 check "report on an unknown experiment exits 2 naming those there are" "[ $st = 2 ] && [[ \"$out\" == *\"'nope'\"*'mini'* ]]"
 "$bin" submit <(echo '{"experiment": "plain", "nodes": {"s": {"stage": "swatches"}}}') --db "$d/plain.sqlite" --quiet > /dev/null 2>&1
