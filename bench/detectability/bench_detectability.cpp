@@ -9,8 +9,8 @@
 //                  double-precision formulas and bins, so the counts must be
 //                  equal) into a bin-index image, then for each bin count
 //                  and colour OpenCV's calcHist on the template's pixels and
-//                  calcBackProject over the image, thresholded and compared
-//                  with the labels.
+//                  calcBackProject over the image (of the histogram
+//                  thresholded at theta), compared with the labels.
 // The templates are built before either clock starts (they are their own
 // cached jobs in the pipeline). Prints one JSON object.
 //
@@ -145,9 +145,14 @@ int main(int argc, char** argv) {
                 cv::calcHist(&ref_bins, 1, channels, reference->labels == label, hist, n, sizes, ranges);
                 double max = 0;
                 cv::minMaxIdx(hist, nullptr, &max);
-                hist /= max;
+                // Thresholding the map is thresholding the histogram: each bin
+                // becomes 1 where h / max >= theta, compared in double as
+                // chromasweep does (dividing the float histogram by max first
+                // rounds exact ties such as 5 / 50 below 0.1).
+                float* h = hist.ptr<float>();
+                for (std::size_t k = 0; k < hist.total(); ++k) h[k] = static_cast<double>(h[k]) / max >= kTheta ? 1.0f : 0.0f;
                 cv::calcBackProject(&img_bins, 1, channels, hist, map, ranges, 1.0);
-                const cv::Mat detected = map >= kTheta, mine = image->labels == label;
+                const cv::Mat detected = map > 0.5f, mine = image->labels == label;
                 const auto tp = static_cast<std::uint64_t>(cv::countNonZero(detected & mine));
                 const auto fp = static_cast<std::uint64_t>(cv::countNonZero(detected & ~mine));
                 const auto pos = static_cast<std::uint64_t>(cv::countNonZero(mine));
@@ -157,7 +162,16 @@ int main(int argc, char** argv) {
         backproject_s += since(t0);
     }
     std::size_t equal = 0;
-    for (std::size_t i = 0; i < ours.size() && i < theirs.size(); ++i) equal += ours[i] == theirs[i];
+    for (std::size_t i = 0; i < ours.size() && i < theirs.size(); ++i) {
+        if (ours[i] == theirs[i]) {
+            ++equal;
+            continue;
+        }
+        const std::size_t config = i / 48, bins = kBins[i / 12 % 4], label = i % 12 + 1;
+        std::cerr << "differ: " << name(configs[config].space) << (configs[config].normalised ? "'" : "") << " bins " << bins << " label "
+                  << label << ": ours " << ours[i].tp << "/" << ours[i].fp << "/" << ours[i].fn << ", straightforward " << theirs[i].tp << "/"
+                  << theirs[i].fp << "/" << theirs[i].fn << '\n';
+    }
     const nlohmann::json j = {{"shape", shape},
                               {"camera", camera},
                               {"lighting", lighting},
