@@ -42,14 +42,21 @@ sums=$("$bin" query --db "$d/m.sqlite" "SELECT (SELECT sum(tp) FROM detectabilit
 check "the detectability view sums the stored counts" "[[ \"$sums\" == *'1,1'* ]]"
 ranks=$("$bin" query --db "$d/m.sqlite" "SELECT count(*) FROM detectability_ranking WHERE rank_combined BETWEEN 1 AND 6")
 check "the ranking has the 6 configurations" "[ \"$ranks\" = \$'count(*)\\n6' ]"
-out=$("$bin" report --db "$d/m.sqlite" detectability 2>&1); st=$?
+sed -e 's/"bins": \[16, 32\]/"bins": [16, 48]/' -e 's/"mini"/"mini-bad"/' "$d/m.json" > "$d/bad.json"
+before=$("$bin" query --db "$d/m.sqlite" "SELECT count(*) FROM backproject_counts")
+out=$("$bin" submit "$d/bad.json" --db "$d/m.sqlite" --quiet 2>&1); st=$?
+check "bins that do not divide the conversion's fail their jobs (exit 1), naming node and reason" "[ $st = 1 ] && [[ \"$out\" == *'backproject ['*'bins 48 must divide the finest bin count 128'* ]]"
+check "and the stored results are untouched" "[ \"$before\" = \"\$(\"$bin\" query --db \"$d/m.sqlite\" 'SELECT count(*) FROM backproject_counts')\" ]"
+out=$("$bin" report --db "$d/m.sqlite" detectability --experiment mini 2>&1); st=$?
 check "report exits 0" "[ $st = 0 ]"
 check "report has a row per colour group" "[ \$(echo \"$out\" | grep -cE '^(bg|b|g|gy|o|or|r|rv|vb|v|yo|y) ') = 12 ]"
 check "report ranks original, normalised and combined" "[[ \"$out\" == *'original'*'normalised'*'combined'* ]]"
 check "report names the bin counts it averages" "[[ \"$out\" == *'averaged over 16/32 bins a channel'* ]]"
-top_view=$("$bin" query --db "$d/m.sqlite" "SELECT label || ' ' || printf('%.3f', f_measure) FROM detectability_ranking ORDER BY f_measure DESC, space, normalised LIMIT 1" | tail -1)
+top_view=$("$bin" query --db "$d/m.sqlite" "SELECT label || ' ' || printf('%.3f', f_measure) FROM detectability_ranking WHERE experiment = 'mini' ORDER BY f_measure DESC, space, normalised LIMIT 1" | tail -1)
 top_report=$(echo "$out" | awk '/^1 /{print $(NF-7), $(NF-6)}')
 check "report's combined first place is the ranking view's ($top_view)" "[ \"$top_view\" = \"$top_report\" ]"
+out=$("$bin" report --db "$d/m.sqlite" detectability 2>&1); st=$?
+check "report with two experiments and no --experiment exits 2 listing them" "[ $st = 2 ] && [[ \"$out\" == *'several experiments'*'mini, mini-bad'* ]]"
 out=$("$bin" report --db "$d/m.sqlite" detectability --experiment nope 2>&1); st=$?
 check "report on an unknown experiment exits 2 naming those there are" "[ $st = 2 ] && [[ \"$out\" == *\"'nope'\"*'mini'* ]]"
 "$bin" submit <(echo '{"experiment": "plain", "nodes": {"s": {"stage": "swatches"}}}') --db "$d/plain.sqlite" --quiet > /dev/null 2>&1
