@@ -60,6 +60,7 @@ bench: deps build
 	/usr/bin/python3 scripts/bench_pipeline_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_render_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_detectability_report.py $(BUILD)
+	/usr/bin/python3 scripts/bench_silhouette_report.py $(BUILD)
 
 # The study's 4752 renders through the pipeline, then their detectability (about 20 minutes, a few GB
 # in a temporary database under build/).

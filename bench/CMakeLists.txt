@@ -13,3 +13,6 @@ target_link_libraries(bench_render PRIVATE chromasweep_stages nlohmann_json::nlo
 
 add_executable(bench_detectability detectability/bench_detectability.cpp)
 target_link_libraries(bench_detectability PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)
+
+add_executable(bench_silhouette silhouette/bench_silhouette.cpp)
+target_link_libraries(bench_silhouette PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)

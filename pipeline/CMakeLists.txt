@@ -19,6 +19,7 @@ add_library(chromasweep_cli STATIC
   cli/stage_table.cpp
   cli/commands.cpp
   cli/report_command.cpp
+  cli/silhouette_command.cpp
   cli/stages_command.cpp
   cli/scene_json.cpp)
 target_link_libraries(chromasweep_cli

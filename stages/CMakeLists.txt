@@ -22,6 +22,7 @@ add_library(chromasweep_stages STATIC
   distinct.cpp
   templates.cpp
   backproject.cpp
+  silhouette.cpp
   render/renderer.cpp
   render/study_scene.cpp
   colour/quantise.cpp
@@ -36,6 +37,9 @@ target_link_libraries(chromasweep_stages
 # -fno-trapping-math lets GCC turn the formulas' selects into blends (it will
 # not otherwise speculate a division); it changes no result, only the promise
 # about floating-point exception flags, which nothing here reads.
+# The silhouette's pair loop: OpenMP simd (no OpenMP runtime) lets GCC vectorise its
+# sums without -ffast-math; -fno-math-errno lets sqrt vectorise (no errno branch).
+set_source_files_properties(silhouette.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd;-fno-math-errno")
 set_source_files_properties(colour/detail/kernel_baseline.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 set_source_files_properties(colour/detail/kernel_avx2.cpp

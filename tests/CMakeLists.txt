@@ -22,6 +22,7 @@ chromasweep_test(test_colour
     stages/colour/test_cube.cpp
     stages/test_convert.cpp
     stages/test_backproject.cpp
+    stages/test_silhouette.cpp
   LIBS chromasweep_stages)
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp LIBS chromasweep_stages)
@@ -62,6 +63,11 @@ add_test(NAME optional.sklearn_average_precision
   COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_sklearn_ap.py" "$<TARGET_FILE:chromasweep>")
 set_tests_properties(optional.sklearn_average_precision PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
+# Optional cross-check of the silhouette against scikit-learn.
+add_test(NAME optional.sklearn_silhouette
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_sklearn_silhouette.py" "$<TARGET_FILE:chromasweep>")
+set_tests_properties(optional.sklearn_silhouette PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current
   COMMAND bash -c "diff <($<TARGET_FILE:chromasweep> stages --schema) ${PROJECT_SOURCE_DIR}/experiments/manifest.schema.json && echo schema current")
@@ -70,6 +76,8 @@ add_test(NAME experiments.manifests_plan
   COMMAND bash -c "set -e; for m in ${PROJECT_SOURCE_DIR}/experiments/*.json; do case $m in *.schema.json) continue;; esac; $<TARGET_FILE:chromasweep> plan $m --db /nonexistent/plan-only.sqlite | tail -1; done")
 add_test(NAME cli.render_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/render_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
+add_test(NAME cli.silhouette_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/silhouette_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.detect_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/detect_binary.sh" "$<TARGET_FILE:chromasweep>")
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.

@@ -17,6 +17,7 @@
 #include "db/store.hpp"
 #include "pipeline/cli/colour_command.hpp"
 #include "pipeline/cli/report_command.hpp"
+#include "pipeline/cli/silhouette_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/stages_command.hpp"
 #include "stages/backproject.hpp"
@@ -553,6 +554,9 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     rend->add_flag("--no-shadows", ra.no_shadows, "Skip shadow rays");
     rend->add_option("--save-scene", ra.save_scene, "Also write the scene as JSON (docs/scenes.md), e.g. a --study scene");
 
+    auto* silhouette = app.add_subcommand(
+        "silhouette", "Mean silhouette coefficient of CSV rows f1,...,fd,label on standard input (scikit-learn's definition)");
+
     BackprojectArgs bp;
     auto* backproj = app.add_subcommand("backproject", "Write one template's histogram backprojection over an image as an 8-bit map");
     backproj->add_option("--image", bp.image, "Image (8-bit, any format OpenCV reads)")->required();
@@ -609,6 +613,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (gc->parsed()) return cmd_gc(vacuum, common);
         if (rend->parsed()) return cmd_render(ra, study);
         if (backproj->parsed()) return cmd_backproject(bp);
+        if (silhouette->parsed()) return run_silhouette(std::cin, std::cout, std::cerr);
         if (report->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
             report_args.db = common.db;
