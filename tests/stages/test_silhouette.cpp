@@ -62,6 +62,21 @@ TEST(Silhouette, EqualsTheTextbookLoopOnClusteredData) {
     }
 }
 
+TEST(Silhouette, ThreeDimensionalBlocksOfFourHandleEveryClusterSize) {
+    // The 3-D path takes rows four at a time: clusters of 1 to 9 points
+    // exercise the blocks, the pairs inside them and the remainders.
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<double> x;
+    std::vector<std::uint32_t> l;
+    for (std::uint32_t k = 0; k < 9; ++k)
+        for (std::uint32_t i = 0; i <= k; ++i) {
+            for (int c = 0; c < 3; ++c) x.push_back(u(rng) + 0.3 * k);
+            l.push_back(k);
+        }
+    EXPECT_NEAR(silhouette_score(points(3, x, l)), silhouette_reference(x, 3, l), 1e-13);
+}
+
 TEST(Silhouette, RejectsWhatScikitLearnRejects) {
     EXPECT_THROW(silhouette_score(points(1, {0, 1, 2}, {0, 0, 0})), std::invalid_argument);  // one cluster
     EXPECT_THROW(silhouette_score(points(1, {0, 1, 2}, {0, 1, 2})), std::invalid_argument);  // as many clusters as samples
