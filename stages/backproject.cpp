@@ -2,24 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
 
 #include "stages/colour/quantise.hpp"
-#include "stages/detail/radix_sort.hpp"
 #include "stages/colour/reference.hpp"
+#include "stages/detail/bytes.hpp"
+#include "stages/detail/radix_sort.hpp"
 #include "stages/distinct.hpp"
 
 namespace chromasweep {
 namespace {
-
-void check_bins(int from, int to) {
-    if (to < 1 || from % to != 0)
-        throw std::invalid_argument("bins " + std::to_string(to) + " must divide the finest bin count " + std::to_string(from));
-}
 
 // (cell, count) pairs merged to a coarser bin count, summed per cell, ascending.
 struct Histogram {
@@ -46,61 +41,11 @@ Histogram merged_histogram(const ColourTemplate& t, int from, int to, int channe
     return h;
 }
 
-template <class T>
-void put(std::vector<std::uint8_t>& out, const T& v) {
-    const std::size_t at = out.size();
-    out.resize(at + sizeof v);
-    std::memcpy(out.data() + at, &v, sizeof v);
-}
-
-template <class T>
-T get(std::span<const std::uint8_t> b, std::size_t& at) {
-    if (at + sizeof(T) > b.size()) throw std::runtime_error("detections: truncated data");
-    T v;
-    std::memcpy(&v, b.data() + at, sizeof v);
-    at += sizeof v;
-    return v;
-}
-
+constexpr const char* kWhat = "detections";
 constexpr std::uint32_t kMagic = 0x54454443;  // "CDET"
 constexpr std::uint32_t kFormat = 1;
 
 }  // namespace
-
-std::uint32_t merge_cell(std::uint32_t cell, int from, int to, int channels) {
-    const auto f = static_cast<std::uint32_t>(from), t = static_cast<std::uint32_t>(to), k = f / t;
-    std::uint32_t out = 0, scale = 1;
-    for (int c = 0; c < channels; ++c) {
-        out += (cell % f) / k * scale;
-        cell /= f;
-        scale *= t;
-    }
-    return out;
-}
-
-CellCounts merge_counts(const CellCounts& c, int bins) {
-    check_bins(c.bins, bins);
-    CellCounts out = c;
-    out.bins = bins;
-    out.cells.clear();
-    out.labels.clear();
-    out.counts.clear();
-    std::vector<std::uint64_t> packed;  // cell << 40 | label << 32 | count
-    packed.reserve(c.cells.size());
-    for (std::size_t i = 0; i < c.cells.size(); ++i)
-        packed.push_back(std::uint64_t{merge_cell(c.cells[i], c.bins, bins, c.channels)} << 40 | std::uint64_t{c.labels[i]} << 32 |
-                         c.counts[i]);
-    detail::radix_sort_bits(packed, 32, 32);
-    for (std::size_t i = 0; i < packed.size();) {
-        const std::uint64_t head = packed[i] >> 32;
-        std::uint64_t n = 0;
-        for (; i < packed.size() && (packed[i] >> 32) == head; ++i) n += packed[i] & 0xffffffffu;
-        out.cells.push_back(static_cast<std::uint32_t>(head >> 8));
-        out.labels.push_back(static_cast<std::uint8_t>(head & 255));
-        out.counts.push_back(static_cast<std::uint32_t>(n));
-    }
-    return out;
-}
 
 Detections detect(const CellCounts& image, const Templates& templates, const BackprojectParams& p) {
     if (image.space != templates.space || image.normalised != templates.normalised || image.black != templates.black ||
@@ -109,9 +54,8 @@ Detections detect(const CellCounts& image, const Templates& templates, const Bac
                                     (image.normalised ? "'" : "") + " at " + std::to_string(image.bins) + " bins, the templates in " +
                                     std::string(name(templates.space)) + (templates.normalised ? "'" : "") + " at " +
                                     std::to_string(templates.bins) + " bins");
-    check_bins(image.bins, p.bins);
     if (!(p.theta > 0.0 && p.theta <= 1.0)) throw std::invalid_argument("backproject: theta must be in (0, 1]");
-    const CellCounts merged = p.bins == image.bins ? image : merge_counts(image, p.bins);
+    const CellCounts merged = p.bins == image.bins ? image : merge_counts(image, p.bins);  // checks that bins divides
 
     Detections d;
     d.space = image.space;
@@ -177,49 +121,49 @@ Detections detect(const CellCounts& image, const Templates& templates, const Bac
 
 std::vector<std::uint8_t> encode_detections(const Detections& d) {
     std::vector<std::uint8_t> out;
-    put(out, kMagic);
-    put(out, kFormat);
-    put(out, static_cast<std::int32_t>(d.space));
-    put(out, static_cast<std::int32_t>(d.normalised));
-    put(out, static_cast<std::int32_t>(d.bins));
-    put(out, d.theta);
-    put(out, d.pixels);
-    put(out, static_cast<std::uint32_t>(d.colours.size()));
+    detail::put_raw(out, kMagic);
+    detail::put_raw(out, kFormat);
+    detail::put_raw(out, static_cast<std::int32_t>(d.space));
+    detail::put_raw(out, static_cast<std::int32_t>(d.normalised));
+    detail::put_raw(out, static_cast<std::int32_t>(d.bins));
+    detail::put_raw(out, d.theta);
+    detail::put_raw(out, d.pixels);
+    detail::put_raw(out, static_cast<std::uint32_t>(d.colours.size()));
     for (const auto& c : d.colours) {
-        put(out, c.label);
-        put(out, c.positives);
-        put(out, c.tp);
-        put(out, c.fp);
-        put(out, c.fn);
-        put(out, c.ap);
-        put(out, c.template_cells);
+        detail::put_raw(out, c.label);
+        detail::put_raw(out, c.positives);
+        detail::put_raw(out, c.tp);
+        detail::put_raw(out, c.fp);
+        detail::put_raw(out, c.fn);
+        detail::put_raw(out, c.ap);
+        detail::put_raw(out, c.template_cells);
     }
     return out;
 }
 
 Detections decode_detections(std::span<const std::uint8_t> b) {
     std::size_t at = 0;
-    if (get<std::uint32_t>(b, at) != kMagic || get<std::uint32_t>(b, at) != kFormat)
+    if (detail::get_raw<std::uint32_t>(b, at, kWhat) != kMagic || detail::get_raw<std::uint32_t>(b, at, kWhat) != kFormat)
         throw std::runtime_error("detections: not a chromasweep detection table (format 1)");
     Detections d;
-    const auto space = get<std::int32_t>(b, at);
+    const auto space = detail::get_raw<std::int32_t>(b, at, kWhat);
     if (space < 0 || space >= static_cast<std::int32_t>(kSpaceCount)) throw std::runtime_error("detections: unknown space");
     d.space = static_cast<Space>(space);
-    d.normalised = get<std::int32_t>(b, at) != 0;
-    d.bins = get<std::int32_t>(b, at);
-    d.theta = get<double>(b, at);
-    d.pixels = get<std::uint64_t>(b, at);
-    const auto n = get<std::uint32_t>(b, at);
+    d.normalised = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
+    d.bins = detail::get_raw<std::int32_t>(b, at, kWhat);
+    d.theta = detail::get_raw<double>(b, at, kWhat);
+    d.pixels = detail::get_raw<std::uint64_t>(b, at, kWhat);
+    const auto n = detail::get_raw<std::uint32_t>(b, at, kWhat);
     if (n > 255) throw std::runtime_error("detections: more colours than labels");
     for (std::uint32_t k = 0; k < n; ++k) {
         ColourDetection c;
-        c.label = get<std::uint8_t>(b, at);
-        c.positives = get<std::uint64_t>(b, at);
-        c.tp = get<std::uint64_t>(b, at);
-        c.fp = get<std::uint64_t>(b, at);
-        c.fn = get<std::uint64_t>(b, at);
-        c.ap = get<double>(b, at);
-        c.template_cells = get<std::uint32_t>(b, at);
+        c.label = detail::get_raw<std::uint8_t>(b, at, kWhat);
+        c.positives = detail::get_raw<std::uint64_t>(b, at, kWhat);
+        c.tp = detail::get_raw<std::uint64_t>(b, at, kWhat);
+        c.fp = detail::get_raw<std::uint64_t>(b, at, kWhat);
+        c.fn = detail::get_raw<std::uint64_t>(b, at, kWhat);
+        c.ap = detail::get_raw<double>(b, at, kWhat);
+        c.template_cells = detail::get_raw<std::uint32_t>(b, at, kWhat);
         d.colours.push_back(c);
     }
     if (at != b.size()) throw std::runtime_error("detections: trailing bytes");

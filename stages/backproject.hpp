@@ -28,12 +28,6 @@
 
 namespace chromasweep {
 
-// A cell at `from` bins a channel as a cell at `to` bins (to divides from).
-std::uint32_t merge_cell(std::uint32_t cell, int from, int to, int channels);
-
-// The same counts at a coarser bin count (bins divides c.bins); sorted by (cell, label).
-CellCounts merge_counts(const CellCounts& c, int bins);
-
 struct BackprojectParams {
     int bins = 32;
     double theta = 0.1;  // detected where h / max h >= theta

@@ -1,17 +1,19 @@
 #include "stages/convert.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "stages/colour/quantise.hpp"
 #include "stages/colour/reference.hpp"
+#include "stages/detail/bytes.hpp"
 #include "stages/detail/radix_sort.hpp"
 #include "stages/distinct.hpp"
 
 namespace chromasweep {
 namespace {
 
+constexpr const char* kWhat = "cell counts";
 constexpr std::uint32_t kMagic = 0x43435343;  // "CSCC"
 // Format 2: entries as varint cell deltas (they are sorted), a label byte and
 // a varint count: about 3.5 bytes an entry instead of 9 (measured on the
@@ -37,20 +39,18 @@ std::uint64_t get_varint(std::span<const std::uint8_t> b, std::size_t& at) {
     throw std::runtime_error("cell counts: malformed number");
 }
 
-template <class T>
-void put(std::vector<std::uint8_t>& out, const T& v) {
-    const std::size_t at = out.size();
-    out.resize(at + sizeof v);
-    std::memcpy(out.data() + at, &v, sizeof v);
-}
-
-template <class T>
-T get(std::span<const std::uint8_t> b, std::size_t& at) {
-    if (at + sizeof(T) > b.size()) throw std::runtime_error("cell counts: truncated data");
-    T v;
-    std::memcpy(&v, b.data() + at, sizeof v);
-    at += sizeof v;
-    return v;
+// Sorts (cell << 40 | label << 32 | count) entries by (cell, label) and
+// appends each pair once, counts summed, to out's table.
+void append_sorted(std::vector<std::uint64_t>& packed, CellCounts& out) {
+    detail::radix_sort_bits(packed, 32, 32);  // cells fit 24 bits
+    for (std::size_t i = 0; i < packed.size();) {
+        const std::uint64_t head = packed[i] >> 32;
+        std::uint64_t total = 0;
+        for (; i < packed.size() && (packed[i] >> 32) == head; ++i) total += packed[i] & 0xffffffffu;
+        out.cells.push_back(static_cast<std::uint32_t>(head >> 8));
+        out.labels.push_back(static_cast<std::uint8_t>(head & 255));
+        out.counts.push_back(static_cast<std::uint32_t>(total));
+    }
 }
 
 }  // namespace
@@ -85,32 +85,52 @@ CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const 
         if (rgb == 0) out.singular_pixels += colours.counts[i];
         cell_label_count.push_back(std::uint64_t{last_cell} << 40 | std::uint64_t{DistinctColours::label(key)} << 32 | colours.counts[i]);
     }
-    detail::radix_sort_bits(cell_label_count, 32, 32);  // by (cell, label); cells fit 24 bits
-    for (std::size_t i = 0; i < cell_label_count.size();) {
-        const std::uint64_t head = cell_label_count[i] >> 32;
-        std::uint64_t total = 0;
-        for (; i < cell_label_count.size() && (cell_label_count[i] >> 32) == head; ++i) total += cell_label_count[i] & 0xffffffffu;
-        out.cells.push_back(static_cast<std::uint32_t>(head >> 8));
-        out.labels.push_back(static_cast<std::uint8_t>(head & 255));
-        out.counts.push_back(static_cast<std::uint32_t>(total));
+    append_sorted(cell_label_count, out);
+    return out;
+}
+
+std::uint32_t merge_cell(std::uint32_t cell, int from, int to, int channels) {
+    const auto f = static_cast<std::uint32_t>(from), t = static_cast<std::uint32_t>(to), k = f / t;
+    std::uint32_t out = 0, scale = 1;
+    for (int c = 0; c < channels; ++c) {
+        out += (cell % f) / k * scale;
+        cell /= f;
+        scale *= t;
     }
+    return out;
+}
+
+CellCounts merge_counts(const CellCounts& c, int bins) {
+    if (bins < 1 || c.bins % bins != 0)
+        throw std::invalid_argument("bins " + std::to_string(bins) + " must divide the finest bin count " + std::to_string(c.bins));
+    CellCounts out = c;
+    out.bins = bins;
+    out.cells.clear();
+    out.labels.clear();
+    out.counts.clear();
+    std::vector<std::uint64_t> packed;  // cell << 40 | label << 32 | count
+    packed.reserve(c.cells.size());
+    for (std::size_t i = 0; i < c.cells.size(); ++i)
+        packed.push_back(std::uint64_t{merge_cell(c.cells[i], c.bins, bins, c.channels)} << 40 | std::uint64_t{c.labels[i]} << 32 |
+                         c.counts[i]);
+    append_sorted(packed, out);
     return out;
 }
 
 std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
     std::vector<std::uint8_t> out;
     out.reserve(64 + c.cells.size() * 4);
-    put(out, kMagic);
-    put(out, kFormat);
-    put(out, static_cast<std::int32_t>(c.space));
-    put(out, static_cast<std::int32_t>(c.normalised));
-    put(out, static_cast<std::int32_t>(c.black));
-    put(out, static_cast<std::int32_t>(c.bins));
-    put(out, static_cast<std::int32_t>(c.channels));
-    put(out, c.pixels);
-    put(out, c.distinct_colours);
-    put(out, c.singular_pixels);
-    put(out, static_cast<std::uint64_t>(c.cells.size()));
+    detail::put_raw(out, kMagic);
+    detail::put_raw(out, kFormat);
+    detail::put_raw(out, static_cast<std::int32_t>(c.space));
+    detail::put_raw(out, static_cast<std::int32_t>(c.normalised));
+    detail::put_raw(out, static_cast<std::int32_t>(c.black));
+    detail::put_raw(out, static_cast<std::int32_t>(c.bins));
+    detail::put_raw(out, static_cast<std::int32_t>(c.channels));
+    detail::put_raw(out, c.pixels);
+    detail::put_raw(out, c.distinct_colours);
+    detail::put_raw(out, c.singular_pixels);
+    detail::put_raw(out, static_cast<std::uint64_t>(c.cells.size()));
     std::uint32_t prev = 0;
     for (std::size_t i = 0; i < c.cells.size(); ++i) {
         put_varint(out, c.cells[i] - prev);
@@ -123,18 +143,18 @@ std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
 
 CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes) {
     std::size_t at = 0;
-    if (get<std::uint32_t>(bytes, at) != kMagic || get<std::uint32_t>(bytes, at) != kFormat)
+    if (detail::get_raw<std::uint32_t>(bytes, at, kWhat) != kMagic || detail::get_raw<std::uint32_t>(bytes, at, kWhat) != kFormat)
         throw std::runtime_error("cell counts: not a chromasweep cell table (format 2)");
     CellCounts c;
-    c.space = static_cast<Space>(get<std::int32_t>(bytes, at));
-    c.normalised = get<std::int32_t>(bytes, at) != 0;
-    c.black = static_cast<BlackConvention>(get<std::int32_t>(bytes, at));
-    c.bins = get<std::int32_t>(bytes, at);
-    c.channels = get<std::int32_t>(bytes, at);
-    c.pixels = get<std::uint64_t>(bytes, at);
-    c.distinct_colours = get<std::uint64_t>(bytes, at);
-    c.singular_pixels = get<std::uint64_t>(bytes, at);
-    const auto n = get<std::uint64_t>(bytes, at);
+    c.space = static_cast<Space>(detail::get_raw<std::int32_t>(bytes, at, kWhat));
+    c.normalised = detail::get_raw<std::int32_t>(bytes, at, kWhat) != 0;
+    c.black = static_cast<BlackConvention>(detail::get_raw<std::int32_t>(bytes, at, kWhat));
+    c.bins = detail::get_raw<std::int32_t>(bytes, at, kWhat);
+    c.channels = detail::get_raw<std::int32_t>(bytes, at, kWhat);
+    c.pixels = detail::get_raw<std::uint64_t>(bytes, at, kWhat);
+    c.distinct_colours = detail::get_raw<std::uint64_t>(bytes, at, kWhat);
+    c.singular_pixels = detail::get_raw<std::uint64_t>(bytes, at, kWhat);
+    const auto n = detail::get_raw<std::uint64_t>(bytes, at, kWhat);
     if (n > bytes.size()) throw std::runtime_error("cell counts: entry count larger than the data");
     c.cells.resize(n);
     c.labels.resize(n);

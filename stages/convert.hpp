@@ -47,6 +47,13 @@ CellCounts convert_counts(const NormalisedImage& img, const ConvertParams& p);
 // The same from an image's distinct colours (stages/distinct.hpp).
 CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const ConvertParams& p);
 
+// A cell at `from` bins a channel as a cell at `to` bins (to divides from).
+std::uint32_t merge_cell(std::uint32_t cell, int from, int to, int channels);
+
+// The same counts at a coarser bin count, sorted by (cell, label). Throws
+// std::invalid_argument unless bins divides c.bins.
+CellCounts merge_counts(const CellCounts& c, int bins);
+
 std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c);
 CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes);
 

@@ -1,30 +1,16 @@
 #include "stages/templates.hpp"
 
-#include <cstring>
 #include <map>
 #include <stdexcept>
+
+#include "stages/detail/bytes.hpp"
 
 namespace chromasweep {
 namespace {
 
+constexpr const char* kWhat = "templates";
 constexpr std::uint32_t kMagic = 0x54504c43;  // "CLPT"
 constexpr std::uint32_t kFormat = 1;
-
-template <class T>
-void put(std::vector<std::uint8_t>& out, const T& v) {
-    const std::size_t at = out.size();
-    out.resize(at + sizeof v);
-    std::memcpy(out.data() + at, &v, sizeof v);
-}
-
-template <class T>
-T get(std::span<const std::uint8_t> b, std::size_t& at) {
-    if (at + sizeof(T) > b.size()) throw std::runtime_error("templates: truncated data");
-    T v;
-    std::memcpy(&v, b.data() + at, sizeof v);
-    at += sizeof v;
-    return v;
-}
 
 }  // namespace
 
@@ -57,21 +43,21 @@ Templates make_templates(const CellCounts& ref) {
 
 std::vector<std::uint8_t> encode_templates(const Templates& t) {
     std::vector<std::uint8_t> out;
-    put(out, kMagic);
-    put(out, kFormat);
-    put(out, static_cast<std::int32_t>(t.space));
-    put(out, static_cast<std::int32_t>(t.normalised));
-    put(out, static_cast<std::int32_t>(t.black));
-    put(out, static_cast<std::int32_t>(t.bins));
-    put(out, static_cast<std::int32_t>(t.channels));
-    put(out, static_cast<std::uint32_t>(t.colours.size()));
+    detail::put_raw(out, kMagic);
+    detail::put_raw(out, kFormat);
+    detail::put_raw(out, static_cast<std::int32_t>(t.space));
+    detail::put_raw(out, static_cast<std::int32_t>(t.normalised));
+    detail::put_raw(out, static_cast<std::int32_t>(t.black));
+    detail::put_raw(out, static_cast<std::int32_t>(t.bins));
+    detail::put_raw(out, static_cast<std::int32_t>(t.channels));
+    detail::put_raw(out, static_cast<std::uint32_t>(t.colours.size()));
     for (const auto& c : t.colours) {
-        put(out, c.label);
-        put(out, c.pixels);
-        put(out, static_cast<std::uint32_t>(c.cells.size()));
+        detail::put_raw(out, c.label);
+        detail::put_raw(out, c.pixels);
+        detail::put_raw(out, static_cast<std::uint32_t>(c.cells.size()));
         for (std::size_t i = 0; i < c.cells.size(); ++i) {
-            put(out, c.cells[i]);
-            put(out, c.counts[i]);
+            detail::put_raw(out, c.cells[i]);
+            detail::put_raw(out, c.counts[i]);
         }
     }
     return out;
@@ -79,29 +65,29 @@ std::vector<std::uint8_t> encode_templates(const Templates& t) {
 
 Templates decode_templates(std::span<const std::uint8_t> b) {
     std::size_t at = 0;
-    if (get<std::uint32_t>(b, at) != kMagic || get<std::uint32_t>(b, at) != kFormat)
+    if (detail::get_raw<std::uint32_t>(b, at, kWhat) != kMagic || detail::get_raw<std::uint32_t>(b, at, kWhat) != kFormat)
         throw std::runtime_error("templates: not a chromasweep template set (format 1)");
     Templates t;
-    const auto space = get<std::int32_t>(b, at);
+    const auto space = detail::get_raw<std::int32_t>(b, at, kWhat);
     if (space < 0 || space >= static_cast<std::int32_t>(kSpaceCount)) throw std::runtime_error("templates: unknown space");
     t.space = static_cast<Space>(space);
-    t.normalised = get<std::int32_t>(b, at) != 0;
-    t.black = static_cast<BlackConvention>(get<std::int32_t>(b, at));
-    t.bins = get<std::int32_t>(b, at);
-    t.channels = get<std::int32_t>(b, at);
-    const auto n = get<std::uint32_t>(b, at);
+    t.normalised = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
+    t.black = static_cast<BlackConvention>(detail::get_raw<std::int32_t>(b, at, kWhat));
+    t.bins = detail::get_raw<std::int32_t>(b, at, kWhat);
+    t.channels = detail::get_raw<std::int32_t>(b, at, kWhat);
+    const auto n = detail::get_raw<std::uint32_t>(b, at, kWhat);
     if (n > 255) throw std::runtime_error("templates: more colours than labels");
     for (std::uint32_t k = 0; k < n; ++k) {
         ColourTemplate c;
-        c.label = get<std::uint8_t>(b, at);
-        c.pixels = get<std::uint64_t>(b, at);
-        const auto cells = get<std::uint32_t>(b, at);
+        c.label = detail::get_raw<std::uint8_t>(b, at, kWhat);
+        c.pixels = detail::get_raw<std::uint64_t>(b, at, kWhat);
+        const auto cells = detail::get_raw<std::uint32_t>(b, at, kWhat);
         if (cells > (b.size() - at) / 8) throw std::runtime_error("templates: cell count larger than the data");
         c.cells.resize(cells);
         c.counts.resize(cells);
         for (std::uint32_t i = 0; i < cells; ++i) {
-            c.cells[i] = get<std::uint32_t>(b, at);
-            c.counts[i] = get<std::uint32_t>(b, at);
+            c.cells[i] = detail::get_raw<std::uint32_t>(b, at, kWhat);
+            c.counts[i] = detail::get_raw<std::uint32_t>(b, at, kWhat);
         }
         t.colours.push_back(std::move(c));
     }
