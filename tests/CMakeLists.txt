@@ -47,26 +47,17 @@ chromasweep_test(test_cli SOURCES cli/test_colour_command.cpp cli/test_scene_jso
 add_test(NAME cli.colour_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/colour_binary.sh" "$<TARGET_FILE:chromasweep>")
 
-# Optional cross-check against scikit-image (apt-get install python3-skimage);
-# skipped, not failed, where it is not installed.
-add_test(NAME optional.skimage_colour
-  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_skimage.py" "$<TARGET_FILE:chromasweep>")
-set_tests_properties(optional.skimage_colour PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
-
-# Optional cross-check of the renderer against POV-Ray (apt-get install povray).
-add_test(NAME optional.povray_render
-  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_povray.py" "$<TARGET_FILE:chromasweep>")
-set_tests_properties(optional.povray_render PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
-
-# Optional cross-check of backprojection's counts and AP against numpy and scikit-learn.
-add_test(NAME optional.sklearn_average_precision
-  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_sklearn_ap.py" "$<TARGET_FILE:chromasweep>")
-set_tests_properties(optional.sklearn_average_precision PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
-
-# Optional cross-check of the silhouette against scikit-learn.
-add_test(NAME optional.sklearn_silhouette
-  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_sklearn_silhouette.py" "$<TARGET_FILE:chromasweep>")
-set_tests_properties(optional.sklearn_silhouette PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# Optional cross-checks against software nobody here wrote (make deps-optional
+# installs it): skipped (exit 77), not failed, where it is not installed.
+function(chromasweep_optional_check name script)
+  add_test(NAME optional.${name}
+    COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/${script}" "$<TARGET_FILE:chromasweep>")
+  set_tests_properties(optional.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endfunction()
+chromasweep_optional_check(skimage_colour check_skimage.py)                   # scikit-image's conversions
+chromasweep_optional_check(povray_render check_povray.py)                     # the renderer against POV-Ray
+chromasweep_optional_check(sklearn_average_precision check_sklearn_ap.py)     # counts and AP against numpy, scikit-learn
+chromasweep_optional_check(sklearn_silhouette check_sklearn_silhouette.py)    # the silhouette against scikit-learn
 
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current

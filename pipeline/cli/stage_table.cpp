@@ -22,13 +22,19 @@ using pipeline::ParamType;
 using pipeline::StageDef;
 using pipeline::Value;
 
+namespace {
+
+// A stored type from its codec pair: T encode(T) -> bytes, bytes -> T.
+template <class T, std::vector<std::uint8_t> (*Encode)(const T&), T (*Decode)(std::span<const std::uint8_t>)>
+pipeline::DataType stored_type(const char* name) {
+    return {name, [](const void* p) { return Encode(*static_cast<const T*>(p)); },
+            [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const T>(Decode(b)); }};
+}
+
+}  // namespace
+
 const pipeline::DataType& labelled_image_type() {
-    static const pipeline::DataType t{
-        "LabelledImage",
-        [](const void* p) { return encode_labelled_image(*static_cast<const LabelledImage*>(p)); },
-        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> {
-            return std::make_shared<const LabelledImage>(decode_labelled_image(b));
-        }};
+    static const pipeline::DataType t = stored_type<LabelledImage, encode_labelled_image, decode_labelled_image>("LabelledImage");
     return t;
 }
 
@@ -43,27 +49,17 @@ const pipeline::DataType& normalised_image_type() {
 }
 
 const pipeline::DataType& cell_counts_type() {
-    static const pipeline::DataType t{
-        "CellCounts", [](const void* p) { return encode_cell_counts(*static_cast<const CellCounts*>(p)); },
-        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> {
-            return std::make_shared<const CellCounts>(decode_cell_counts(b));
-        }};
+    static const pipeline::DataType t = stored_type<CellCounts, encode_cell_counts, decode_cell_counts>("CellCounts");
     return t;
 }
 
 const pipeline::DataType& templates_type() {
-    static const pipeline::DataType t{
-        "Templates", [](const void* p) { return encode_templates(*static_cast<const Templates*>(p)); },
-        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const Templates>(decode_templates(b)); }};
+    static const pipeline::DataType t = stored_type<Templates, encode_templates, decode_templates>("Templates");
     return t;
 }
 
 const pipeline::DataType& detections_type() {
-    static const pipeline::DataType t{
-        "Detections", [](const void* p) { return encode_detections(*static_cast<const Detections*>(p)); },
-        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> {
-            return std::make_shared<const Detections>(decode_detections(b));
-        }};
+    static const pipeline::DataType t = stored_type<Detections, encode_detections, decode_detections>("Detections");
     return t;
 }
 
