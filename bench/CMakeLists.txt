@@ -16,3 +16,6 @@ target_link_libraries(bench_detectability PRIVATE chromasweep_stages nlohmann_js
 
 add_executable(bench_silhouette silhouette/bench_silhouette.cpp)
 target_link_libraries(bench_silhouette PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)
+
+add_executable(bench_cluster cluster/bench_cluster.cpp)
+target_link_libraries(bench_cluster PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)

@@ -23,6 +23,9 @@ add_library(chromasweep_stages STATIC
   templates.cpp
   backproject.cpp
   silhouette.cpp
+  gaussian_mixture.cpp
+  agreement.cpp
+  cluster.cpp
   render/renderer.cpp
   render/study_scene.cpp
   colour/quantise.cpp
@@ -40,6 +43,10 @@ target_link_libraries(chromasweep_stages
 # The silhouette's pair loop: OpenMP simd (no OpenMP runtime) lets GCC vectorise its
 # sums without -ffast-math; -fno-math-errno lets sqrt vectorise (no errno branch).
 set_source_files_properties(silhouette.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd;-fno-math-errno")
+# EM's E- and M-steps are loops over points: the same flags let them vectorise
+# (the exponential is the file's own polynomial, not a library call), and
+# -fno-trapping-math lets its clamp and the argmax selects become blends.
+set_source_files_properties(gaussian_mixture.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd;-fno-math-errno;-fno-trapping-math")
 set_source_files_properties(colour/detail/kernel_baseline.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 set_source_files_properties(colour/detail/kernel_avx2.cpp

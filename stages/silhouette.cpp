@@ -63,7 +63,7 @@ double pairs(int dims, const double* const* soa, const double* w, std::size_t i,
 // its sum updated once, which keeps the loop on the arithmetic, not on
 // memory (2.4x the one-row loop with AVX2, measured; target_clones picks the
 // AVX2 build at load time where the CPU has it).
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("avx512f", "avx2", "default")))
 void rows4_3d(const double* const* soa, const double* w, const std::size_t i, std::size_t j0, std::size_t j1, double* col, double* rows) {
     const double* x0 = soa[0];
     const double* x1 = soa[1];
@@ -112,70 +112,137 @@ WeightedPoints merge_duplicates(const WeightedPoints& p) {
     return out;
 }
 
-double silhouette_score(const WeightedPoints& p) {
-    const std::size_t m = p.size();
-    if (p.dims < 1 || p.x.size() != m * static_cast<std::size_t>(p.dims) || p.weight.size() != m)
+namespace {
+
+// The points sorted by their tuple of labels (the first labelling most
+// significant), by dimension, with the runs of equal tuples ("segments") and
+// sums[s * m + k] = the sum over the points j of segment s of w_j |x_k - x_j|.
+// Each pair's distance is computed once (pair-once blocks over segment pairs).
+struct SegmentSums {
+    std::size_t m = 0;
+    std::vector<std::size_t> order;  // sorted position -> input point
+    std::vector<double> w;           // weights, sorted
+    std::vector<std::size_t> start;  // segment s is [start[s], start[s + 1])
+    std::vector<double> sums;
+};
+
+SegmentSums segment_sums(int dims, std::span<const double> x, std::span<const double> weight,
+                         std::span<const std::span<const std::uint32_t>> labellings) {
+    SegmentSums out;
+    const std::size_t m = out.m = weight.size();
+    if (dims < 1 || x.size() != m * static_cast<std::size_t>(dims))
         throw std::invalid_argument("silhouette: features, labels and weights differ in size");
-    // Points by cluster: contiguous ranges, features by dimension.
-    std::vector<std::size_t> order(m);
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.label[a] < p.label[b]; });
-    std::vector<std::vector<double>> cols(static_cast<std::size_t>(p.dims), std::vector<double>(m));
-    std::vector<double> w(m);
-    std::vector<std::size_t> start{0};
-    std::vector<double> cluster_weight;
-    double total = 0;
+    for (const auto& l : labellings)
+        if (l.size() != m) throw std::invalid_argument("silhouette: features, labels and weights differ in size");
+    out.order.resize(m);
+    std::iota(out.order.begin(), out.order.end(), 0);
+    auto less = [&](std::size_t a, std::size_t b) {
+        for (const auto& l : labellings)
+            if (l[a] != l[b]) return l[a] < l[b];
+        return false;
+    };
+    std::stable_sort(out.order.begin(), out.order.end(), less);
+    const auto d = static_cast<std::size_t>(dims);
+    std::vector<std::vector<double>> cols(d, std::vector<double>(m));
+    out.w.resize(m);
+    out.start = {0};
     for (std::size_t k = 0; k < m; ++k) {
-        const std::size_t i = order[k];
-        if (!(p.weight[i] > 0)) throw std::invalid_argument("silhouette: weights must be positive");
-        for (int c = 0; c < p.dims; ++c) cols[static_cast<std::size_t>(c)][k] = p.x[i * static_cast<std::size_t>(p.dims) + static_cast<std::size_t>(c)];
-        w[k] = p.weight[i];
-        if (k > 0 && p.label[i] != p.label[order[k - 1]]) start.push_back(k);
-        total += w[k];
+        const std::size_t i = out.order[k];
+        if (!(weight[i] > 0)) throw std::invalid_argument("silhouette: weights must be positive");
+        for (std::size_t c = 0; c < d; ++c) cols[c][k] = x[i * d + c];
+        out.w[k] = weight[i];
+        if (k > 0 && less(out.order[k - 1], i)) out.start.push_back(k);
     }
-    start.push_back(m);
-    const std::size_t clusters = start.size() - 1;
-    if (m == 0 || clusters < 2 || static_cast<double>(clusters) > total - 1)
-        throw std::invalid_argument("silhouette: needs 2 <= clusters <= samples - 1, got " + std::to_string(m == 0 ? 0 : clusters) +
-                                    " clusters of " + std::to_string(static_cast<long long>(total)) + " samples");
-    for (std::size_t c = 0; c < clusters; ++c) {
-        double s = 0;
-        for (std::size_t k = start[c]; k < start[c + 1]; ++k) s += w[k];
-        cluster_weight.push_back(s);
-    }
+    out.start.push_back(m);
+    if (m == 0) out.start = {0};
+    const std::size_t segments = out.start.size() - 1;
+    const std::vector<std::size_t>& start = out.start;
     std::vector<const double*> soa;
     for (const auto& c : cols) soa.push_back(c.data());
-    // sums[K * m + i] = sum over points j of cluster K of w_j |x_i - x_j|.
-    std::vector<double> sums(clusters * m, 0.0);
-    for (std::size_t a = 0; a < clusters; ++a)
-        for (std::size_t b = a; b < clusters; ++b) {
+    const double* w = out.w.data();
+    out.sums.assign(segments * m, 0.0);
+    double* sums = out.sums.data();
+    for (std::size_t a = 0; a < segments; ++a)
+        for (std::size_t b = a; b < segments; ++b) {
             std::size_t i = start[a];
-            if (p.dims == 3)
+            if (dims == 3)
                 for (; i + 4 <= start[a + 1]; i += 4) {
-                    double* rows = sums.data() + b * m + i;
-                    double* col = sums.data() + a * m;
+                    double* rows = sums + b * m + i;
+                    double* col = sums + a * m;
                     if (a == b)  // the pairs inside the block of four
-                        for (std::size_t u = i; u < i + 4; ++u) rows[u - i] += pairs(3, soa.data(), w.data(), u, u + 1, i + 4, col);
+                        for (std::size_t u = i; u < i + 4; ++u) rows[u - i] += pairs(3, soa.data(), w, u, u + 1, i + 4, col);
                     const std::size_t j0 = a == b ? i + 4 : start[b];
-                    if (j0 < start[b + 1]) rows4_3d(soa.data(), w.data(), i, j0, start[b + 1], col, rows);
+                    if (j0 < start[b + 1]) rows4_3d(soa.data(), w, i, j0, start[b + 1], col, rows);
                 }
             for (; i < start[a + 1]; ++i) {
                 const std::size_t j0 = a == b ? i + 1 : start[b];
                 if (j0 >= start[b + 1]) continue;
-                sums[b * m + i] += pairs(p.dims, soa.data(), w.data(), i, j0, start[b + 1], sums.data() + a * m);
+                sums[b * m + i] += pairs(dims, soa.data(), w, i, j0, start[b + 1], sums + a * m);
             }
         }
+    return out;
+}
+
+// The silhouette of one labelling from the segment sums; NaN when it has
+// fewer than 2 clusters or more than samples - 1.
+double score_labelling(const SegmentSums& s, std::span<const std::uint32_t> label) {
+    const std::size_t m = s.m, segments = s.start.size() - 1;
+    // Clusters of this labelling, numbered densely; each segment lies in one.
+    std::map<std::uint32_t, std::size_t> index;
+    for (std::size_t g = 0; g < segments; ++g) index.emplace(label[s.order[s.start[g]]], 0);
+    std::size_t next = 0;
+    for (auto& [l, i] : index) i = next++;
+    const std::size_t clusters = index.size();
+    std::vector<std::size_t> cluster_of(segments);
+    std::vector<double> cluster_weight(clusters, 0.0);
+    double total = 0;
+    for (std::size_t g = 0; g < segments; ++g) {
+        cluster_of[g] = index[label[s.order[s.start[g]]]];
+        for (std::size_t k = s.start[g]; k < s.start[g + 1]; ++k) cluster_weight[cluster_of[g]] += s.w[k];
+    }
+    for (double v : cluster_weight) total += v;
+    if (m == 0 || clusters < 2 || static_cast<double>(clusters) > total - 1) return std::numeric_limits<double>::quiet_NaN();
+    std::vector<double> mean(clusters);
     double acc = 0;
-    for (std::size_t c = 0; c < clusters; ++c)
-        for (std::size_t i = start[c]; i < start[c + 1]; ++i) {
-            if (cluster_weight[c] <= 1.0) continue;  // a cluster of one sample scores 0
-            const double a = sums[c * m + i] / (cluster_weight[c] - 1.0);
+    for (std::size_t g = 0; g < segments; ++g) {
+        const std::size_t own = cluster_of[g];
+        if (cluster_weight[own] <= 1.0) continue;  // a cluster of one sample scores 0
+        for (std::size_t k = s.start[g]; k < s.start[g + 1]; ++k) {
+            std::fill(mean.begin(), mean.end(), 0.0);
+            for (std::size_t h = 0; h < segments; ++h) mean[cluster_of[h]] += s.sums[h * m + k];
+            const double a = mean[own] / (cluster_weight[own] - 1.0);
             double b = std::numeric_limits<double>::infinity();
-            for (std::size_t k = 0; k < clusters; ++k)
-                if (k != c) b = std::min(b, sums[k * m + i] / cluster_weight[k]);
-            acc += w[i] * score_of(a, b);
+            for (std::size_t c = 0; c < clusters; ++c)
+                if (c != own) b = std::min(b, mean[c] / cluster_weight[c]);
+            acc += s.w[k] * score_of(a, b);
         }
+    }
     return acc / total;
+}
+
+}  // namespace
+
+double silhouette_score(const WeightedPoints& p) {
+    const std::size_t m = p.size();
+    if (p.weight.size() != m) throw std::invalid_argument("silhouette: features, labels and weights differ in size");
+    const std::span<const std::uint32_t> labels[] = {p.label};
+    const SegmentSums sums = segment_sums(p.dims, p.x, p.weight, labels);
+    const double s = score_labelling(sums, p.label);
+    if (std::isnan(s)) {
+        double total = 0;
+        for (double w : p.weight) total += w;
+        throw std::invalid_argument("silhouette: needs 2 <= clusters <= samples - 1, got " + std::to_string(sums.start.size() - 1) +
+                                    " clusters of " + std::to_string(static_cast<long long>(total)) + " samples");
+    }
+    return s;
+}
+
+std::vector<double> silhouette_scores(int dims, std::span<const double> x, std::span<const double> weight,
+                                      std::span<const std::span<const std::uint32_t>> labellings) {
+    const SegmentSums sums = segment_sums(dims, x, weight, labellings);
+    std::vector<double> out;
+    for (const auto& l : labellings) out.push_back(score_labelling(sums, l));
+    return out;
 }
 
 double silhouette_reference(const std::vector<double>& x, int dims, const std::vector<std::uint32_t>& label) {

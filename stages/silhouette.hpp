@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace chromasweep {
@@ -33,6 +34,16 @@ WeightedPoints merge_duplicates(const WeightedPoints& p);
 // Throws std::invalid_argument unless 2 <= clusters <= samples - 1 (as
 // scikit-learn does), or on a non-positive weight or mismatched sizes.
 double silhouette_score(const WeightedPoints& p);
+
+// The silhouettes of several labellings of the same points (x row-major by
+// dims, weights > 0) in one pass over the pairs, which is what one costs: the
+// points are sorted by their tuple of labels and the distance sums are taken
+// per run of equal tuples, then added up per cluster of each labelling. A
+// labelling whose silhouette is undefined (fewer than 2 clusters, or more
+// than samples - 1) gives NaN. Throws std::invalid_argument on mismatched
+// sizes or a non-positive weight.
+std::vector<double> silhouette_scores(int dims, std::span<const double> x, std::span<const double> weight,
+                                      std::span<const std::span<const std::uint32_t>> labellings);
 
 // The O(n^2) textbook loop over unit-weight samples, for tests and benchmarks.
 double silhouette_reference(const std::vector<double>& x, int dims, const std::vector<std::uint32_t>& label);

@@ -23,6 +23,8 @@ chromasweep_test(test_colour
     stages/test_convert.cpp
     stages/test_backproject.cpp
     stages/test_silhouette.cpp
+    stages/test_gaussian_mixture.cpp
+    stages/test_cluster.cpp
   LIBS chromasweep_stages)
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp LIBS chromasweep_stages)

@@ -1,5 +1,6 @@
 #include "stages/colour/quantise.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -29,6 +30,13 @@ int Quantiser::bin(int c, double v) const {
     if (b < 0) return 0;
     if (b >= bins_) return bins_ - 1;  // the range's upper end belongs to the last bin
     return static_cast<int>(b);
+}
+
+double Quantiser::unit(int c, double v) const {
+    if (constant_[c]) return 0.0;
+    double u = (v - lo_[c]) * scale_[c] / bins_;
+    if (circular_[c]) u -= std::floor(u);
+    return std::clamp(u, 0.0, 1.0);
 }
 
 std::uint32_t Quantiser::cell(const Channels& v) const {

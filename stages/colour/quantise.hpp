@@ -17,6 +17,9 @@ public:
     int channels() const { return channels_; }
     // The bin of one channel value, in [0, bins).
     int bin(int channel, double v) const;
+    // A channel value's position in its histogram support, in [0, 1] (a
+    // constant channel is 0): the feature scaling of the cluster stage.
+    double unit(int channel, double v) const;
     // All channels packed: b0 + bins * (b1 + bins * b2).
     std::uint32_t cell(const Channels& v) const;
     std::uint32_t cell_count() const;  // bins^channels

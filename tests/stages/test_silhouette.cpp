@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <span>
 
 #include "stages/silhouette.hpp"
 
@@ -87,6 +89,35 @@ TEST(Silhouette, RejectsWhatScikitLearnRejects) {
     WeightedPoints q = points(1, {0, 1}, {0, 1});
     q.weight = {2, 2};
     EXPECT_NEAR(silhouette_score(q), 1.0, 1e-15);
+}
+
+TEST(Silhouette, SeveralLabellingsInOnePassEqualEachAlone) {
+    // Two labellings of 3-D and 2-D points (clustered, overlapping, with
+    // weights) against one silhouette_score each; an undefined labelling is NaN.
+    for (const int dims : {2, 3}) {
+        std::mt19937_64 rng(21 + dims);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        std::uniform_int_distribution<std::uint32_t> la(0, 4), lb(0, 11);
+        std::vector<double> x, w;
+        std::vector<std::uint32_t> a, b, one;
+        for (int i = 0; i < 700; ++i) {
+            a.push_back(la(rng));
+            b.push_back((a.back() * 3 + lb(rng) % 3) % 12);
+            for (int c = 0; c < dims; ++c) x.push_back(u(rng) * 0.5 + 0.2 * a.back());
+            w.push_back(1 + i % 5);
+            one.push_back(7);
+        }
+        const std::span<const std::uint32_t> labellings[] = {a, b, one};
+        const std::vector<double> s = silhouette_scores(dims, x, w, labellings);
+        ASSERT_EQ(s.size(), 3u);
+        for (int k = 0; k < 2; ++k) {
+            WeightedPoints p;
+            p.dims = dims;
+            for (std::size_t i = 0; i < w.size(); ++i) p.add(&x[i * static_cast<std::size_t>(dims)], k == 0 ? a[i] : b[i], w[i]);
+            EXPECT_NEAR(s[static_cast<std::size_t>(k)], silhouette_score(p), 1e-12) << dims << " dimensions, labelling " << k;
+        }
+        EXPECT_TRUE(std::isnan(s[2]));
+    }
 }
 
 }  // namespace
