@@ -26,4 +26,17 @@ std::vector<ViewDef> detectability_views() {
     };
 }
 
+std::vector<ViewDef> discriminability_views() {
+    return {
+        {"discriminability",
+         "SELECT experiment, node, space, normalised, space || CASE normalised WHEN 1 THEN '''' ELSE '' END AS label, bins, "
+         "count(*) AS images, count(silhouette_em) AS scored, "
+         "avg(silhouette_em) AS silhouette_em, avg(silhouette_gt) AS silhouette_gt, avg(ari) AS ari, avg(nmi) AS nmi, "
+         "avg(pixels) AS pixels, avg(points) AS points, "
+         "RANK() OVER (PARTITION BY experiment, node, bins, normalised ORDER BY avg(silhouette_em) DESC) AS rank_within, "
+         "RANK() OVER (PARTITION BY experiment, node, bins ORDER BY avg(silhouette_em) DESC) AS rank_combined "
+         "FROM cluster_scores_by_experiment GROUP BY experiment, node, space, normalised, bins"},
+    };
+}
+
 }  // namespace chromasweep::db

@@ -22,4 +22,11 @@ using ViewDef = std::pair<std::string, std::string>;
 //                            F-measure within original, within normalised, and combined
 std::vector<ViewDef> detectability_views();
 
+// Over cluster_scores_by_experiment:
+//   discriminability  per (experiment, node, space, normalised, bins): images, the means
+//                     over images of silhouette_em, silhouette_gt, ari and nmi (images
+//                     where a score is undefined are left out of its mean), and ranks
+//                     by silhouette_em within original / normalised and combined
+std::vector<ViewDef> discriminability_views();
+
 }  // namespace chromasweep::db

@@ -71,6 +71,8 @@ add_test(NAME cli.render_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/render_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.silhouette_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/silhouette_binary.sh" "$<TARGET_FILE:chromasweep>")
+add_test(NAME cli.cluster_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/cluster_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.detect_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/detect_binary.sh" "$<TARGET_FILE:chromasweep>")
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.

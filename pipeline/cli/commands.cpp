@@ -569,8 +569,12 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     backproj->add_option("--out", bp.out, "The map: PNG, round(255 h / max h)")->required();
 
     ReportArgs report_args;
-    auto* report = app.add_subcommand("report", "Print the study's tables from a results database (detectability: Table 2 and the rankings)");
-    report->add_option("WHAT", report_args.what, "detectability")->check(CLI::IsMember({"detectability"}))->capture_default_str();
+    auto* report = app.add_subcommand("report",
+                                      "Print the study's tables from a results database (detectability: Table 2 and the rankings; "
+                                      "discriminability: the silhouette ranking)");
+    report->add_option("WHAT", report_args.what, "detectability | discriminability")
+        ->check(CLI::IsMember({"detectability", "discriminability"}))
+        ->capture_default_str();
     report->add_option("--experiment", report_args.experiment, "Experiment (default: the only one with such results)");
     report->add_option("--top", report_args.top, "Spaces listed per colour and measure")->check(CLI::Range(1, 42))->capture_default_str();
     add_common(report, common, false, true);

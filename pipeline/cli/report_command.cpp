@@ -25,6 +25,50 @@ bool has_view(db::Database& d, const std::string& name) {
     return st.step();
 }
 
+// The experiment to report: the one asked for, or the only one with results
+// of `stage`; `what` names the results in the errors.
+std::string resolve_experiment(db::Database& d, const ReportArgs& a, const std::string& stage, const std::string& what) {
+    std::vector<std::string> experiments;
+    {
+        db::Statement st(d, "SELECT DISTINCT e.name FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
+                            "WHERE ej.stage = ? ORDER BY 1");
+        st.bind(1, stage);
+        while (st.step()) experiments.push_back(st.column_text(0));
+    }
+    std::string list;
+    for (const auto& e : experiments) list += (list.empty() ? "" : ", ") + e;
+    if (a.experiment.empty()) {
+        if (experiments.empty()) throw ReportError(a.db + ": no " + what + " results yet");
+        if (experiments.size() > 1)
+            throw ReportError(a.db + ": several experiments have " + what + " results (" + list + "); choose one with --experiment");
+        return experiments[0];
+    }
+    if (std::find(experiments.begin(), experiments.end(), a.experiment) == experiments.end())
+        throw ReportError(a.db + ": experiment '" + a.experiment + "' has no " + what + " results (those that do: " +
+                          (list.empty() ? "none" : list) + ")");
+    return a.experiment;
+}
+
+// Prints rows of cells in columns, left-aligned, two spaces apart.
+void print_columns(const std::vector<std::vector<std::string>>& table, std::ostream& out) {
+    std::vector<std::size_t> w;
+    for (const auto& r : table)
+        for (std::size_t i = 0; i < r.size(); ++i) {
+            if (w.size() <= i) w.push_back(0);
+            w[i] = std::max(w[i], r[i].size());
+        }
+    for (const auto& r : table) {
+        std::string line;
+        for (std::size_t i = 0; i < r.size(); ++i) {
+            std::string cell = r[i];
+            if (i + 1 < r.size()) cell.resize(w[i], ' ');
+            line += (i ? "  " : "") + cell;
+        }
+        while (!line.empty() && line.back() == ' ') line.pop_back();
+        out << line << '\n';
+    }
+}
+
 // One row of detectability_by_colour.
 struct ColourScore {
     std::string space, label, colour;
@@ -47,24 +91,7 @@ struct Section {
 void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     if (!has_view(d, "detectability_by_colour"))
         throw ReportError(a.db + ": no detectability results (run an experiment with a backproject node first)");
-    std::vector<std::string> experiments;
-    {
-        db::Statement st(d, "SELECT DISTINCT e.name FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
-                            "WHERE ej.stage = 'backproject' ORDER BY 1");
-        while (st.step()) experiments.push_back(st.column_text(0));
-    }
-    std::string list;
-    for (const auto& e : experiments) list += (list.empty() ? "" : ", ") + e;
-    std::string experiment = a.experiment;
-    if (experiment.empty()) {
-        if (experiments.empty()) throw ReportError(a.db + ": no detectability results yet");
-        if (experiments.size() > 1)
-            throw ReportError(a.db + ": several experiments have detectability results (" + list + "); choose one with --experiment");
-        experiment = experiments[0];
-    } else if (std::find(experiments.begin(), experiments.end(), experiment) == experiments.end()) {
-        throw ReportError(a.db + ": experiment '" + experiment + "' has no detectability results (those that do: " +
-                          (list.empty() ? "none" : list) + ")");
-    }
+    const std::string experiment = resolve_experiment(d, a, "backproject", "detectability");
     std::vector<Section> sections;
     {
         db::Statement st(d, "SELECT node, theta, space, normalised, colour, recall, precision, f_measure, ap, images, bin_counts "
@@ -132,13 +159,7 @@ void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
             }
             table.push_back(std::move(row));
         }
-        std::vector<std::size_t> w(4, 0);
-        for (const auto& r : table)
-            for (std::size_t i = 0; i < r.size(); ++i) w[i] = std::max(w[i], r[i].size());
-        for (const auto& r : table) {
-            for (std::size_t i = 0; i < r.size(); ++i) out << (i ? "  " : "") << std::left << std::setw(static_cast<int>(w[i])) << r[i];
-            out << '\n';
-        }
+        print_columns(table, out);
 
         // The overall ranking: the colours averaged per configuration (as detectability_ranking).
         struct Overall {
@@ -192,6 +213,82 @@ void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     }
 }
 
+// One row of the discriminability view.
+struct Separation {
+    std::string label;
+    bool normalised = false;
+    double em = 0, gt = 0, ari = 0, nmi = 0;
+    bool scored = false;
+    std::int64_t images = 0;
+};
+
+// The study's silhouette figure: spaces ranked by the mean silhouette of
+// their EM clustering, within original and normalised and combined, with the
+// ground truth's silhouette, ARI and NMI beside it; then the top spaces.
+void discriminability(db::Database& d, const ReportArgs& a, std::ostream& out) {
+    if (!has_view(d, "discriminability"))
+        throw ReportError(a.db + ": no discriminability results (run an experiment with a cluster node first)");
+    const std::string experiment = resolve_experiment(d, a, "cluster", "discriminability");
+    struct Block {
+        std::string node;
+        std::int64_t bins = 0;
+        std::vector<Separation> rows;
+    };
+    std::vector<Block> blocks;
+    db::Statement st(d, "SELECT node, bins, label, normalised, images, scored, silhouette_em, silhouette_gt, ari, nmi "
+                        "FROM discriminability WHERE experiment=? ORDER BY node, bins, silhouette_em DESC, space, normalised");
+    st.bind(1, experiment);
+    while (st.step()) {
+        const std::string node = st.column_text(0);
+        const std::int64_t bins = st.column_int(1);
+        if (blocks.empty() || blocks.back().node != node || blocks.back().bins != bins) blocks.push_back({node, bins, {}});
+        Separation r;
+        r.label = st.column_text(2);
+        r.normalised = st.column_int(3) != 0;
+        r.images = st.column_int(4);
+        r.scored = st.column_int(5) > 0;
+        if (r.scored) r.em = st.column_double(6), r.gt = st.column_double(7), r.ari = st.column_double(8), r.nmi = st.column_double(9);
+        blocks.back().rows.push_back(std::move(r));
+    }
+    if (blocks.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished cluster jobs yet");
+    for (const Block& b : blocks) {
+        std::int64_t images = 0;
+        for (const auto& r : b.rows) images = std::max(images, r.images);
+        out << "Discriminability (EM clustering, one cluster per colour group present): experiment " << experiment << ", node " << b.node
+            << "\n"
+            << images << " images; features "
+            << (b.bins > 0 ? "the centres of " + std::to_string(b.bins) + " bins a channel" : std::string("exact"))
+            << ", scaled to [0, 1]; silhouettes over all clustered pixels, averaged over images\n\n";
+        std::vector<std::string> columns[3];  // original, normalised, combined
+        std::vector<const Separation*> top[3];
+        for (const Separation& r : b.rows) {
+            std::string cell = r.label;
+            cell.resize(9, ' ');
+            cell += r.scored ? fixed(r.em) + " (GT " + fixed(r.gt) + " ARI " + fixed(r.ari, 2) + " NMI " + fixed(r.nmi, 2) + ")" : "-";
+            columns[r.normalised ? 1 : 0].push_back(cell);
+            columns[2].push_back(cell);
+            if (r.scored) top[r.normalised ? 1 : 0].push_back(&r), top[2].push_back(&r);
+        }
+        out << "Ranking by the silhouette of the EM clustering (ground truth's silhouette, ARI, NMI beside it)\n";
+        std::vector<std::vector<std::string>> table{{"rank", "original", "normalised (')", "combined"}};
+        for (std::size_t r = 0; r < columns[2].size(); ++r) {
+            std::vector<std::string> row{std::to_string(r + 1)};
+            for (const auto& c : columns) row.push_back(r < c.size() ? c[r] : "");
+            table.push_back(std::move(row));
+        }
+        print_columns(table, out);
+        out << "\nTop " << a.top << " by silhouette\n";
+        const char* names[] = {"original", "normalised", "combined"};
+        for (int c = 0; c < 3; ++c) {
+            std::string line;
+            for (std::size_t k = 0; k < top[c].size() && k < static_cast<std::size_t>(a.top); ++k)
+                line += (line.empty() ? "" : ", ") + top[c][k]->label + " " + fixed(top[c][k]->em, 4);
+            out << "  " << std::left << std::setw(11) << names[c] << (line.empty() ? "-" : line) << '\n';
+        }
+        out << '\n';
+    }
+}
+
 }  // namespace
 
 void run_report(const ReportArgs& a, std::ostream& out) {
@@ -199,7 +296,8 @@ void run_report(const ReportArgs& a, std::ostream& out) {
     ro.read_only = true;
     db::Database d(a.db, ro);
     if (a.what == "detectability") return detectability(d, a, out);
-    throw ReportError("unknown report '" + a.what + "' (known: detectability)");
+    if (a.what == "discriminability") return discriminability(d, a, out);
+    throw ReportError("unknown report '" + a.what + "' (known: detectability, discriminability)");
 }
 
 }  // namespace chromasweep::cli

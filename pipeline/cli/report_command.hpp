@@ -1,5 +1,5 @@
-// `chromasweep report --db DB detectability`: the study's tables from the
-// stored results (the SQL views of db/analysis_views.hpp).
+// `chromasweep report --db DB detectability | discriminability`: the study's
+// tables from the stored results (the SQL views of db/analysis_views.hpp).
 #pragma once
 
 #include <ostream>

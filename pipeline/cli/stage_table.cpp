@@ -5,6 +5,7 @@
 #include "stages/colour/space.hpp"
 #include "db/analysis_views.hpp"
 #include "stages/backproject.hpp"
+#include "stages/cluster.hpp"
 #include "stages/colour/groups.hpp"
 #include "stages/convert.hpp"
 #include "stages/distinct.hpp"
@@ -55,6 +56,11 @@ const pipeline::DataType& cell_counts_type() {
 
 const pipeline::DataType& templates_type() {
     static const pipeline::DataType t = stored_type<Templates, encode_templates, decode_templates>("Templates");
+    return t;
+}
+
+const pipeline::DataType& discriminability_type() {
+    static const pipeline::DataType t = stored_type<Discriminability, encode_discriminability, decode_discriminability>("Discriminability");
     return t;
 }
 
@@ -227,6 +233,63 @@ StageDef backproject_stage() {
     return d;
 }
 
+StageDef cluster_stage() {
+    StageDef d;
+    d.name = "cluster";
+    d.version = "1";
+    d.doc = "EM clustering of an image's colours (one cluster per group present): silhouettes of the clustering and the ground truth, ARI, NMI";
+    d.params = {
+        {"clusters", ParamType::Int, 0, 0, 255, {}, false, "mixture components; 0: one per colour group present"},
+        {"background", ParamType::Bool, false, 0, 0, {}, false, "cluster background pixels too (as one more group)"},
+        {"max_iter", ParamType::Int, 100, 1, 100000, {}, false, "EM iterations at most"},
+        {"tol", ParamType::Double, 1e-3, 0.0, 1e9, {}, false, "stop when the mean log-likelihood changes by less"},
+        {"reg_covar", ParamType::Double, 1e-6, 0.0, 1.0, {}, false, "added to each covariance's diagonal (features in [0, 1])"},
+        {"seed", ParamType::Int, 0, 0, 9.0e15, {}, false, "k-means++ seeding"},
+    };
+    d.inputs = {&cell_counts_type()};
+    d.output = &discriminability_type();
+    d.parse = [](const Json& j) -> std::any {
+        ClusterParams p;
+        p.clusters = j.at("clusters").get<int>();
+        p.background = j.at("background").get<bool>();
+        p.max_iter = j.at("max_iter").get<int>();
+        p.tol = j.at("tol").get<double>();
+        p.reg_covar = j.at("reg_covar").get<double>();
+        p.seed = j.at("seed").get<std::uint64_t>();
+        return p;
+    };
+    d.run = [](const std::any& a, std::span<const Value> in, const pipeline::JobContext&) {
+        const auto& p = std::any_cast<const ClusterParams&>(a);
+        return pipeline::make_value(discriminability(cell_features(in[0].as<CellCounts>(), p.background), p), discriminability_type());
+    };
+    d.results = pipeline::ResultTable{
+        "cluster_scores",
+        {{"space", "TEXT"},
+         {"normalised", "INTEGER"},
+         {"bins", "INTEGER"},
+         {"pixels", "INTEGER"},
+         {"points", "INTEGER"},
+         {"groups", "INTEGER"},
+         {"clusters", "INTEGER"},
+         {"silhouette_em", "REAL"},
+         {"silhouette_gt", "REAL"},
+         {"ari", "REAL"},
+         {"nmi", "REAL"},
+         {"log_likelihood", "REAL"},
+         {"iterations", "INTEGER"},
+         {"converged", "INTEGER"}},
+        [](const Value& v) {
+            const auto& r = v.as<Discriminability>();
+            return std::vector<std::vector<pipeline::Cell>>{{std::string(name(r.space)), std::int64_t{r.normalised}, std::int64_t{r.bins},
+                                                             static_cast<std::int64_t>(r.pixels), static_cast<std::int64_t>(r.points),
+                                                             std::int64_t{r.groups}, std::int64_t{r.clusters}, r.silhouette_em, r.silhouette_gt,
+                                                             r.ari, r.nmi, r.log_likelihood, std::int64_t{r.iterations},
+                                                             std::int64_t{r.converged}}};
+        },
+        db::discriminability_views()};
+    return d;
+}
+
 struct RenderParams {
     render::StudySceneParams scene;
     render::RenderOptions options;
@@ -284,6 +347,7 @@ void register_stages(pipeline::StageRegistry& registry) {
     registry.add(convert_stage());
     registry.add(template_stage());
     registry.add(backproject_stage());
+    registry.add(cluster_stage());
 }
 
 }  // namespace chromasweep::cli
