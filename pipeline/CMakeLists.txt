@@ -20,6 +20,8 @@ add_library(chromasweep_cli STATIC
   cli/commands.cpp
   cli/report_command.cpp
   cli/silhouette_command.cpp
+  cli/cluster_command.cpp
+  cli/csv_points.cpp
   cli/stages_command.cpp
   cli/scene_json.cpp)
 target_link_libraries(chromasweep_cli

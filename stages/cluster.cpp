@@ -63,8 +63,9 @@ ClusterFeatures exact_features(const DistinctColours& colours, Space space, bool
     return f;
 }
 
-Discriminability discriminability(const ClusterFeatures& f, const ClusterParams& p) {
+Discriminability discriminability(const ClusterFeatures& f, const ClusterParams& p, GaussianMixture* fitted) {
     if (p.clusters < 0) throw std::invalid_argument("cluster: clusters must be >= 0 (0: one per group present)");
+    if (p.restarts < 1) throw std::invalid_argument("cluster: restarts must be >= 1");
     Discriminability d;
     d.space = f.space;
     d.normalised = f.normalised;
@@ -82,8 +83,17 @@ Discriminability discriminability(const ClusterFeatures& f, const ClusterParams&
     mp.max_iter = p.max_iter;
     mp.tol = p.tol;
     mp.reg_covar = p.reg_covar;
-    mp.seed = p.seed;
-    const GaussianMixture g = fit_gaussian_mixture(f.dims, f.x, f.weight, mp);
+    // EM finds a local optimum that depends on the seeding; with restarts the
+    // most likely fit is kept (the first on ties), as scikit-learn's n_init.
+    GaussianMixture g;
+    for (int r = 0; r < p.restarts; ++r) {
+        mp.seed = p.seed + static_cast<std::uint64_t>(r);
+        GaussianMixture fit = fit_gaussian_mixture(f.dims, f.x, f.weight, mp);
+        if (r == 0 || fit.log_likelihood > g.log_likelihood) {
+            g = std::move(fit);
+            d.seed = mp.seed;
+        }
+    }
     d.clusters = g.components;
     d.log_likelihood = g.log_likelihood;
     d.iterations = g.iterations;
@@ -98,6 +108,7 @@ Discriminability discriminability(const ClusterFeatures& f, const ClusterParams&
     const Agreement a = agreement(f.label, g.labels, f.weight);
     d.ari = a.ari;
     d.nmi = a.nmi;
+    if (fitted) *fitted = g;
     return d;
 }
 
@@ -116,6 +127,7 @@ std::vector<std::uint8_t> encode_discriminability(const Discriminability& d) {
     detail::put_raw(out, static_cast<std::int32_t>(d.iterations));
     detail::put_raw(out, static_cast<std::int32_t>(d.kmeans_iterations));
     detail::put_raw(out, static_cast<std::int32_t>(d.converged));
+    detail::put_raw(out, d.seed);
     return out;
 }
 
@@ -137,6 +149,7 @@ Discriminability decode_discriminability(std::span<const std::uint8_t> b) {
     d.iterations = detail::get_raw<std::int32_t>(b, at, kWhat);
     d.kmeans_iterations = detail::get_raw<std::int32_t>(b, at, kWhat);
     d.converged = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
+    d.seed = detail::get_raw<std::uint64_t>(b, at, kWhat);
     if (at != b.size()) throw std::runtime_error("discriminability: trailing bytes");
     return d;
 }

@@ -59,6 +59,7 @@ struct ClusterParams {
     double tol = 1e-3;
     double reg_covar = 1e-6;
     std::uint64_t seed = 0;
+    int restarts = 1;           // fits from seeds seed, seed + 1, ...; the most likely one is kept
 };
 
 struct Discriminability {
@@ -74,11 +75,15 @@ struct Discriminability {
     double log_likelihood = 0;     // mean per pixel at the fitted mixture
     int iterations = 0, kmeans_iterations = 0;
     bool converged = false;
+    std::uint64_t seed = 0;        // the seed of the fit kept
 };
 
+struct GaussianMixture;  // stages/gaussian_mixture.hpp
+
 // Throws std::invalid_argument on a negative clusters parameter (the
-// mixture's own checks cover the rest).
-Discriminability discriminability(const ClusterFeatures& f, const ClusterParams& p);
+// mixture's own checks cover the rest). The fitted mixture (with each
+// point's cluster) goes to *fitted when given.
+Discriminability discriminability(const ClusterFeatures& f, const ClusterParams& p, GaussianMixture* fitted = nullptr);
 
 std::vector<std::uint8_t> encode_discriminability(const Discriminability& d);
 Discriminability decode_discriminability(std::span<const std::uint8_t> bytes);

@@ -60,6 +60,7 @@ chromasweep_optional_check(skimage_colour check_skimage.py)                   # 
 chromasweep_optional_check(povray_render check_povray.py)                     # the renderer against POV-Ray
 chromasweep_optional_check(sklearn_average_precision check_sklearn_ap.py)     # counts and AP against numpy, scikit-learn
 chromasweep_optional_check(sklearn_silhouette check_sklearn_silhouette.py)    # the silhouette against scikit-learn
+chromasweep_optional_check(sklearn_cluster check_sklearn_cluster.py)          # EM, silhouettes, ARI, NMI against scikit-learn
 
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current

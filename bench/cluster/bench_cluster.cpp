@@ -8,8 +8,12 @@
 // weighted points (exact and cells) as CSV (f1,..,fd,label,weight) so
 // scripts/bench_cluster_report.py can fit scikit-learn on the same pixels.
 //
+// --seeds N refits the cells with N - 1 more seeds and reports how far the
+// EM-dependent scores move with the seeding alone (beside how far they move
+// between cells and exact features).
+//
 // Usage: bench_cluster [--reps N] [--shape S] [--camera K] [--lighting L]
-//                      [--spaces A,B,..] [--dump DIR]
+//                      [--spaces A,B,..] [--dump DIR] [--seeds N]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -57,7 +61,7 @@ nlohmann::json scores(const Discriminability& d, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int reps = 3;
+    int reps = 3, seeds = 1;
     render::StudySceneParams scene;
     std::string shape = "sphere";
     scene.shape = render::StudyShape::Sphere;
@@ -80,6 +84,7 @@ int main(int argc, char** argv) {
         else if (a == "--camera") scene.camera = std::atoi(v.c_str());
         else if (a == "--lighting") scene.lighting = std::atoi(v.c_str());
         else if (a == "--dump") dump_dir = v;
+        else if (a == "--seeds") seeds = std::max(1, std::atoi(v.c_str()));
         else if (a == "--spaces") {
             std::stringstream ss(v);
             for (std::string s; std::getline(ss, s, ',');) {
@@ -118,6 +123,14 @@ int main(int argc, char** argv) {
                 exact = discriminability(exact_features(colours, space, normalised, BlackConvention::Grey, false), params);
                 exact_s = std::min(exact_s, since(t));
             }
+            nlohmann::json by_seed = nlohmann::json::array();
+            for (int seed = 1; seed < seeds; ++seed) {
+                ClusterParams other;
+                other.seed = static_cast<std::uint64_t>(seed);
+                const Discriminability o = discriminability(cell_features(counts, false), other);
+                by_seed.push_back({{"seed", seed}, {"silhouette_em", o.silhouette_em}, {"ari", o.ari}, {"nmi", o.nmi},
+                                   {"log_likelihood", o.log_likelihood}});
+            }
             const std::string label = std::string(name(space)) + (normalised ? "'" : "");
             if (!dump_dir.empty()) {
                 const std::string stem = dump_dir + "/" + std::string(name(space)) + (normalised ? "_n" : "");
@@ -127,7 +140,8 @@ int main(int argc, char** argv) {
             total_cells += cells_s;
             total_exact += exact_s;
             worst_cells = std::max(worst_cells, cells_s);
-            configs.push_back({{"space", label}, {"dims", channel_count(space)}, {"cells", scores(cells, cells_s)}, {"exact", scores(exact, exact_s)}});
+            configs.push_back({{"space", label}, {"dims", channel_count(space)}, {"cells", scores(cells, cells_s)}, {"exact", scores(exact, exact_s)},
+                               {"other_seeds", by_seed}});
         }
     const auto n = static_cast<double>(configs.size());
     std::cout << nlohmann::json{{"image", {{"shape", shape}, {"camera", scene.camera}, {"lighting", scene.lighting},

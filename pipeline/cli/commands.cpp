@@ -17,6 +17,7 @@
 #include "db/store.hpp"
 #include "pipeline/cli/colour_command.hpp"
 #include "pipeline/cli/report_command.hpp"
+#include "pipeline/cli/cluster_command.hpp"
 #include "pipeline/cli/silhouette_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/stages_command.hpp"
@@ -557,6 +558,26 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     auto* silhouette = app.add_subcommand(
         "silhouette", "Mean silhouette coefficient of CSV rows f1,...,fd,label on standard input (scikit-learn's definition)");
 
+    ClusterArgs ca;
+    auto* cluster = app.add_subcommand("cluster",
+                                       "EM clustering of CSV rows f1,...,fd,label on standard input, as the cluster stage does: "
+                                       "silhouettes, ARI, NMI and the mixture as JSON");
+    cluster->add_option("--clusters", ca.params.clusters, "Mixture components; 0: one per label present")
+        ->check(CLI::Range(0, 255))
+        ->capture_default_str();
+    cluster->add_option("--seed", ca.params.seed, "k-means++ seeding")->capture_default_str();
+    cluster->add_option("--restarts", ca.params.restarts, "Fits from seeds seed, seed + 1, ...; the most likely is kept")
+        ->check(CLI::Range(1, 1000))
+        ->capture_default_str();
+    cluster->add_option("--max-iter", ca.params.max_iter, "EM iterations at most")->check(CLI::Range(1, 100000))->capture_default_str();
+    cluster->add_option("--tol", ca.params.tol, "Stop when the mean log-likelihood changes by less")
+        ->check(CLI::Range(0.0, 1e9))
+        ->capture_default_str();
+    cluster->add_option("--reg-covar", ca.params.reg_covar, "Added to each covariance's diagonal")
+        ->check(CLI::Range(0.0, 1e9))
+        ->capture_default_str();
+    cluster->add_option("--labels", ca.labels_out, "Write each row's cluster to this file, one a line");
+
     BackprojectArgs bp;
     auto* backproj = app.add_subcommand("backproject", "Write one template's histogram backprojection over an image as an 8-bit map");
     backproj->add_option("--image", bp.image, "Image (8-bit, any format OpenCV reads)")->required();
@@ -618,6 +639,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (rend->parsed()) return cmd_render(ra, study);
         if (backproj->parsed()) return cmd_backproject(bp);
         if (silhouette->parsed()) return run_silhouette(std::cin, std::cout, std::cerr);
+        if (cluster->parsed()) return run_cluster(ca, std::cin, std::cout, std::cerr);
         if (report->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
             report_args.db = common.db;

@@ -245,6 +245,7 @@ StageDef cluster_stage() {
         {"tol", ParamType::Double, 1e-3, 0.0, 1e9, {}, false, "stop when the mean log-likelihood changes by less"},
         {"reg_covar", ParamType::Double, 1e-6, 0.0, 1.0, {}, false, "added to each covariance's diagonal (features in [0, 1])"},
         {"seed", ParamType::Int, 0, 0, 9.0e15, {}, false, "k-means++ seeding"},
+        {"restarts", ParamType::Int, 1, 1, 1000, {}, false, "fits from seeds seed, seed + 1, ...; the most likely is kept"},
     };
     d.inputs = {&cell_counts_type()};
     d.output = &discriminability_type();
@@ -256,6 +257,7 @@ StageDef cluster_stage() {
         p.tol = j.at("tol").get<double>();
         p.reg_covar = j.at("reg_covar").get<double>();
         p.seed = j.at("seed").get<std::uint64_t>();
+        p.restarts = j.at("restarts").get<int>();
         return p;
     };
     d.run = [](const std::any& a, std::span<const Value> in, const pipeline::JobContext&) {
@@ -277,14 +279,15 @@ StageDef cluster_stage() {
          {"nmi", "REAL"},
          {"log_likelihood", "REAL"},
          {"iterations", "INTEGER"},
-         {"converged", "INTEGER"}},
+         {"converged", "INTEGER"},
+         {"seed", "INTEGER"}},
         [](const Value& v) {
             const auto& r = v.as<Discriminability>();
             return std::vector<std::vector<pipeline::Cell>>{{std::string(name(r.space)), std::int64_t{r.normalised}, std::int64_t{r.bins},
                                                              static_cast<std::int64_t>(r.pixels), static_cast<std::int64_t>(r.points),
                                                              std::int64_t{r.groups}, std::int64_t{r.clusters}, r.silhouette_em, r.silhouette_gt,
                                                              r.ari, r.nmi, r.log_likelihood, std::int64_t{r.iterations},
-                                                             std::int64_t{r.converged}}};
+                                                             std::int64_t{r.converged}, static_cast<std::int64_t>(r.seed)}};
         },
         db::discriminability_views()};
     return d;

@@ -51,4 +51,21 @@ check "report on an unknown experiment exits 2 naming those there are" "[ $st = 
 "$bin" submit <(echo '{"experiment": "plain", "nodes": {"s": {"stage": "swatches"}}}') --db "$d/plain.sqlite" --quiet > /dev/null 2>&1
 out=$("$bin" report --db "$d/plain.sqlite" discriminability 2>&1); st=$?
 check "report on a database without cluster results exits 2 saying so" "[ $st = 2 ] && [[ \"$out\" == *'no discriminability results'* ]]"
+
+# chromasweep cluster: CSV in, the stage's computation out.
+printf '0,0,a\n0.1,0,a\n0,0.1,a\n5,5,b\n5.1,5,b\n5,5.1,b\n5,5.1,b\n' > "$d/two.csv"
+out=$("$bin" cluster --labels "$d/labels.txt" < "$d/two.csv" 2>&1); st=$?
+check "cluster exits 0 with JSON scores" '[ $st = 0 ] && [[ "$out" == *"\"clusters\":2"* ]] && [[ "$out" == *"\"ari\":1.0"* ]]'
+check "the repeated row is one weighted point of 7 samples" '[[ "$out" == *"\"points\":6"* ]] && [[ "$out" == *"\"samples\":7"* ]]'
+check "--labels writes one cluster a row, the two groups apart" '[ "$(sort -u "$d/labels.txt" | wc -l)" = 2 ] && [ "$(head -3 "$d/labels.txt" | sort -u | wc -l)" = 1 ] && [ "$(wc -l < "$d/labels.txt")" = 7 ]'
+out=$(printf '0,0,a\n1,x,b\n' | "$bin" cluster 2>&1); st=$?
+check "a bad feature exits 2 naming the line" "[ $st = 2 ] && [[ \"$out\" == *'line 2'*'not a finite number'* ]]"
+out=$(printf '0,0,a\n1,b\n' | "$bin" cluster 2>&1); st=$?
+check "rows of different widths exit 2 naming the line" "[ $st = 2 ] && [[ \"$out\" == *'line 2: 1 features where earlier lines have 2'* ]]"
+out=$("$bin" cluster < /dev/null 2>&1); st=$?
+check "no rows exits 2" "[ $st = 2 ] && [[ \"$out\" == *'no rows'* ]]"
+out=$(printf '0,0,0,0,0,a\n1,1,1,1,1,b\n' | "$bin" cluster 2>&1); st=$?
+check "five features exit 2 saying at most 4" "[ $st = 2 ] && [[ \"$out\" == *'at most 4'* ]]"
+out=$("$bin" cluster --clusters 9 < "$d/two.csv" 2>&1); st=$?
+check "more clusters than distinct points are capped at the points (and say so)" '[ $st = 0 ] && [[ "$out" == *"\"clusters\":6"* ]]'
 exit $fail

@@ -81,6 +81,30 @@ TEST(Discriminability, TwelveSwatchesInTwelveClusters) {
     EXPECT_THROW(discriminability(cell_features(convert_counts(colours, false, cp), false), three), std::invalid_argument);
 }
 
+TEST(Discriminability, RestartsKeepTheMostLikelyFit) {
+    const LabelledImage img = make_swatches({});
+    ConvertParams cp;
+    cp.space = Space::HSV;
+    const ClusterFeatures f = cell_features(convert_counts(distinct_colours(img), false, cp), false);
+    double best = -1e300;
+    std::uint64_t best_seed = 0;
+    for (std::uint64_t seed = 3; seed < 7; ++seed) {
+        ClusterParams one;
+        one.seed = seed;
+        const Discriminability d = discriminability(f, one);
+        EXPECT_EQ(d.seed, seed);
+        if (d.log_likelihood > best) best = d.log_likelihood, best_seed = seed;
+    }
+    ClusterParams four;
+    four.seed = 3;
+    four.restarts = 4;
+    const Discriminability d = discriminability(f, four);
+    EXPECT_EQ(d.log_likelihood, best);
+    EXPECT_EQ(d.seed, best_seed);
+    four.restarts = 0;
+    EXPECT_THROW(discriminability(f, four), std::invalid_argument);
+}
+
 TEST(Discriminability, AnImageWithoutObjectsScoresNaN) {
     LabelledImage img{cv::Mat(8, 8, CV_8UC3, cv::Scalar(10, 20, 30)), cv::Mat::zeros(8, 8, CV_8UC1)};
     ConvertParams cp;
@@ -103,6 +127,7 @@ TEST(Discriminability, CodecRoundTripsAndRejectsDamage) {
     EXPECT_EQ(e.ari, d.ari);
     EXPECT_EQ(e.points, d.points);
     EXPECT_EQ(e.iterations, d.iterations);
+    EXPECT_EQ(e.seed, d.seed);
     EXPECT_THROW(decode_discriminability(std::span(bytes).first(bytes.size() - 1)), std::runtime_error);
     std::vector<std::uint8_t> bad = bytes;
     bad[0] ^= 1;
