@@ -5,7 +5,7 @@
 #   make run         deps + build + the default example; prints where its results are
 #   make test        deps + build + every test (ctest), with its summary
 #   make bench       benchmarks, with the tables of docs/benchmarks.md
-#   make bench-sweep the study's 4752 renders and their detectability through the pipeline (~20 min)
+#   make bench-sweep the study's 4752 renders, their detectability and discriminability through the pipeline (~25 min)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
 #   make deps-optional  scikit-image, scikit-learn and POV-Ray for the optional cross-checks
 #   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
@@ -61,8 +61,10 @@ bench: deps build
 	/usr/bin/python3 scripts/bench_render_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_detectability_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_silhouette_report.py $(BUILD)
+	/usr/bin/python3 scripts/bench_cluster_report.py $(BUILD)
 
-# The study's 4752 renders through the pipeline, then their detectability (about 20 minutes, a few GB
+# The study's 4752 renders through the pipeline, then their detectability, then their
+# discriminability (about 25 minutes, a few GB
 # in a temporary database under build/).
 bench-sweep: deps build
 	/usr/bin/python3 scripts/bench_render_report.py $(BUILD) --sweep

@@ -3,7 +3,7 @@
 
 Usage: bench_cluster_report.py BUILD_DIR [--skip-sklearn]
 build/bench_cluster times the cluster job (features from the 128-bin cells,
-EM, both silhouettes, ARI, NMI; best of 3) in every (space, normalisation)
+EM, both silhouettes, ARI, NMI; best of 5) in every (space, normalisation)
 and the same on exact features, for a render of each shape (camera 0,
 lighting 54), and writes the sphere render's weighted points (whose cells
 it also refits with four more seeds, to separate the seeding's effect on

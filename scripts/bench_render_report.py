@@ -9,10 +9,10 @@ Usage: bench_render_report.py BUILD_DIR [--reps N] [--sweep]
      whole command each (start, parse, render, write the PNG) and the
      render-only time each reports, on 1 and 2 threads; runs interleaved,
      best of N;
-  3. with --sweep: the study's 4752 renders through the pipeline on 2 cores
-     into a fresh database, storage included; then the whole of
-     experiments/paper-synthetic.json (their detectability) on those cached
-     renders; then its fully cached rerun.
+  3. with --sweep: into a fresh database, storage included, on 2 cores: the
+     study's 4752 renders; then their detectability; then their
+     discriminability (the rest of experiments/paper-synthetic.json); then
+     the whole manifest's fully cached rerun.
 """
 import argparse
 import json
@@ -91,21 +91,29 @@ def sweep(build):
         renders = os.path.join(d, "renders.json")
         with open(renders, "w") as f:
             json.dump({"experiment": "paper-synthetic-renders", "nodes": {"render": full["nodes"]["render"]}}, f)
+        detect = os.path.join(d, "detectability.json")
+        with open(detect, "w") as f:
+            json.dump({"experiment": "paper-synthetic-detectability",
+                       "nodes": {k: v for k, v in full["nodes"].items() if v["stage"] != "cluster"}}, f)
         db = os.path.join(d, "sweep.sqlite")
         first, out1 = timed([binary, "submit", renders, "--db", db, "--jobs", "2", "--quiet"])
         size1 = os.path.getsize(db)
-        second, out2 = timed([binary, "submit", manifest, "--db", db, "--jobs", "2", "--quiet"])
+        second, out2 = timed([binary, "submit", detect, "--db", db, "--jobs", "2", "--quiet"])
         size2 = os.path.getsize(db)
+        third, out4 = timed([binary, "submit", manifest, "--db", db, "--jobs", "2", "--quiet"])
+        size3 = os.path.getsize(db)
         again, out3 = timed([binary, "submit", manifest, "--db", db, "--jobs", "2", "--quiet"])
     print("| experiments/paper-synthetic.json, --jobs 2, one database | figure | target |")
     print("|---|---:|---|")
     print(f"| 1. the 4752 renders at 1280×1024 alone (render, PNG-encode, checksum, store) | **{first / 60:.1f} min** = {first / 4752 * 1e3:.0f} ms a render | < 10 min |")
     print(f"| database after the renders | {size1 / 1e9:.2f} GB ({size1 / 4752 / 1e3:.0f} kB a render) | |")
     print(f"| 2. then their detectability (199,584 conversions, 798,336 backprojections; renders cached) | **{second / 60:.1f} min** | < 10 min |")
-    print(f"| database after both | {size2 / 1e9:.2f} GB (detectability: {(size2 - size1) / 4752 / 1e3:.0f} kB a render) | whole paper cache < 20 GB |")
-    print(f"| 3. fully cached rerun of the whole manifest | {again:.1f} s | |")
+    print(f"| database after both | {size2 / 1e9:.2f} GB (detectability: {(size2 - size1) / 4752 / 1e3:.0f} kB a render) | |")
+    print(f"| 3. then their discriminability (199,584 cluster jobs; conversions recomputed from the cached renders, as they are views' consumers) | **{third / 60:.1f} min** | about 45 min |")
+    print(f"| database after all three | {size3 / 1e9:.2f} GB (discriminability: {(size3 - size2) / 4752 / 1e3:.0f} kB a render) | whole paper cache < 20 GB |")
+    print(f"| 4. fully cached rerun of the whole manifest | {again:.1f} s | |")
     print()
-    for label, out in (("renders", out1), ("detectability", out2), ("rerun", out3)):
+    for label, out in (("renders", out1), ("detectability", out2), ("discriminability", out4), ("rerun", out3)):
         print(f"{label}: {out.strip()}")
 
 

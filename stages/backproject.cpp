@@ -121,8 +121,7 @@ Detections detect(const CellCounts& image, const Templates& templates, const Bac
 
 std::vector<std::uint8_t> encode_detections(const Detections& d) {
     std::vector<std::uint8_t> out;
-    detail::put_raw(out, kMagic);
-    detail::put_raw(out, kFormat);
+    detail::put_header(out, kMagic, kFormat);
     detail::put_raw(out, static_cast<std::int32_t>(d.space));
     detail::put_raw(out, static_cast<std::int32_t>(d.normalised));
     detail::put_raw(out, static_cast<std::int32_t>(d.bins));
@@ -143,12 +142,9 @@ std::vector<std::uint8_t> encode_detections(const Detections& d) {
 
 Detections decode_detections(std::span<const std::uint8_t> b) {
     std::size_t at = 0;
-    if (detail::get_raw<std::uint32_t>(b, at, kWhat) != kMagic || detail::get_raw<std::uint32_t>(b, at, kWhat) != kFormat)
-        throw std::runtime_error("detections: not a chromasweep detection table (format 1)");
+    detail::expect_header(b, at, kWhat, kMagic, kFormat);
     Detections d;
-    const auto space = detail::get_raw<std::int32_t>(b, at, kWhat);
-    if (space < 0 || space >= static_cast<std::int32_t>(kSpaceCount)) throw std::runtime_error("detections: unknown space");
-    d.space = static_cast<Space>(space);
+    d.space = detail::get_space(b, at, kWhat);
     d.normalised = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
     d.bins = detail::get_raw<std::int32_t>(b, at, kWhat);
     d.theta = detail::get_raw<double>(b, at, kWhat);

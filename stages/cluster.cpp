@@ -100,9 +100,12 @@ Discriminability discriminability(const ClusterFeatures& f, const ClusterParams&
     d.kmeans_iterations = g.kmeans_iterations;
     d.converged = g.converged;
 
-    // Both silhouettes in one pass over the pairs.
+    // Both silhouettes in one pass over the pairs. Cell centres are
+    // multiples of 1/256, so their squared distances are exact in float and
+    // each distance is its correctly rounded float (silhouette.hpp).
     const std::span<const std::uint32_t> labellings[] = {g.labels, f.label};
-    const std::vector<double> s = silhouette_scores(f.dims, f.x, f.weight, labellings);
+    const DistancePrecision precision = f.bins > 0 && f.bins <= 128 ? DistancePrecision::Single : DistancePrecision::Double;
+    const std::vector<double> s = silhouette_scores(f.dims, f.x, f.weight, labellings, precision);
     d.silhouette_em = s[0];
     d.silhouette_gt = s[1];
     const Agreement a = agreement(f.label, g.labels, f.weight);
@@ -114,8 +117,7 @@ Discriminability discriminability(const ClusterFeatures& f, const ClusterParams&
 
 std::vector<std::uint8_t> encode_discriminability(const Discriminability& d) {
     std::vector<std::uint8_t> out;
-    detail::put_raw(out, kMagic);
-    detail::put_raw(out, kFormat);
+    detail::put_header(out, kMagic, kFormat);
     detail::put_raw(out, static_cast<std::int32_t>(d.space));
     detail::put_raw(out, static_cast<std::int32_t>(d.normalised));
     detail::put_raw(out, static_cast<std::int32_t>(d.bins));
@@ -133,12 +135,9 @@ std::vector<std::uint8_t> encode_discriminability(const Discriminability& d) {
 
 Discriminability decode_discriminability(std::span<const std::uint8_t> b) {
     std::size_t at = 0;
-    if (detail::get_raw<std::uint32_t>(b, at, kWhat) != kMagic || detail::get_raw<std::uint32_t>(b, at, kWhat) != kFormat)
-        throw std::runtime_error("discriminability: not a chromasweep discriminability record (format 1)");
+    detail::expect_header(b, at, kWhat, kMagic, kFormat);
     Discriminability d;
-    const auto space = detail::get_raw<std::int32_t>(b, at, kWhat);
-    if (space < 0 || space >= static_cast<std::int32_t>(kSpaceCount)) throw std::runtime_error("discriminability: unknown space");
-    d.space = static_cast<Space>(space);
+    d.space = detail::get_space(b, at, kWhat);
     d.normalised = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
     d.bins = detail::get_raw<std::int32_t>(b, at, kWhat);
     d.pixels = detail::get_raw<std::uint64_t>(b, at, kWhat);

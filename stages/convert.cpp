@@ -120,8 +120,7 @@ CellCounts merge_counts(const CellCounts& c, int bins) {
 std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
     std::vector<std::uint8_t> out;
     out.reserve(64 + c.cells.size() * 4);
-    detail::put_raw(out, kMagic);
-    detail::put_raw(out, kFormat);
+    detail::put_header(out, kMagic, kFormat);
     detail::put_raw(out, static_cast<std::int32_t>(c.space));
     detail::put_raw(out, static_cast<std::int32_t>(c.normalised));
     detail::put_raw(out, static_cast<std::int32_t>(c.black));
@@ -143,10 +142,9 @@ std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
 
 CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes) {
     std::size_t at = 0;
-    if (detail::get_raw<std::uint32_t>(bytes, at, kWhat) != kMagic || detail::get_raw<std::uint32_t>(bytes, at, kWhat) != kFormat)
-        throw std::runtime_error("cell counts: not a chromasweep cell table (format 2)");
+    detail::expect_header(bytes, at, kWhat, kMagic, kFormat);
     CellCounts c;
-    c.space = static_cast<Space>(detail::get_raw<std::int32_t>(bytes, at, kWhat));
+    c.space = detail::get_space(bytes, at, kWhat);
     c.normalised = detail::get_raw<std::int32_t>(bytes, at, kWhat) != 0;
     c.black = static_cast<BlackConvention>(detail::get_raw<std::int32_t>(bytes, at, kWhat));
     c.bins = detail::get_raw<std::int32_t>(bytes, at, kWhat);

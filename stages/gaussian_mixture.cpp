@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace chromasweep {
 namespace {
@@ -28,6 +29,15 @@ constexpr double kInverseFactorial[] = {1.0,
                                         1.0 / 479001600,
                                         1.0 / 6227020800};
 
+// sum of r^k / k! for k = 0..13 by Horner's rule, unrolled at compile time
+// (a loop here would stop the caller's loop vectorising).
+template <std::size_t... K>
+inline double horner(double r, std::index_sequence<K...>) {
+    double p = kInverseFactorial[13];
+    ((p = p * r + kInverseFactorial[12 - K]), ...);
+    return p;
+}
+
 // e^x for x <= 0 to about an ulp, in arithmetic the compiler vectorises
 // (std::exp is a library call it cannot): Cody-Waite reduction by ln 2
 // (fdlibm's split constant), a degree-13 Taylor polynomial on |r| <= ln2/2
@@ -40,24 +50,38 @@ inline double exp_nonpositive(double x) {
     const double t = x * 1.4426950408889634 + kRound;
     const double n = t - kRound;
     const double r = (x - n * 6.93147180369123816490e-01) - n * 1.90821492927058770002e-10;
-    // Horner written out: a loop here would stop the caller's loop vectorising.
-    double p = kInverseFactorial[13];
-    p = p * r + kInverseFactorial[12];
-    p = p * r + kInverseFactorial[11];
-    p = p * r + kInverseFactorial[10];
-    p = p * r + kInverseFactorial[9];
-    p = p * r + kInverseFactorial[8];
-    p = p * r + kInverseFactorial[7];
-    p = p * r + kInverseFactorial[6];
-    p = p * r + kInverseFactorial[5];
-    p = p * r + kInverseFactorial[4];
-    p = p * r + kInverseFactorial[3];
-    p = p * r + kInverseFactorial[2];
-    p = p * r + kInverseFactorial[1];
-    p = p * r + kInverseFactorial[0];
+    const double p = horner(r, std::make_index_sequence<13>{});
     // t's low mantissa bits hold n (t and kRound share their exponent).
     const std::int64_t e = std::bit_cast<std::int64_t>(t) - std::bit_cast<std::int64_t>(kRound);
     return p * std::bit_cast<double>((e + 1023) << 52);
+}
+
+// ln x for x >= 1 (finite, normal) to about an ulp, vectorisable like
+// exp_nonpositive: x = 2^e m with m in [sqrt(1/2), sqrt(2)), ln m =
+// 2 atanh(s) with s = (m - 1)/(m + 1), |s| <= 0.172, by its series to s^21
+// (truncation below 1e-18). e is read from the exponent bits as a double
+// (2^52 + e + 1023 written into a mantissa), with integer lane operations
+// only. The argument here is a sum of exponentials whose largest is 1.
+inline double log_at_least_one(double x) {
+    const auto bits = std::bit_cast<std::uint64_t>(x);
+    double e = std::bit_cast<double>((bits >> 52) | 0x4330000000000000ull) - (4503599627370496.0 + 1023.0);
+    double m = std::bit_cast<double>((bits & 0x000fffffffffffffull) | 0x3ff0000000000000ull);  // [1, 2)
+    const bool high = m > 1.4142135623730951;
+    m = high ? m * 0.5 : m;
+    e = high ? e + 1.0 : e;
+    const double s = (m - 1.0) / (m + 1.0), z = s * s;
+    double p = 1.0 / 21;
+    p = p * z + 1.0 / 19;
+    p = p * z + 1.0 / 17;
+    p = p * z + 1.0 / 15;
+    p = p * z + 1.0 / 13;
+    p = p * z + 1.0 / 11;
+    p = p * z + 1.0 / 9;
+    p = p * z + 1.0 / 7;
+    p = p * z + 1.0 / 5;
+    p = p * z + 1.0 / 3;
+    p = p * z + 1.0;
+    return e * 6.93147180369123816490e-01 + (2.0 * s * p + e * 1.90821492927058770002e-10);
 }
 
 // The loops over points, each compiled for AVX-512, AVX2 and the baseline
@@ -141,9 +165,11 @@ CHROMASWEEP_CLONES void weighted_scatter(const double* xs, const double* w, cons
 }
 
 // out[i] = base - |(x_i - mu) U|^2 / 2: a component's log density (plus its
-// log weight, in base), U its upper triangular precision factor.
+// log weight, in base), U its upper triangular precision factor; top[i]
+// keeps the largest over the components so far.
 template <int D>
-CHROMASWEEP_CLONES void log_density(const double* xs, std::size_t m, const double* mu, const double* u, double base, double* out) {
+CHROMASWEEP_CLONES void log_density(const double* xs, std::size_t m, const double* mu, const double* u, double base, double* out,
+                                    double* top) {
     // The factor and mean in locals: loaded inside the loop they would keep
     // it from vectorising (the compiler cannot rule out aliasing with out).
     double uu[D][D], mm[D];
@@ -163,13 +189,10 @@ CHROMASWEEP_CLONES void log_density(const double* xs, std::size_t m, const doubl
             for (int a = 0; a < D; ++a) y += (x[a][i] - mm[a]) * uu[a][b];
             s += y * y;
         }
-        out[i] = base - 0.5 * s;
+        const double v = base - 0.5 * s, t = top[i];
+        out[i] = v;
+        top[i] = v > t ? v : t;
     }
-}
-
-CHROMASWEEP_CLONES void running_max(const double* v, std::size_t m, double* top) {
-#pragma omp simd
-    for (std::size_t i = 0; i < m; ++i) top[i] = std::max(top[i], v[i]);
 }
 
 // v = e^(v - top), added into sum.
@@ -182,9 +205,16 @@ CHROMASWEEP_CLONES void exp_accumulate(double* v, const double* top, std::size_t
     }
 }
 
-CHROMASWEEP_CLONES void multiply(double* v, const double* by, std::size_t m) {
-#pragma omp simd
-    for (std::size_t i = 0; i < m; ++i) v[i] *= by[i];
+// Returns sum w (top + ln sum) (the log-likelihood) and turns sum into
+// w / sum: what turns a point's exponentials into its responsibility mass.
+CHROMASWEEP_CLONES double log_likelihood_and_scale(const double* w, const double* top, double* sum, std::size_t m) {
+    double ll = 0;
+#pragma omp simd reduction(+ : ll)
+    for (std::size_t i = 0; i < m; ++i) {
+        ll += w[i] * (top[i] + log_at_least_one(sum[i]));
+        sum[i] = w[i] / sum[i];
+    }
+    return ll;
 }
 
 // A fixed generator so a seed means the same centres everywhere.
@@ -223,6 +253,7 @@ public:
         g.components = static_cast<int>(k_);
         g.kmeans_iterations = kmeans();
         for (std::size_t i = 0; i < m_; ++i) resp_[labels_[i] * m_ + i] = 1.0;
+        scale_ = w_;
         m_step();
         double bound = -std::numeric_limits<double>::infinity();
         for (int it = 1; it <= p_.max_iter; ++it) {
@@ -425,12 +456,12 @@ private:
         for (std::size_t k = 0; k < k_; ++k) {
             const double* r = resp_.data() + k * m_;
             double sums[D + 1];
-            weighted_sums<D>(xs_.data(), w_.data(), r, m_, sums);
+            weighted_sums<D>(xs_.data(), scale_.data(), r, m_, sums);
             const double nk = sums[0] + 10 * std::numeric_limits<double>::epsilon();
             double* mu = mu_.data() + k * D;
             for (int c = 0; c < D; ++c) mu[c] = sums[c + 1] / nk;
             double* cov = cov_.data() + k * D * D;
-            weighted_scatter<D>(xs_.data(), w_.data(), r, m_, mu, cov);
+            weighted_scatter<D>(xs_.data(), scale_.data(), r, m_, mu, cov);
             for (int c = 0; c < D * D; ++c) cov[c] /= nk;
             for (int a = 0; a < D; ++a) cov[a * D + a] += p_.reg_covar;
             pi_[k] = nk;
@@ -440,40 +471,37 @@ private:
         for (double& v : pi_) v /= sum_nk;
     }
 
-    // Responsibilities into resp_ (and labels_ = their argmax if asked);
-    // returns the weighted mean log-likelihood.
+    // Responsibilities (and labels_ = their argmax if asked); returns the
+    // weighted mean log-likelihood. Point i's responsibility mass for
+    // component k, w_i r_ki, is resp_[k * m + i] * scale_[i]: the division
+    // by the point's sum is folded into one factor instead of a pass over
+    // every component.
     double e_step(bool with_labels = false) {
         double* lp = resp_.data();
+        top_.assign(m_, -std::numeric_limits<double>::infinity());
         for (std::size_t k = 0; k < k_; ++k) {
             const double base = std::log(pi_[k]) + log_det_[k] - 0.5 * D * kLog2Pi;
-            log_density<D>(xs_.data(), m_, mu_.data() + k * D, chol_.data() + k * D * D, base, lp + k * m_);
+            log_density<D>(xs_.data(), m_, mu_.data() + k * D, chol_.data() + k * D * D, base, lp + k * m_, top_.data());
         }
-        top_.assign(lp, lp + m_);
-        for (std::size_t k = 1; k < k_; ++k) running_max(lp + k * m_, m_, top_.data());
         if (with_labels)  // the first component at the maximum, as numpy's argmax
             for (std::size_t i = 0; i < m_; ++i) {
                 std::uint32_t k = 0;
                 while (lp[k * m_ + i] != top_[i]) ++k;
                 labels_[i] = k;
             }
-        norm_.assign(m_, 0.0);
-        for (std::size_t k = 0; k < k_; ++k) exp_accumulate(lp + k * m_, top_.data(), m_, norm_.data());
-        double ll = 0;
-        for (std::size_t i = 0; i < m_; ++i) {
-            ll += w_[i] * (top_[i] + std::log(norm_[i]));
-            norm_[i] = 1.0 / norm_[i];
-        }
-        for (std::size_t k = 0; k < k_; ++k) multiply(lp + k * m_, norm_.data(), m_);
-        return ll / total_;
+        scale_.assign(m_, 0.0);
+        for (std::size_t k = 0; k < k_; ++k) exp_accumulate(lp + k * m_, top_.data(), m_, scale_.data());
+        return log_likelihood_and_scale(w_.data(), top_.data(), scale_.data(), m_) / total_;
     }
 
     std::size_t m_, k_;
     MixtureParams p_;
     std::vector<double> w_, xs_;
     double total_ = 0;
-    std::vector<double> resp_;  // [k * m]: log densities, then responsibilities
+    std::vector<double> resp_;  // [k * m]: log densities, then responsibilities up to scale_
     std::vector<std::uint32_t> labels_;
-    std::vector<double> best_, top_, norm_;
+    std::vector<double> scale_;  // per point: w / (sum of its exponentials), or w after k-means
+    std::vector<double> best_, top_;
     std::vector<double> mu_, cov_, chol_, pi_, log_det_;
 };
 

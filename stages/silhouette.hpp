@@ -35,6 +35,15 @@ WeightedPoints merge_duplicates(const WeightedPoints& p);
 // scikit-learn does), or on a non-positive weight or mismatched sizes.
 double silhouette_score(const WeightedPoints& p);
 
+// How each pair's distance is computed; sums are always in double.
+//   Double  every distance in double precision (silhouette_score's way);
+//   Single  coordinates and distances in float, 2.4x faster: each distance
+//           is the correctly rounded float of the exact one (relative error
+//           <= 6e-8) when the coordinates and their squared differences are
+//           exact in float, as for cell centres (multiples of 1/256 in
+//           [0, 1]): the cluster stage's features.
+enum class DistancePrecision { Double, Single };
+
 // The silhouettes of several labellings of the same points (x row-major by
 // dims, weights > 0) in one pass over the pairs, which is what one costs: the
 // points are sorted by their tuple of labels and the distance sums are taken
@@ -43,7 +52,8 @@ double silhouette_score(const WeightedPoints& p);
 // than samples - 1) gives NaN. Throws std::invalid_argument on mismatched
 // sizes or a non-positive weight.
 std::vector<double> silhouette_scores(int dims, std::span<const double> x, std::span<const double> weight,
-                                      std::span<const std::span<const std::uint32_t>> labellings);
+                                      std::span<const std::span<const std::uint32_t>> labellings,
+                                      DistancePrecision precision = DistancePrecision::Double);
 
 // The O(n^2) textbook loop over unit-weight samples, for tests and benchmarks.
 double silhouette_reference(const std::vector<double>& x, int dims, const std::vector<std::uint32_t>& label);

@@ -43,8 +43,7 @@ Templates make_templates(const CellCounts& ref) {
 
 std::vector<std::uint8_t> encode_templates(const Templates& t) {
     std::vector<std::uint8_t> out;
-    detail::put_raw(out, kMagic);
-    detail::put_raw(out, kFormat);
+    detail::put_header(out, kMagic, kFormat);
     detail::put_raw(out, static_cast<std::int32_t>(t.space));
     detail::put_raw(out, static_cast<std::int32_t>(t.normalised));
     detail::put_raw(out, static_cast<std::int32_t>(t.black));
@@ -65,12 +64,9 @@ std::vector<std::uint8_t> encode_templates(const Templates& t) {
 
 Templates decode_templates(std::span<const std::uint8_t> b) {
     std::size_t at = 0;
-    if (detail::get_raw<std::uint32_t>(b, at, kWhat) != kMagic || detail::get_raw<std::uint32_t>(b, at, kWhat) != kFormat)
-        throw std::runtime_error("templates: not a chromasweep template set (format 1)");
+    detail::expect_header(b, at, kWhat, kMagic, kFormat);
     Templates t;
-    const auto space = detail::get_raw<std::int32_t>(b, at, kWhat);
-    if (space < 0 || space >= static_cast<std::int32_t>(kSpaceCount)) throw std::runtime_error("templates: unknown space");
-    t.space = static_cast<Space>(space);
+    t.space = detail::get_space(b, at, kWhat);
     t.normalised = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
     t.black = static_cast<BlackConvention>(detail::get_raw<std::int32_t>(b, at, kWhat));
     t.bins = detail::get_raw<std::int32_t>(b, at, kWhat);

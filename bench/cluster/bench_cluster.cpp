@@ -61,7 +61,7 @@ nlohmann::json scores(const Discriminability& d, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int reps = 3, seeds = 1;
+    int reps = 5, seeds = 1;
     render::StudySceneParams scene;
     std::string shape = "sphere";
     scene.shape = render::StudyShape::Sphere;

@@ -236,7 +236,7 @@ StageDef backproject_stage() {
 StageDef cluster_stage() {
     StageDef d;
     d.name = "cluster";
-    d.version = "1";
+    d.version = "2";  // 2: the cells' distances in single precision (scores move by < 1e-9)
     d.doc = "EM clustering of an image's colours (one cluster per group present): silhouettes of the clustering and the ground truth, ARI, NMI";
     d.params = {
         {"clusters", ParamType::Int, 0, 0, 255, {}, false, "mixture components; 0: one per colour group present"},

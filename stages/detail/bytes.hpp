@@ -1,5 +1,5 @@
 // Fixed-size values in and out of the stages' artifact byte strings
-// (internal; the codecs of convert, templates and backproject).
+// (internal; the codecs of convert, templates, backproject and cluster).
 #pragma once
 
 #include <cstdint>
@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "stages/colour/space.hpp"
 
 namespace chromasweep::detail {
 
@@ -27,6 +29,25 @@ T get_raw(std::span<const std::uint8_t> b, std::size_t& at, const char* what) {
     std::memcpy(&v, b.data() + at, sizeof v);
     at += sizeof v;
     return v;
+}
+
+// Every record opens with its format's magic and version numbers.
+inline void put_header(std::vector<std::uint8_t>& out, std::uint32_t magic, std::uint32_t format) {
+    put_raw(out, magic);
+    put_raw(out, format);
+}
+
+// Throws "<what>: not a chromasweep <what> record (format N)" unless b opens with them.
+inline void expect_header(std::span<const std::uint8_t> b, std::size_t& at, const char* what, std::uint32_t magic, std::uint32_t format) {
+    if (get_raw<std::uint32_t>(b, at, what) != magic || get_raw<std::uint32_t>(b, at, what) != format)
+        throw std::runtime_error(std::string(what) + ": not a chromasweep " + what + " record (format " + std::to_string(format) + ")");
+}
+
+// A colour space stored as an int32; throws "<what>: unknown space N".
+inline Space get_space(std::span<const std::uint8_t> b, std::size_t& at, const char* what) {
+    const auto v = get_raw<std::int32_t>(b, at, what);
+    if (v < 0 || v >= static_cast<std::int32_t>(kSpaceCount)) throw std::runtime_error(std::string(what) + ": unknown space " + std::to_string(v));
+    return static_cast<Space>(v);
 }
 
 }  // namespace chromasweep::detail

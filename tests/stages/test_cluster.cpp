@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "stages/cluster.hpp"
+#include "stages/silhouette.hpp"
 #include "stages/swatches.hpp"
 
 namespace chromasweep {
@@ -79,6 +80,27 @@ TEST(Discriminability, TwelveSwatchesInTwelveClusters) {
     EXPECT_EQ(discriminability(cell_features(convert_counts(colours, false, cp), false), three).clusters, 3);
     three.clusters = -1;
     EXPECT_THROW(discriminability(cell_features(convert_counts(colours, false, cp), false), three), std::invalid_argument);
+}
+
+TEST(Discriminability, SinglePrecisionDistancesOnCellsAgreeWithDouble) {
+    // The stage computes the cells' distances in float: their squares are
+    // exact there, so each distance is off by at most half a float ulp.
+    const LabelledImage img = make_swatches({320, 240, 5, 0.2, 6.0});
+    const DistinctColours colours = distinct_colours(img);
+    for (const Space space : {Space::RGB, Space::HSV, Space::Lab, Space::rg}) {
+        ConvertParams cp;
+        cp.space = space;
+        const ClusterFeatures f = cell_features(convert_counts(colours, false, cp), false);
+        std::vector<std::uint32_t> other(f.label);
+        for (std::size_t i = 0; i < other.size(); ++i) other[i] = (other[i] + (i % 3 == 0)) % 12;  // a second, noisier labelling
+        const std::span<const std::uint32_t> labellings[] = {f.label, other};
+        const auto single = silhouette_scores(f.dims, f.x, f.weight, labellings, DistancePrecision::Single);
+        const auto exact = silhouette_scores(f.dims, f.x, f.weight, labellings, DistancePrecision::Double);
+        for (int k = 0; k < 2; ++k) {
+            EXPECT_NEAR(single[static_cast<std::size_t>(k)], exact[static_cast<std::size_t>(k)], 1e-7) << name(space) << " labelling " << k;
+            EXPECT_NE(single[static_cast<std::size_t>(k)], 0.0);
+        }
+    }
 }
 
 TEST(Discriminability, RestartsKeepTheMostLikelyFit) {
