@@ -22,8 +22,13 @@ import time
 SKLEARN_CONFIGS = ["RGB", "HSV", "Lab", "YIQ_n", "C1C2C3", "rg"]
 
 
-def run_bench(build, shape, dump=None):
-    cmd = [os.path.join(build, "bench_cluster"), "--shape", shape]
+# The heaviest cluster jobs of the paper sweep (most points, most EM
+# iterations; from its cluster_scores table).
+HEAVIEST = [("sphere", 4, 90, "RGB"), ("sphere", 8, 123, "CMY"), ("sphere", 8, 123, "RGB"), ("sphere", 10, 73, "CMY")]
+
+
+def run_bench(build, shape, dump=None, extra=()):
+    cmd = [os.path.join(build, "bench_cluster"), "--shape", shape, *extra]
     if dump:
         cmd += ["--dump", dump, "--seeds", "5"]
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
@@ -78,6 +83,13 @@ def main():
     for s, r in shapes.items():
         slowest = max(r["configs"], key=lambda c: c["cells"]["ms"])
         print(f"| {s} | {r['mean_cells_ms']:.1f} ms | {slowest['cells']['ms']:.1f} ms ({slowest['space']}, {slowest['cells']['points']} points) | {r['mean_exact_ms']:.1f} ms |")
+    print()
+    print("| heaviest jobs of the paper sweep (sphere renders) | points | EM iterations | cluster job, one core | target |")
+    print("|---|---:|---:|---:|---|")
+    for shape, camera, lighting, space in HEAVIEST:
+        r = run_bench(build, shape, extra=("--camera", str(camera), "--lighting", str(lighting), "--spaces", space))
+        c = r["configs"][0]["cells"]
+        print(f"| camera {camera}, lighting {lighting}, {space} | {c['points']} | {c['iterations']} | **{c['ms']:.1f} ms** | ≤ 25 ms |")
     mean = sum(r["mean_cells_ms"] for r in shapes.values()) / 3
     print(f"\nMean over the three shapes {mean:.1f} ms a job: the study's 199,584 cluster jobs "
           f"= {199584 * mean / 1e3 / 60 / 2:.1f} min on two cores (clustering alone).")

@@ -20,6 +20,11 @@
 //   exact: every distinct 8-bit colour through the double-precision formulas
 //        (for checks; docs/discriminability.md measures the difference).
 //
+// Both silhouettes come from one pass over the pairs of points; on cells the
+// distances are computed in single precision, exactly rounded (cell centres
+// are multiples of 1/256: silhouette.hpp, DistancePrecision), on exact
+// features in double.
+//
 // Background pixels (label 0) are left out unless asked for; then they are
 // one more ground-truth group.
 #pragma once

@@ -545,6 +545,10 @@ GaussianMixture fit_gaussian_mixture(int dims, std::span<const double> x, std::s
 
 double mean_log_likelihood(const GaussianMixture& g, std::span<const double> x, std::span<const double> w) {
     check(g.dims, x, w);
+    const auto k = static_cast<std::size_t>(std::max(g.components, 0)), d = static_cast<std::size_t>(g.dims);
+    if (g.components < 1 || g.weights.size() != k || g.means.size() != k * d || g.covariances.size() != k * d * d)
+        throw std::invalid_argument("Gaussian mixture: the mixture's weights, means and covariances do not fit its " +
+                                    std::to_string(g.components) + " components of " + std::to_string(g.dims) + " dimensions");
     MixtureParams p;
     p.components = g.components;
     return dispatch(g.dims, [&]<int D>() { return Fitter<D>(x, w, p).log_likelihood_of(g); });

@@ -65,7 +65,9 @@ constexpr int kMixtureMaxDims = 4;
 // and finite.
 GaussianMixture fit_gaussian_mixture(int dims, std::span<const double> x, std::span<const double> w, const MixtureParams& p);
 
-// The weighted mean log-likelihood of points under a fitted mixture.
+// The weighted mean log-likelihood of points under a fitted mixture. Throws
+// std::invalid_argument as fit_gaussian_mixture does, or when the mixture's
+// parts do not fit its components and dimensions.
 double mean_log_likelihood(const GaussianMixture& g, std::span<const double> x, std::span<const double> w);
 
 }  // namespace chromasweep

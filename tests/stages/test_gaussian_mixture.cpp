@@ -106,6 +106,9 @@ TEST(GaussianMixture, LogLikelihoodIsTheMixtureDensity) {
     }
     EXPECT_NEAR(g.log_likelihood, total / static_cast<double>(s.truth.size()), 1e-12);
     EXPECT_NEAR(mean_log_likelihood(g, s.x, w), g.log_likelihood, 1e-12);
+    GaussianMixture broken = g;
+    broken.means.pop_back();
+    EXPECT_THROW(mean_log_likelihood(broken, s.x, w), std::invalid_argument);
 }
 
 TEST(GaussianMixture, OneComponentIsTheWeightedMeanAndCovariance) {
