@@ -73,6 +73,65 @@ bool iequal(const std::string& a, const std::string& b) {
            });
 }
 
+// Shell-style wildcard match of a file name: '*' any run, '?' one character.
+bool wildcard_match(const std::string& pattern, const std::string& name) {
+    std::size_t p = 0, n = 0, star = std::string::npos, mark = 0;
+    while (n < name.size()) {
+        if (p < pattern.size() && (pattern[p] == '?' || pattern[p] == name[n])) {
+            ++p, ++n;
+        } else if (p < pattern.size() && pattern[p] == '*') {
+            star = p++;
+            mark = n;
+        } else if (star != std::string::npos) {
+            p = star + 1;
+            n = ++mark;
+        } else {
+            return false;
+        }
+    }
+    while (p < pattern.size() && pattern[p] == '*') ++p;
+    return p == pattern.size();
+}
+
+// Replaces ${name} in every string under v by vars[name]; unknown names are
+// issues at the string's pointer.
+void substitute_vars(Ordered& v, const std::map<std::string, std::string>& vars, const std::string& pointer,
+                     std::vector<ManifestIssue>& issues) {
+    if (v.is_string()) {
+        const std::string text = v.get<std::string>();
+        std::string out;
+        for (std::size_t i = 0; i < text.size();) {
+            const std::size_t open = text.find("${", i);
+            if (open == std::string::npos) {
+                out += text.substr(i);
+                break;
+            }
+            const std::size_t close = text.find('}', open);
+            if (close == std::string::npos) {
+                issues.push_back({pointer, "unterminated ${ in '" + text + "'"});
+                return;
+            }
+            out += text.substr(i, open - i);
+            const std::string name = text.substr(open + 2, close - open - 2);
+            const auto it = vars.find(name);
+            if (it == vars.end()) {
+                std::vector<std::string> known;
+                for (const auto& [k, _] : vars) known.push_back(k);
+                issues.push_back({pointer, "unknown variable ${" + name + "} (defined in /vars: " + (known.empty() ? "none" : join(known)) + ")" +
+                                               suggest(name, known)});
+                return;
+            }
+            out += it->second;
+            i = close + 1;
+        }
+        v = out;
+    } else if (v.is_array()) {
+        for (std::size_t i = 0; i < v.size(); ++i) substitute_vars(v[i], vars, pointer + "/" + std::to_string(i), issues);
+    } else if (v.is_object()) {
+        for (auto& [k, child] : v.items()) substitute_vars(child, vars, pointer + "/" + escape_pointer(k), issues);
+    }
+}
+
 std::string format_number(double v) {
     std::ostringstream s;
     s << v;
@@ -90,6 +149,7 @@ private:
     void issue(const std::string& pointer, const std::string& message) { issues_.push_back({pointer, message}); }
     void parse_node(const std::string& name, const Ordered& node, NodeSpec& out);
     bool check_value(const ParamSpec& spec, const Ordered& v, const std::string& pointer, Json& out);
+    bool expand_files(const ParamSpec& spec, const Ordered& listing, const std::string& pointer, Ordered& out);
     void order_nodes(std::vector<NodeSpec>& nodes, const std::map<std::string, std::size_t>& index);
     void check_edges(const std::vector<NodeSpec>& nodes);
 
@@ -106,6 +166,62 @@ bool Validator::check_value(const ParamSpec& spec, const Ordered& v, const std::
         issue(pointer, err);
         return false;
     }
+    return true;
+}
+
+// {"files": "dir/*.png", "exclude": ["dir/x.png", ...]}: the files of one
+// folder whose names match, sorted, as the values of a path parameter.
+bool Validator::expand_files(const ParamSpec& spec, const Ordered& listing, const std::string& pointer, Ordered& out) {
+    if (spec.type != ParamType::Path) {
+        issue(pointer, "a file listing {\"files\": ...} sweeps a path parameter; '" + spec.name + "' is not one");
+        return false;
+    }
+    for (const auto& [k, _] : listing.items())
+        if (k != "files" && k != "exclude")
+            issue(pointer + "/" + escape_pointer(k), "unknown key '" + k + "' in a file listing (known: files, exclude)");
+    if (!listing.contains("files") || !listing["files"].is_string() || listing["files"].get<std::string>().empty()) {
+        issue(pointer + "/files", "a file listing needs \"files\": a pattern such as \"images/*.png\"");
+        return false;
+    }
+    const std::filesystem::path pattern = listing["files"].get<std::string>();
+    std::filesystem::path dir = pattern.parent_path();
+    if (dir.is_relative()) dir = base_ / dir;
+    const std::string name_pattern = pattern.filename().string();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {
+        issue(pointer + "/files", "folder not found: " + dir.lexically_normal().string());
+        return false;
+    }
+    std::set<std::filesystem::path> excluded;
+    if (listing.contains("exclude")) {
+        const Ordered& ex = listing["exclude"];
+        if (!ex.is_array()) {
+            issue(pointer + "/exclude", "exclude is an array of file paths, got " + type_name(ex));
+        } else {
+            for (std::size_t i = 0; i < ex.size(); ++i) {
+                if (!ex[i].is_string()) {
+                    issue(pointer + "/exclude/" + std::to_string(i), "an excluded file is a path string, got " + type_name(ex[i]));
+                    continue;
+                }
+                std::filesystem::path e = ex[i].get<std::string>();
+                if (e.is_relative()) e = base_ / e;
+                excluded.insert(std::filesystem::weakly_canonical(e, ec));
+            }
+        }
+    }
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+        if (entry.is_regular_file(ec) && wildcard_match(name_pattern, entry.path().filename().string()) &&
+            !excluded.count(std::filesystem::weakly_canonical(entry.path(), ec)))
+            files.push_back(entry.path());
+    if (files.empty()) {
+        issue(pointer + "/files", "no file in " + dir.lexically_normal().string() + " matches '" + name_pattern + "'" +
+                                      (excluded.empty() ? "" : " (after the exclusions)"));
+        return false;
+    }
+    std::sort(files.begin(), files.end());
+    out = Ordered::array();
+    for (const auto& f : files) out.push_back(f.lexically_normal().string());
     return true;
 }
 
@@ -176,7 +292,8 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
         std::size_t len = 0;
         bool ok = true;
         for (std::size_t c = 0; c < cols.size(); ++c) {
-            const auto& [k, list] = cols[c];
+            const std::string& k = cols[c].first;
+            const Ordered* list = cols[c].second;
             const std::string p = base_ptr + "/" + escape_pointer(k);
             const ParamSpec* spec = find_spec(k, p);
             if (!spec) { ok = false; continue; }
@@ -184,6 +301,14 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
                 issue(p, "parameter '" + k + "' is given more than once (params, sweep or zip)");
                 ok = false;
                 continue;
+            }
+            Ordered listed;
+            if (list->is_object() && list->contains("files")) {
+                if (!expand_files(*spec, *list, p, listed)) {
+                    ok = false;
+                    continue;
+                }
+                list = &listed;
             }
             if (!list->is_array() || list->empty()) {
                 issue(p, "a swept parameter takes a non-empty array of values, got " + (list->is_array() ? std::string("an empty array") : type_name(*list)));
@@ -331,7 +456,7 @@ Manifest Validator::run(const std::string& text) {
         throw ManifestError(file_, {{"", "not valid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) + ": " + e.what()}});
     }
     if (!doc.is_object()) throw ManifestError(file_, {{"", "a manifest is a JSON object, got " + type_name(doc)}});
-    static const std::vector<std::string> kTop = {"experiment", "database", "description", "nodes", "$schema"};
+    static const std::vector<std::string> kTop = {"experiment", "database", "description", "vars", "nodes", "$schema"};
     for (const auto& [k, _] : doc.items())
         if (std::find(kTop.begin(), kTop.end(), k) == kTop.end())
             issue("/" + escape_pointer(k), "unknown key '" + k + "' (known: " + join(kTop) + ")" + suggest(k, kTop));
@@ -354,6 +479,21 @@ Manifest Validator::run(const std::string& text) {
         issue("/nodes", "\"nodes\" is a non-empty object: node name -> {stage, inputs, params, sweep, zip}");
         throw ManifestError(file_, issues_);
     }
+    // Variables: "${name}" in any string of the nodes, one place to change a
+    // dataset folder, say.
+    std::map<std::string, std::string> vars;
+    if (doc.contains("vars")) {
+        const Ordered& vs = doc["vars"];
+        if (!vs.is_object()) {
+            issue("/vars", "vars is an object of name: string, got " + type_name(vs));
+        } else {
+            for (const auto& [k, v] : vs.items()) {
+                if (!v.is_string()) issue("/vars/" + escape_pointer(k), "a variable's value is a string, got " + type_name(v));
+                else vars[k] = v.get<std::string>();
+            }
+        }
+    }
+    substitute_vars(doc["nodes"], vars, "/nodes", issues_);
     std::map<std::string, std::size_t> index;
     for (const auto& [name, node] : doc["nodes"].items()) {
         index[name] = m.nodes.size();

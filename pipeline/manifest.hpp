@@ -1,8 +1,9 @@
 // Experiment manifests: parsed and validated before anything is written.
 //
-//   { "experiment": "name", "database": "results/name.sqlite",
+//   { "experiment": "name", "database": "results/name.sqlite", "vars": {"dir": "..."},
 //     "nodes": { "a": { "stage": "...", "inputs": ["..."], "params": {...},
-//                       "sweep": {"p": [v, ...]}, "zip": [{"q": [...], "r": [...]}] } } }
+//                       "sweep": {"p": [v, ...], "file": {"files": "${dir}/*.png", "exclude": [...]}},
+//                       "zip": [{"q": [...], "r": [...]}] } } }
 //
 // Every problem found is reported with the file and the JSON pointer of the
 // value at fault; docs/manifest.md is the reference.

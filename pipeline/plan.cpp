@@ -94,6 +94,22 @@ Plan make_plan(const Manifest& m) {
                 }
                 v.key_params[spec.name] = "content:" + it->second.hex();
             }
+            if (st.key_files) {
+                Json contents = Json::array();
+                for (const std::string& path : st.key_files(v.params)) {
+                    auto it = file_hashes.find(path);
+                    if (it == file_hashes.end()) {
+                        try {
+                            it = file_hashes.emplace(path, hash_file(path)).first;
+                        } catch (const std::exception& e) {
+                            issues.push_back({at, std::string(e.what()) + " (read by the job with " + v.params.dump() + ")"});
+                            continue;
+                        }
+                    }
+                    contents.push_back("content:" + it->second.hex());
+                }
+                v.key_params["$files"] = std::move(contents);
+            }
             try {
                 v.typed = st.parse(v.params);
             } catch (const ParamError& e) {

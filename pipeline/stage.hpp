@@ -101,6 +101,10 @@ struct StageDef {
     std::function<std::any(const Json&)> parse;
     std::function<Value(const std::any& params, std::span<const Value> inputs, const JobContext&)> run;
     std::optional<ResultTable> results;
+    // Files a job reads besides its Path parameters, derived from them (a
+    // photo's label mask beside it): their contents join the job's key, as
+    // Path parameters' do, so editing one reruns exactly its jobs. Empty: none.
+    std::function<std::vector<std::string>(const Json& params)> key_files;
 };
 
 class StageRegistry {

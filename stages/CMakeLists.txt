@@ -26,6 +26,7 @@ add_library(chromasweep_stages STATIC
   gaussian_mixture.cpp
   agreement.cpp
   cluster.cpp
+  photo.cpp
   render/renderer.cpp
   render/study_scene.cpp
   colour/quantise.cpp

@@ -25,6 +25,7 @@ chromasweep_test(test_colour
     stages/test_silhouette.cpp
     stages/test_gaussian_mixture.cpp
     stages/test_cluster.cpp
+    stages/test_photo.cpp
   LIBS chromasweep_stages)
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp LIBS chromasweep_stages)
@@ -74,6 +75,8 @@ add_test(NAME cli.silhouette_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/silhouette_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.cluster_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/cluster_binary.sh" "$<TARGET_FILE:chromasweep>")
+add_test(NAME cli.photo_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/photo_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.detect_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/detect_binary.sh" "$<TARGET_FILE:chromasweep>")
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.

@@ -1,5 +1,7 @@
 #include "pipeline/cli/stage_table.hpp"
 
+#include <array>
+#include <filesystem>
 #include <stdexcept>
 
 #include "stages/colour/space.hpp"
@@ -9,6 +11,7 @@
 #include "stages/colour/groups.hpp"
 #include "stages/convert.hpp"
 #include "stages/distinct.hpp"
+#include "stages/photo.hpp"
 #include "stages/image.hpp"
 #include "stages/render/renderer.hpp"
 #include "stages/render/study_scene.hpp"
@@ -293,6 +296,74 @@ StageDef cluster_stage() {
     return d;
 }
 
+StageDef photo_stage() {
+    StageDef d;
+    d.name = "photo";
+    d.version = "1";
+    d.doc = "A real photograph and its label mask: <dataset>/images/<name>.* and <dataset>/labels/<name>.png (docs/datasets.md)";
+    d.params = {{"image", ParamType::Path, Json(), 0, 0, {}, false, "the photo; its mask is ../labels/<name>.png beside images/"}};
+    d.output = &labelled_image_type();
+    d.parse = [](const Json& j) -> std::any { return std::filesystem::path(j.at("image").get<std::string>()); };
+    d.key_files = [](const Json& j) { return std::vector<std::string>{label_path_for(j.at("image").get<std::string>()).string()}; };
+    d.run = [](const std::any& p, std::span<const Value>, const pipeline::JobContext&) {
+        const auto& image = std::any_cast<const std::filesystem::path&>(p);
+        return pipeline::make_value(read_photo(image, label_path_for(image)), labelled_image_type());
+    };
+    d.results = pipeline::ResultTable{
+        "photo_summary",
+        {{"width", "INTEGER"}, {"height", "INTEGER"}, {"labelled_pixels", "INTEGER"}, {"groups", "INTEGER"}},
+        [](const Value& v) {
+            const auto& img = v.as<LabelledImage>();
+            std::array<bool, 256> seen{};
+            for (int y = 0; y < img.labels.rows; ++y)
+                for (int x = 0; x < img.labels.cols; ++x) seen[img.labels.at<std::uint8_t>(y, x)] = true;
+            std::int64_t groups = 0;
+            for (int l = 1; l < 256; ++l) groups += seen[static_cast<std::size_t>(l)];
+            return std::vector<std::vector<pipeline::Cell>>{{std::int64_t{img.rgb.cols}, std::int64_t{img.rgb.rows},
+                                                             static_cast<std::int64_t>(cv::countNonZero(img.labels)), groups}};
+        },
+        {}};
+    return d;
+}
+
+StageDef chart_patches_stage() {
+    StageDef d;
+    d.name = "chart_patches";
+    d.version = "1";
+    d.doc = "A colour-chart photo labelled by patch rectangles the user gives (for templates from their own chart)";
+    d.params = {
+        {"image", ParamType::Path, Json(), 0, 0, {}, false, "the chart photo"},
+        {"patches", ParamType::String, Json(), 0, 0, {}, false, "'code x y w h; ...': a colour group code and a rectangle a patch"},
+    };
+    d.output = &labelled_image_type();
+    d.parse = [](const Json& j) -> std::any {
+        try {
+            return std::make_pair(std::filesystem::path(j.at("image").get<std::string>()), parse_chart_patches(j.at("patches").get<std::string>()));
+        } catch (const std::invalid_argument& e) {
+            throw pipeline::ParamError("patches", e.what());
+        }
+    };
+    d.run = [](const std::any& a, std::span<const Value>, const pipeline::JobContext&) {
+        const auto& [image, patches] = std::any_cast<const std::pair<std::filesystem::path, std::vector<ChartPatch>>&>(a);
+        return pipeline::make_value(read_chart_patches(image, patches), labelled_image_type());
+    };
+    return d;
+}
+
+StageDef chart_reference_stage() {
+    StageDef d;
+    d.name = "chart_reference";
+    d.version = "1";
+    d.doc = "The ColorChecker Classic's 18 chromatic patches at their published sRGB values, each labelled with its colour group";
+    d.params = {{"size", ParamType::Int, 32, 1, 1024, {}, false, "pixels a side of each patch"}};
+    d.output = &labelled_image_type();
+    d.parse = [](const Json& j) -> std::any { return j.at("size").get<int>(); };
+    d.run = [](const std::any& a, std::span<const Value>, const pipeline::JobContext&) {
+        return pipeline::make_value(colorchecker_image(std::any_cast<int>(a)), labelled_image_type());
+    };
+    return d;
+}
+
 struct RenderParams {
     render::StudySceneParams scene;
     render::RenderOptions options;
@@ -346,6 +417,9 @@ StageDef render_stage() {
 void register_stages(pipeline::StageRegistry& registry) {
     registry.add(render_stage());
     registry.add(swatches_stage());
+    registry.add(photo_stage());
+    registry.add(chart_patches_stage());
+    registry.add(chart_reference_stage());
     registry.add(normalise_stage());
     registry.add(convert_stage());
     registry.add(template_stage());

@@ -78,6 +78,12 @@ Json manifest_schema(const pipeline::StageRegistry& reg) {
         for (const ParamSpec& p : st.params) {
             params[p.name] = value_schema(p);
             lists[p.name] = {{"type", "array"}, {"minItems", 1}, {"items", value_schema(p)}};
+            if (p.type == ParamType::Path) {  // or a file listing: the files of a folder matching a pattern
+                Json listing = {{"type", "object"}, {"additionalProperties", false}, {"required", Json::array({"files"})}};
+                listing["properties"]["files"] = {{"type", "string"}, {"minLength", 1}, {"description", "folder/pattern, * and ? in the name"}};
+                listing["properties"]["exclude"] = {{"type", "array"}, {"items", {{"type", "string"}}}};
+                lists[p.name] = {{"oneOf", Json::array({lists[p.name], listing})}};
+            }
         }
         Json node = {
             {"type", "object"},
@@ -104,6 +110,10 @@ Json manifest_schema(const pipeline::StageRegistry& reg) {
               {"experiment", {{"type", "string"}, {"pattern", "^[A-Za-z0-9._-]+$"}}},
               {"database", {{"type", "string"}, {"minLength", 1}}},
               {"description", {{"type", "string"}}},
+              {"vars",
+               {{"type", "object"},
+                {"additionalProperties", {{"type", "string"}}},
+                {"description", "name: value; \"${name}\" in any string of the nodes is replaced by the value"}}},
               {"nodes", {{"type", "object"}, {"minProperties", 1}, {"additionalProperties", {{"oneOf", node_variants}}}}}}}};
 }
 

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "pipeline/manifest.hpp"
+#include "temp_dir.hpp"
 #include "toy_stages.hpp"
 
 namespace chromasweep::pipeline {
@@ -151,6 +152,64 @@ TEST(Manifest, MissingSourceFileIsNamed) {
         EXPECT_NE(e.issues()[0].message.find("source file not found: /tmp/no/such.png"), std::string::npos) << e.issues()[0].message;
         EXPECT_NE(std::string(e.what()).find("m.json: /nodes/r/params/path: source file not found"), std::string::npos);
     }
+}
+
+TEST(Manifest, VariablesAreSubstitutedInEveryStringOfTheNodes) {
+    testing::TempDir dir("chromasweep_vars");
+    std::ofstream(dir.path() / "a.png") << "x";
+    StageRegistry reg;
+    reg.add(testing::path_reader_stage());
+    const Manifest m = parse_manifest(R"({"experiment": "e", "vars": {"folder": "sub", "name": "a"},
+        "nodes": {"r": {"stage": "toy.reader", "params": {"path": "${name}.png"}}}})", "m.json", dir.path(), reg);
+    EXPECT_EQ(m.nodes[0].params.at("path"), (dir.path() / "a.png").string());
+    try {
+        parse_manifest(R"({"experiment": "e", "vars": {"folder": "sub"},
+            "nodes": {"r": {"stage": "toy.reader", "params": {"path": "${fodler}/a.png"}}}})", "m.json", dir.path(), reg);
+        FAIL() << "accepted an unknown variable";
+    } catch (const ManifestError& e) {
+        // The first issue is the variable (the path it left unresolved is reported after it).
+        ASSERT_FALSE(e.issues().empty());
+        EXPECT_EQ(e.issues()[0].pointer, "/nodes/r/params/path");
+        EXPECT_NE(e.issues()[0].message.find("unknown variable ${fodler}"), std::string::npos) << e.issues()[0].message;
+        EXPECT_NE(e.issues()[0].message.find("did you mean 'folder'"), std::string::npos) << e.issues()[0].message;
+    }
+    const auto issues = issues_of(R"({"experiment": "e", "vars": {"n": 3}, "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}}}})");
+    ASSERT_EQ(issues.size(), 1u);
+    EXPECT_EQ(issues[0].pointer, "/vars/n");
+}
+
+TEST(Manifest, AFileListingSweepsTheMatchingFilesSortedWithExclusions) {
+    testing::TempDir dir("chromasweep_listing");
+    std::filesystem::create_directories(dir.path() / "images");
+    for (const char* f : {"c.png", "a.png", "b.png", "notes.txt"}) std::ofstream(dir.path() / "images" / f) << f;
+    StageRegistry reg;
+    reg.add(testing::path_reader_stage());
+    const Manifest m = parse_manifest(R"({"experiment": "e", "nodes": {"r": {"stage": "toy.reader",
+        "sweep": {"path": {"files": "images/*.png", "exclude": ["images/b.png"]}}}}})", "m.json", dir.path(), reg);
+    ASSERT_EQ(m.nodes[0].dims.size(), 1u);
+    const auto& values = m.nodes[0].dims[0].values;
+    ASSERT_EQ(values.size(), 2u);
+    EXPECT_EQ(values[0][0], (dir.path() / "images" / "a.png").string());
+    EXPECT_EQ(values[1][0], (dir.path() / "images" / "c.png").string());
+    auto fails = [&](const std::string& listing, const std::string& pointer, const std::string& words) {
+        try {
+            parse_manifest(R"({"experiment": "e", "nodes": {"r": {"stage": "toy.reader", "sweep": {"path": )" + listing + "}}}}", "m.json",
+                           dir.path(), reg);
+            ADD_FAILURE() << "accepted " << listing;
+        } catch (const ManifestError& e) {
+            ASSERT_FALSE(e.issues().empty());
+            EXPECT_EQ(e.issues()[0].pointer, pointer) << listing;
+            EXPECT_NE(e.issues()[0].message.find(words), std::string::npos) << e.issues()[0].message;
+        }
+    };
+    fails(R"({"files": "images/*.jpg"})", "/nodes/r/sweep/path/files", "no file in");
+    fails(R"({"files": "nowhere/*.png"})", "/nodes/r/sweep/path/files", "folder not found");
+    fails(R"({"files": "images/*.png", "exclude": ["images/a.png", "images/b.png", "images/c.png"]})", "/nodes/r/sweep/path/files",
+          "after the exclusions");
+    fails(R"({"files": "images/*.png", "skip": []})", "/nodes/r/sweep/path/skip", "unknown key 'skip'");
+    const auto issues = issues_of(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "sweep": {"value": {"files": "*.png"}}}}})");
+    ASSERT_FALSE(issues.empty());
+    EXPECT_NE(issues[0].message.find("sweeps a path parameter"), std::string::npos) << issues[0].message;
 }
 
 TEST(Manifest, UnreadableFileIsAManifestError) {
