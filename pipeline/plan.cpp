@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -80,34 +81,27 @@ Plan make_plan(const Manifest& m) {
                 }
             std::sort(v.coords.begin(), v.coords.end(), [](const Coord& a, const Coord& b) { return a.dim < b.dim; });
             v.key_params = v.params;
-            for (const auto& spec : st.params) {
-                if (spec.type != ParamType::Path) continue;
-                const std::string path = v.params[spec.name].get<std::string>();
+            // A file counts by its content ("content:<hash>"), each read once
+            // a plan; an unreadable one is an issue at `pointer`.
+            auto content = [&](const std::string& path, const std::string& pointer, const std::string& context) -> std::optional<std::string> {
                 auto it = file_hashes.find(path);
                 if (it == file_hashes.end()) {
                     try {
                         it = file_hashes.emplace(path, hash_file(path)).first;
                     } catch (const std::exception& e) {
-                        issues.push_back({at + "/params/" + spec.name, e.what()});
-                        continue;
+                        issues.push_back({pointer, e.what() + context});
+                        return std::nullopt;
                     }
                 }
-                v.key_params[spec.name] = "content:" + it->second.hex();
-            }
+                return "content:" + it->second.hex();
+            };
+            for (const auto& spec : st.params)
+                if (spec.type == ParamType::Path)
+                    if (auto c = content(v.params[spec.name].get<std::string>(), at + "/params/" + spec.name, "")) v.key_params[spec.name] = *c;
             if (st.key_files) {
                 Json contents = Json::array();
-                for (const std::string& path : st.key_files(v.params)) {
-                    auto it = file_hashes.find(path);
-                    if (it == file_hashes.end()) {
-                        try {
-                            it = file_hashes.emplace(path, hash_file(path)).first;
-                        } catch (const std::exception& e) {
-                            issues.push_back({at, std::string(e.what()) + " (read by the job with " + v.params.dump() + ")"});
-                            continue;
-                        }
-                    }
-                    contents.push_back("content:" + it->second.hex());
-                }
+                for (const std::string& path : st.key_files(v.params))
+                    if (auto c = content(path, at, " (read by the job with " + v.params.dump() + ")")) contents.push_back(*c);
                 v.key_params["$files"] = std::move(contents);
             }
             try {
