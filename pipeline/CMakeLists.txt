@@ -22,6 +22,7 @@ add_library(chromasweep_cli STATIC
   cli/silhouette_command.cpp
   cli/cluster_command.cpp
   cli/csv_points.cpp
+  cli/office_command.cpp
   cli/stages_command.cpp
   cli/scene_json.cpp)
 target_link_libraries(chromasweep_cli

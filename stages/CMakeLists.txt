@@ -27,6 +27,7 @@ add_library(chromasweep_stages STATIC
   agreement.cpp
   cluster.cpp
   photo.cpp
+  search/office.cpp
   render/renderer.cpp
   render/study_scene.cpp
   colour/quantise.cpp

@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "stages/detail/random.hpp"
+
 namespace chromasweep {
 namespace {
 
@@ -217,17 +219,6 @@ CHROMASWEEP_CLONES double log_likelihood_and_scale(const double* w, const double
     return ll;
 }
 
-// A fixed generator so a seed means the same centres everywhere.
-struct SplitMix64 {
-    std::uint64_t state;
-    std::uint64_t next() {
-        std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-};
 
 // The fit for D-dimensional points, kept by dimension (xs[c * m + i]).
 template <int D>
@@ -310,7 +301,7 @@ private:
     // Greedy k-means++ seeding, then Lloyd iterations; labels_ holds the
     // final assignment. Returns the Lloyd iterations run.
     int kmeans() {
-        SplitMix64 rng{p_.seed};
+        detail::SplitMix64 rng{p_.seed};
         std::vector<double> centres(k_ * D);
         std::vector<double> cumulative(m_);
         auto pick = [&](const std::vector<double>& mass, double r) {

@@ -28,7 +28,7 @@ chromasweep_test(test_colour
     stages/test_photo.cpp
   LIBS chromasweep_stages)
 
-chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp LIBS chromasweep_stages)
+chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp LIBS chromasweep_stages)
 
 chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp LIBS chromasweep_db)
 
@@ -75,6 +75,8 @@ add_test(NAME cli.silhouette_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/silhouette_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.cluster_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/cluster_binary.sh" "$<TARGET_FILE:chromasweep>")
+add_test(NAME cli.office_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/office_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.photo_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/photo_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.detect_binary

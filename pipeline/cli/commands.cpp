@@ -18,6 +18,7 @@
 #include "pipeline/cli/colour_command.hpp"
 #include "pipeline/cli/report_command.hpp"
 #include "pipeline/cli/cluster_command.hpp"
+#include "pipeline/cli/office_command.hpp"
 #include "pipeline/cli/silhouette_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/stages_command.hpp"
@@ -558,6 +559,22 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     auto* silhouette = app.add_subcommand(
         "silhouette", "Mean silhouette coefficient of CSV rows f1,...,fd,label on standard input (scikit-learn's definition)");
 
+    OfficeArgs oa;
+    auto* office = app.add_subcommand("office", "The visual-search office of a seed and configuration: a summary, its map, a view, its scene");
+    office->add_option("--seed", oa.seed, "Office seed")->capture_default_str();
+    office->add_option("--configuration", oa.configuration, "Target placement (target t in slot t + configuration mod 6)")
+        ->check(CLI::Range(0, 1000000))
+        ->capture_default_str();
+    office->add_option("--map", oa.map, "Write the floor plan (PNG): walls and furniture, targets, start poses");
+    office->add_option("--view", oa.view, "Render the robot's view from this start pose")->check(CLI::Range(0, 3));
+    office->add_option("--pan", oa.pan, "Camera pan from the heading, degrees")->check(CLI::Range(-180.0, 180.0));
+    office->add_option("--tilt", oa.tilt, "Camera tilt, degrees")->check(CLI::Range(-60.0, 60.0));
+    office->add_option("--width", oa.width, "View width")->check(CLI::Range(8, 8192))->capture_default_str();
+    office->add_option("--height", oa.height, "View height")->check(CLI::Range(8, 8192))->capture_default_str();
+    office->add_option("--out", oa.out, "The view (PNG)");
+    office->add_option("--labels", oa.labels, "The view's label mask (PNG: targets' group labels)");
+    office->add_option("--save-scene", oa.save_scene, "The scene as JSON (docs/scenes.md)");
+
     ClusterArgs ca;
     auto* cluster = app.add_subcommand("cluster",
                                        "EM clustering of CSV rows f1,...,fd,label on standard input, as the cluster stage does: "
@@ -640,6 +657,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (backproj->parsed()) return cmd_backproject(bp);
         if (silhouette->parsed()) return run_silhouette(std::cin, std::cout, std::cerr);
         if (cluster->parsed()) return run_cluster(ca, std::cin, std::cout, std::cerr);
+        if (office->parsed()) return run_office(oa, std::cout);
         if (report->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
             report_args.db = common.db;

@@ -1,0 +1,26 @@
+// `chromasweep office`: the visual-search office of a seed and configuration
+// (stages/search/office.hpp), to look at: a summary, the occupancy map as a
+// PNG, the robot's view from a start pose, the scene as JSON.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+namespace chromasweep::cli {
+
+struct OfficeArgs {
+    std::uint64_t seed = 1;
+    int configuration = 0;
+    std::string map;         // PNG of the occupancy map, targets and starts
+    int view = -1;           // a start pose (0-3) to render from
+    double pan = 0, tilt = 0;
+    int width = 640, height = 512;
+    std::string out, labels; // the view and its label mask
+    std::string save_scene;
+};
+
+// Throws std::runtime_error on files that cannot be written.
+int run_office(const OfficeArgs& a, std::ostream& out);
+
+}  // namespace chromasweep::cli
