@@ -39,4 +39,20 @@ std::vector<ViewDef> discriminability_views() {
     };
 }
 
+std::vector<ViewDef> search_views() {
+    return {
+        {"search",
+         "SELECT experiment, node, target, space, normalised, "
+         "CASE WHEN space = 'none' THEN 'no colour' ELSE space || CASE normalised WHEN 1 THEN '''' ELSE '' END END AS label, "
+         "count(*) AS trials, sum(found) AS found, avg(time) AS mean_time, min(CASE WHEN found = 1 THEN time END) AS best_time, "
+         "avg(path_length) AS mean_path, avg(looks) AS mean_looks, "
+         "RANK() OVER (PARTITION BY experiment, node, target ORDER BY avg(time)) AS rank "
+         "FROM search_trials_by_experiment GROUP BY experiment, node, target, space, normalised"},
+        {"search_by_space",
+         "SELECT experiment, node, space, normalised, label, count(*) AS targets, sum(trials) AS trials, sum(found) AS found, "
+         "avg(mean_time) AS mean_time, RANK() OVER (PARTITION BY experiment, node ORDER BY avg(mean_time)) AS rank "
+         "FROM search GROUP BY experiment, node, space, normalised"},
+    };
+}
+
 }  // namespace chromasweep::db

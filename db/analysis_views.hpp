@@ -29,4 +29,13 @@ std::vector<ViewDef> detectability_views();
 //                     by silhouette_em within original / normalised and combined
 std::vector<ViewDef> discriminability_views();
 
+// Over search_trials_by_experiment:
+//   search           per (experiment, node, target, space, normalised): trials, found,
+//                    mean time (a trial not found counts its capped time), best time
+//                    (of those found), mean path length and looks; rank by mean time
+//                    within the target
+//   search_by_space  per (experiment, node, space, normalised): the targets' mean times
+//                    averaged, trials, found; rank by that average
+std::vector<ViewDef> search_views();
+
 }  // namespace chromasweep::db

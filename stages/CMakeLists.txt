@@ -28,6 +28,7 @@ add_library(chromasweep_stages STATIC
   cluster.cpp
   photo.cpp
   search/office.cpp
+  search/search.cpp
   render/renderer.cpp
   render/study_scene.cpp
   colour/quantise.cpp

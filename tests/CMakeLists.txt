@@ -28,7 +28,7 @@ chromasweep_test(test_colour
     stages/test_photo.cpp
   LIBS chromasweep_stages)
 
-chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp LIBS chromasweep_stages)
+chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages)
 
 chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp LIBS chromasweep_db)
 

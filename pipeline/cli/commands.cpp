@@ -575,6 +575,19 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     office->add_option("--labels", oa.labels, "The view's label mask (PNG: targets' group labels)");
     office->add_option("--save-scene", oa.save_scene, "The scene as JSON (docs/scenes.md)");
 
+    SearchArgs sa;
+    auto* trial = app.add_subcommand("search", "One trial of the colour-guided visual search in an office (issue 8: the simulator alone)");
+    trial->add_option("--seed", sa.seed, "Office seed")->capture_default_str();
+    trial->add_option("--configuration", sa.configuration, "Target placement")->check(CLI::Range(0, 1000000))->capture_default_str();
+    trial->add_option("--start", sa.start, "Start pose 0-3")->check(CLI::Range(0, 3))->capture_default_str();
+    trial->add_option("--target", sa.target, "blue cup | yellow cup | green cup | violet book | red can | orange can")->capture_default_str();
+    trial->add_option("--space", sa.space, "Colour space guiding the search (a trailing ' = normalised), or none")->capture_default_str();
+    trial->add_option("--bins", sa.bins, "Template bins a channel")->check(CLI::Range(1, 256))->capture_default_str();
+    trial->add_option("--width", sa.width, "Robot camera width")->check(CLI::Range(8, 4096))->capture_default_str();
+    trial->add_option("--height", sa.height, "Robot camera height")->check(CLI::Range(8, 4096))->capture_default_str();
+    trial->add_option("--time-cap", sa.time_cap, "Give up after this many seconds")->check(CLI::Range(1.0, 1e6))->capture_default_str();
+    trial->add_option("--png", sa.png, "Draw the trial: floor plan, path, looks, final probability");
+
     ClusterArgs ca;
     auto* cluster = app.add_subcommand("cluster",
                                        "EM clustering of CSV rows f1,...,fd,label on standard input, as the cluster stage does: "
@@ -610,8 +623,8 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     auto* report = app.add_subcommand("report",
                                       "Print the study's tables from a results database (detectability: Table 2 and the rankings; "
                                       "discriminability: the silhouette ranking)");
-    report->add_option("WHAT", report_args.what, "detectability | discriminability")
-        ->check(CLI::IsMember({"detectability", "discriminability"}))
+    report->add_option("WHAT", report_args.what, "detectability | discriminability | search")
+        ->check(CLI::IsMember({"detectability", "discriminability", "search"}))
         ->capture_default_str();
     report->add_option("--experiment", report_args.experiment, "Experiment (default: the only one with such results)");
     report->add_option("--top", report_args.top, "Spaces listed per colour and measure")->check(CLI::Range(1, 42))->capture_default_str();
@@ -658,6 +671,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (silhouette->parsed()) return run_silhouette(std::cin, std::cout, std::cerr);
         if (cluster->parsed()) return run_cluster(ca, std::cin, std::cout, std::cerr);
         if (office->parsed()) return run_office(oa, std::cout);
+        if (trial->parsed()) return run_search_trial(sa, std::cout);
         if (report->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
             report_args.db = common.db;

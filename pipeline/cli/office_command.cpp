@@ -11,6 +11,8 @@
 #include "pipeline/cli/scene_json.hpp"
 #include "stages/render/renderer.hpp"
 #include "stages/search/office.hpp"
+#include "stages/colour/space.hpp"
+#include "stages/search/search.hpp"
 
 namespace chromasweep::cli {
 namespace {
@@ -46,7 +48,85 @@ cv::Mat draw_map(const search::Office& o) {
     return img;
 }
 
+// The trial over the floor plan: the final probability (summed over height)
+// in red, the path in blue, each look an arrow from where it was taken.
+cv::Mat draw_trial(const search::Office& o, const search::SearchResult& r, std::size_t target) {
+    cv::Mat img = draw_map(o);
+    const search::OccupancyMap& m = o.map;
+    const double scale = img.cols / static_cast<double>(m.nx);
+    auto px = [&](double x, double z) {
+        return cv::Point(static_cast<int>((x - m.x0) / m.cell * scale), static_cast<int>((m.nz - (z - m.z0) / m.cell) * scale));
+    };
+    double top = 0;
+    for (double v : r.floor_probability) top = std::max(top, v);
+    const double voxel = o.width / r.grid_nx;
+    cv::Mat heat = img.clone();
+    for (int k = 0; k < r.grid_nz; ++k)
+        for (int i = 0; i < r.grid_nx; ++i) {
+            const double v = top > 0 ? r.floor_probability[static_cast<std::size_t>(k) * static_cast<std::size_t>(r.grid_nx) + static_cast<std::size_t>(i)] / top : 0;
+            if (v < 0.02) continue;
+            cv::rectangle(heat, cv::Rect(px(i * voxel, (k + 1) * voxel), px((i + 1) * voxel, k * voxel)),
+                          cv::Scalar(255 * (1 - v), 255 * (1 - v), 255), cv::FILLED);
+        }
+    cv::addWeighted(heat, 0.6, img, 0.4, 0, img);
+    for (std::size_t i = 1; i < r.path.size(); ++i)
+        cv::line(img, px(r.path[i - 1][0], r.path[i - 1][1]), px(r.path[i][0], r.path[i][1]), cv::Scalar(200, 60, 0), 2);
+    for (const auto& look : r.trace) {
+        const double yaw = look.pose.yaw_deg * 3.14159265358979323846 / 180.0;
+        cv::arrowedLine(img, px(look.pose.x, look.pose.z), px(look.pose.x + 0.5 * std::sin(yaw), look.pose.z + 0.5 * std::cos(yaw)),
+                        cv::Scalar(0, 140, 0), 1, cv::LINE_AA, 0, 0.3);
+    }
+    const auto& t = o.target_centre[target];
+    cv::circle(img, px(t[0], t[2]), 11, r.found ? cv::Scalar(0, 160, 0) : cv::Scalar(0, 0, 220), 2);
+    return img;
+}
+
 }  // namespace
+
+int run_search_trial(const SearchArgs& a, std::ostream& out) {
+    search::OfficeParams op;
+    op.seed = a.seed;
+    op.configuration = a.configuration;
+    const search::Office o = search::make_office(op);
+    search::SearchParams p;
+    p.target = -1;
+    for (std::size_t t = 0; t < search::kTargets; ++t)
+        if (a.target == search::target_infos()[t].name) p.target = static_cast<int>(t);
+    if (p.target < 0) {
+        std::string names;
+        for (const auto& t : search::target_infos()) names += (names.empty() ? "" : ", ") + std::string(t.name);
+        throw std::runtime_error("--target: unknown target '" + a.target + "' (known: " + names + ")");
+    }
+    if (a.space != "none") {
+        std::string name = a.space;
+        p.normalised = !name.empty() && name.back() == '\'';
+        if (p.normalised) name.pop_back();
+        const auto sp = find_space(name);
+        if (!sp) throw std::runtime_error("--space: unknown colour space '" + a.space + "'");
+        p.space = *sp;
+    }
+    p.bins = a.bins;
+    p.width = a.width;
+    p.height = a.height;
+    p.time_cap = a.time_cap;
+    const search::SearchResult r = search::run_search(o, a.start, p);
+    out << std::fixed << std::setprecision(1) << search::target_infos()[static_cast<std::size_t>(p.target)].name << " from start " << a.start
+        << " in " << a.space << ": " << (r.found ? "found" : "not found") << " after " << r.time << " s, " << r.looks << " looks, "
+        << r.path_length << " m\n";
+    int in_view = 0;
+    for (const auto& look : r.trace)
+        if (look.target_pixels > 0) {
+            if (in_view++ == 0)
+                out << "  first in view at look " << (&look - r.trace.data()) + 1 << " (" << look.time << " s): " << look.target_pixels
+                    << " target pixels in range, " << look.recognised_pixels << " recognised\n";
+        }
+    out << "  in view in " << in_view << " of " << r.looks << " looks\n";
+    if (!a.png.empty()) {
+        if (!cv::imwrite(a.png, draw_trial(o, r, static_cast<std::size_t>(p.target)))) throw std::runtime_error("--png " + a.png + ": cannot write");
+        out << "trial -> " << a.png << '\n';
+    }
+    return 0;
+}
 
 int run_office(const OfficeArgs& a, std::ostream& out) {
     search::OfficeParams p;

@@ -23,4 +23,21 @@ struct OfficeArgs {
 // Throws std::runtime_error on files that cannot be written.
 int run_office(const OfficeArgs& a, std::ostream& out);
 
+// `chromasweep search`: one trial of the visual search in an office, printed
+// (and drawn: the floor plan, the path, the looks, the final probability).
+struct SearchArgs {
+    std::uint64_t seed = 1;
+    int configuration = 0, start = 0;
+    std::string target = "blue cup";
+    std::string space = "C1C2C3";   // "none": the no-colour baseline; a trailing ' = normalised
+    int bins = 64;
+    int width = 160, height = 128;
+    double time_cap = 1200;
+    std::string png;
+};
+
+// Throws std::runtime_error on an unknown target or space, or a file that
+// cannot be written.
+int run_search_trial(const SearchArgs& a, std::ostream& out);
+
 }  // namespace chromasweep::cli

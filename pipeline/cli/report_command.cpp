@@ -9,6 +9,7 @@
 
 #include "db/sqlite.hpp"
 #include "stages/colour/groups.hpp"
+#include "stages/search/office.hpp"
 
 namespace chromasweep::cli {
 namespace {
@@ -289,6 +290,79 @@ void discriminability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     }
 }
 
+// The study's Table 4: per target, the spaces ranked by mean search time
+// (best time beside it); then the average over targets and the gains.
+void search_report(db::Database& d, const ReportArgs& a, std::ostream& out) {
+    if (!has_view(d, "search")) throw ReportError(a.db + ": no search results (run an experiment with a search node first)");
+    const std::string experiment = resolve_experiment(d, a, "search", "search");
+    struct Row {
+        std::string node, target, label;
+        double mean = 0, best = 0;
+        bool has_best = false;
+        std::int64_t trials = 0, found = 0;
+    };
+    std::vector<Row> rows;
+    {
+        db::Statement st(d, "SELECT node, target, label, mean_time, best_time, trials, found FROM search WHERE experiment=? "
+                            "ORDER BY node, target, mean_time, label");
+        st.bind(1, experiment);
+        while (st.step()) {
+            Row r;
+            r.node = st.column_text(0);
+            r.target = st.column_text(1);
+            r.label = st.column_text(2);
+            r.mean = st.column_double(3);
+            r.has_best = !st.is_null(4);
+            r.best = r.has_best ? st.column_double(4) : 0;
+            r.trials = st.column_int(5);
+            r.found = st.column_int(6);
+            rows.push_back(std::move(r));
+        }
+    }
+    if (rows.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished search trials yet");
+    std::vector<std::string> nodes;
+    for (const Row& r : rows)
+        if (std::find(nodes.begin(), nodes.end(), r.node) == nodes.end()) nodes.push_back(r.node);
+    for (const std::string& node : nodes) {
+        std::int64_t trials = 0, found = 0;
+        for (const Row& r : rows)
+            if (r.node == node) trials += r.trials, found += r.found;
+        out << "Visual search: experiment " << experiment << ", node " << node << "\n" << trials << " trials, " << found
+            << " found; time in seconds (travel, turning and looks; a trial not found counts its time cap)\n\n";
+        out << "Per target: spaces by mean search time (best time of a trial beside it)\n";
+        std::vector<std::vector<std::string>> table{{"target", "ranking"}};
+        std::map<std::string, std::pair<double, int>> by_space;  // label -> (sum of means, targets)
+        for (const auto& info : search::target_infos()) {
+            std::string cell;
+            for (const Row& r : rows) {
+                if (r.node != node || r.target != info.name) continue;
+                cell += (cell.empty() ? "" : ", ") + r.label + " " + fixed(r.mean, 0) + " (" + (r.has_best ? fixed(r.best, 0) : std::string("-")) +
+                        (r.found < r.trials ? ", " + std::to_string(r.found) + "/" + std::to_string(r.trials) + " found" : std::string()) + ")";
+                auto& acc = by_space[r.label];
+                acc.first += r.mean;
+                ++acc.second;
+            }
+            if (!cell.empty()) table.push_back({info.name, cell});
+        }
+        print_columns(table, out);
+        std::vector<std::pair<double, std::string>> average;
+        for (const auto& [label, acc] : by_space) average.emplace_back(acc.first / acc.second, label);
+        std::sort(average.begin(), average.end());
+        out << "\nAverage over targets\n";
+        for (std::size_t i = 0; i < average.size(); ++i) out << "  " << (i + 1) << ". " << average[i].second << " " << fixed(average[i].first, 1) << " s\n";
+        if (average.size() > 1) {
+            const double best = average.front().first, worst = average.back().first;
+            out << "Best (" << average.front().second << ") against worst (" << average.back().second << "): " << fixed(100 * (worst - best) / worst, 1)
+                << " % less time";
+            const auto none = std::find_if(average.begin(), average.end(), [](const auto& x) { return x.second == "no colour"; });
+            if (none != average.end() && none != average.begin())
+                out << "; against no colour: " << fixed(100 * (none->first - best) / none->first, 1) << " % less time";
+            out << "\n";
+        }
+        out << '\n';
+    }
+}
+
 }  // namespace
 
 void run_report(const ReportArgs& a, std::ostream& out) {
@@ -297,7 +371,8 @@ void run_report(const ReportArgs& a, std::ostream& out) {
     db::Database d(a.db, ro);
     if (a.what == "detectability") return detectability(d, a, out);
     if (a.what == "discriminability") return discriminability(d, a, out);
-    throw ReportError("unknown report '" + a.what + "' (known: detectability, discriminability)");
+    if (a.what == "search") return search_report(d, a, out);
+    throw ReportError("unknown report '" + a.what + "' (known: detectability, discriminability, search)");
 }
 
 }  // namespace chromasweep::cli

@@ -12,6 +12,7 @@
 #include "stages/convert.hpp"
 #include "stages/distinct.hpp"
 #include "stages/photo.hpp"
+#include "stages/search/search.hpp"
 #include "stages/image.hpp"
 #include "stages/render/renderer.hpp"
 #include "stages/render/study_scene.hpp"
@@ -64,6 +65,11 @@ const pipeline::DataType& templates_type() {
 
 const pipeline::DataType& discriminability_type() {
     static const pipeline::DataType t = stored_type<Discriminability, encode_discriminability, decode_discriminability>("Discriminability");
+    return t;
+}
+
+const pipeline::DataType& trial_type() {
+    static const pipeline::DataType t = stored_type<search::TrialRecord, search::encode_trial, search::decode_trial>("SearchTrial");
     return t;
 }
 
@@ -364,6 +370,80 @@ StageDef chart_reference_stage() {
     return d;
 }
 
+struct SearchStageParams {
+    search::OfficeParams office;
+    int start = 0;
+    search::SearchParams search;
+};
+
+StageDef search_stage() {
+    StageDef d;
+    d.name = "search";
+    d.version = "1";
+    d.doc = "One trial of the colour-guided visual search: a robot in a seeded office looks for one target (docs/search.md)";
+    std::vector<std::string> targets, spaces = space_names();
+    for (const auto& t : search::target_infos()) targets.emplace_back(t.name);
+    spaces.emplace_back("none");
+    d.params = {
+        {"seed", ParamType::Int, 1, 0, 9.0e15, {}, false, "the office"},
+        {"configuration", ParamType::Int, 0, 0, 1000000, {}, false, "target placement: target t in slot t + configuration mod 6"},
+        {"start", ParamType::Int, 0, 0, 3, {}, false, "start pose"},
+        {"target", ParamType::Choice, Json(), 0, 0, targets, false, "what to find"},
+        {"space", ParamType::Choice, Json(), 0, 0, spaces, true, "colour space guiding and recognising; none: the no-colour baseline"},
+        {"normalised", ParamType::Bool, false, 0, 0, {}, false, "pixel-wise normalised images (the primed spaces)"},
+        {"bins", ParamType::Int, 64, 1, 256, {}, false, "template bins a channel"},
+        {"width", ParamType::Int, 160, 8, 4096, {}, false, "robot camera width"},
+        {"height", ParamType::Int, 128, 8, 4096, {}, false, "robot camera height"},
+        {"time_cap", ParamType::Double, 1200.0, 1.0, 1e6, {}, false, "give up after this many seconds"},
+    };
+    d.output = &trial_type();
+    d.parse = [](const Json& j) -> std::any {
+        SearchStageParams p;
+        p.office.seed = j.at("seed").get<std::uint64_t>();
+        p.office.configuration = j.at("configuration").get<int>();
+        p.start = j.at("start").get<int>();
+        const std::string target = j.at("target").get<std::string>();
+        for (std::size_t t = 0; t < search::kTargets; ++t)
+            if (target == search::target_infos()[t].name) p.search.target = static_cast<int>(t);
+        const std::string space = j.at("space").get<std::string>();
+        if (space != "none") p.search.space = *find_space(space);
+        p.search.normalised = j.at("normalised").get<bool>();
+        if (space == "none" && p.search.normalised) throw pipeline::ParamError("normalised", "the no-colour baseline has no normalisation");
+        p.search.bins = j.at("bins").get<int>();
+        p.search.width = j.at("width").get<int>();
+        p.search.height = j.at("height").get<int>();
+        p.search.time_cap = j.at("time_cap").get<double>();
+        return p;
+    };
+    d.run = [](const std::any& a, std::span<const Value>, const pipeline::JobContext&) {
+        const auto& p = std::any_cast<const SearchStageParams&>(a);
+        const search::Office office = search::make_office(p.office);
+        const search::SearchResult r = search::run_search(office, p.start, p.search);
+        return pipeline::make_value(search::record_of(r, p.search.target, p.office.configuration, p.start, p.search), trial_type());
+    };
+    d.results = pipeline::ResultTable{
+        "search_trials",
+        {{"target", "TEXT"},
+         {"space", "TEXT"},
+         {"normalised", "INTEGER"},
+         {"configuration", "INTEGER"},
+         {"start", "INTEGER"},
+         {"found", "INTEGER"},
+         {"time", "REAL"},
+         {"path_length", "REAL"},
+         {"looks", "INTEGER"},
+         {"first_in_view", "INTEGER"}},
+        [](const Value& v) {
+            const auto& t = v.as<search::TrialRecord>();
+            return std::vector<std::vector<pipeline::Cell>>{{std::string(search::target_infos()[static_cast<std::size_t>(t.target)].name),
+                                                             t.space ? std::string(name(*t.space)) : std::string("none"), std::int64_t{t.normalised},
+                                                             std::int64_t{t.configuration}, std::int64_t{t.start}, std::int64_t{t.found}, t.time,
+                                                             t.path_length, std::int64_t{t.looks}, std::int64_t{t.first_in_view}}};
+        },
+        db::search_views()};
+    return d;
+}
+
 struct RenderParams {
     render::StudySceneParams scene;
     render::RenderOptions options;
@@ -425,6 +505,7 @@ void register_stages(pipeline::StageRegistry& registry) {
     registry.add(template_stage());
     registry.add(backproject_stage());
     registry.add(cluster_stage());
+    registry.add(search_stage());
 }
 
 }  // namespace chromasweep::cli

@@ -142,6 +142,7 @@ Office make_office(const OfficeParams& p) {
     }
     std::vector<Rect> footprints;  // walls and furniture, for the map
     const std::vector<Rect> doors = build_walls(s, footprints);
+    const std::vector<Rect> wall_footprints = footprints;
     const std::array<Room, 3> rooms{{{{0.05, 0.05, 4.95, 7.95}}, {{5.05, 0.05, 9.95, 3.95}}, {{5.05, 4.05, 9.95, 7.95}}}};
     for (const Room& r : rooms) {
         render::Light l;
@@ -368,10 +369,15 @@ Office make_office(const OfficeParams& p) {
     m.nx = static_cast<int>(std::ceil((kWidth + 2 * kWall) / m.cell));
     m.nz = static_cast<int>(std::ceil((kDepth + 2 * kWall) / m.cell));
     m.blocked.assign(static_cast<std::size_t>(m.nx) * static_cast<std::size_t>(m.nz), 0);
-    for (const Rect& f : footprints)
-        for (int k = std::max(0, m.row(f.z0)); k <= std::min(m.nz - 1, m.row(f.z1)); ++k)
-            for (int i = std::max(0, m.col(f.x0)); i <= std::min(m.nx - 1, m.col(f.x1)); ++i)
-                m.blocked[static_cast<std::size_t>(k) * static_cast<std::size_t>(m.nx) + static_cast<std::size_t>(i)] = 1;
+    office.walls = m;
+    auto rasterise = [](OccupancyMap& map, const std::vector<Rect>& rects) {
+        for (const Rect& f : rects)
+            for (int k = std::max(0, map.row(f.z0)); k <= std::min(map.nz - 1, map.row(f.z1)); ++k)
+                for (int i = std::max(0, map.col(f.x0)); i <= std::min(map.nx - 1, map.col(f.x1)); ++i)
+                    map.blocked[static_cast<std::size_t>(k) * static_cast<std::size_t>(map.nx) + static_cast<std::size_t>(i)] = 1;
+    };
+    rasterise(m, footprints);
+    rasterise(office.walls, wall_footprints);
 
     // Start poses: free for the robot, 2 m from every slot, 1.5 m apart.
     const OccupancyMap free = m.inflated(p.robot_radius);

@@ -82,6 +82,7 @@ struct Office {
     std::array<render::Vec3, kTargets> target_centre{};
     std::array<Pose, kStarts> starts{};
     OccupancyMap map;           // walls and furniture
+    OccupancyMap walls;         // walls alone (2.5 m high: they hide everything behind them)
     int distractors = 0;        // objects that are not targets
     int near_target_distractors = 0;
 };

@@ -20,4 +20,26 @@ out=$("$bin" office --out "$d/x.png" 2>&1); st=$?
 check "--out without --view exits 2 saying why" "[ $st = 2 ] && [[ \"$out\" == *'--out needs --view'* ]]"
 out=$("$bin" office --view 4 2>&1); st=$?
 check "a start pose outside 0-3 is refused" "[ $st != 0 ] && [[ \"$out\" == *'--view'* ]]"
+out=$("$bin" search --target "orange can" --space "C1C2C3" --png "$d/trial.png" 2>&1); st=$?
+check "a search trial runs, finds the orange can and draws itself" "[ $st = 0 ] && [[ \"$out\" == *'orange can from start 0 in C1C2C3: found after'* ]] && [ -s $d/trial.png ]"
+out=$("$bin" search --target "mug" 2>&1); st=$?
+check "an unknown target exits 2 listing the six" "[ $st = 2 ] && [[ \"$out\" == *\"unknown target 'mug'\"*'orange can'* ]]"
+out=$("$bin" search --space "XYZZ" 2>&1); st=$?
+check "an unknown space exits 2" "[ $st = 2 ] && [[ \"$out\" == *\"unknown colour space 'XYZZ'\"* ]]"
+
+# Trials as pipeline jobs: the search stage, its views and report.
+cat > "$d/s.json" <<'JSON'
+{"experiment": "tiny-search", "nodes": {
+  "trial": {"stage": "search", "params": {"target": "orange can"},
+            "zip": [{"space": ["C1C2C3", "none"], "normalised": [false, false]}]}}}
+JSON
+out=$("$bin" submit "$d/s.json" --db "$d/s.sqlite" --quiet 2>&1); st=$?
+check "two search trials run as jobs" "[ $st = 0 ] && [[ \"$out\" == *'executed 2,'* ]]"
+rows=$("$bin" query --db "$d/s.sqlite" "SELECT label || ':' || trials || ':' || found FROM search ORDER BY label" | tail -n +2 | tr '\n' ' ')
+check "the search view has both, found ($rows)" "[ \"$rows\" = 'C1C2C3:1:1 no colour:1:1 ' ]"
+out=$("$bin" report --db "$d/s.sqlite" search 2>&1); st=$?
+check "the search report ranks the spaces per target and on average" "[ $st = 0 ] && [[ \"$out\" == *'orange can'*'Average over targets'*'against worst'* ]]"
+sed -e 's/"normalised": \[false, false\]/"normalised": [false, true]/' -e 's/tiny-search/tiny-bad/' "$d/s.json" > "$d/bad.json"
+out=$("$bin" submit "$d/bad.json" --db "$d/s.sqlite" --quiet 2>&1); st=$?
+check "a normalised no-colour baseline is refused naming the parameter" '[ $st = 2 ] && [[ "$out" == *"/nodes/trial/params/normalised"*"no-colour baseline"* ]]'
 exit $fail

@@ -1,0 +1,378 @@
+#include "stages/search/search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <stdexcept>
+#include <string>
+
+#include "stages/backproject.hpp"
+#include "stages/detail/bytes.hpp"
+#include "stages/render/renderer.hpp"
+
+namespace chromasweep::search {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kGridHeight = 2.0;   // the probability grid covers heights 0 to 2 m
+constexpr double kBiasRange = 6.0;    // pixels whose surface is nearer than this bias their voxel
+
+using render::Vec3;
+
+Vec3 sub(Vec3 a, Vec3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 add(Vec3 a, Vec3 b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+Vec3 mul(Vec3 a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+double dot(Vec3 a, Vec3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 cross(Vec3 a, Vec3 b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+Vec3 normalize(Vec3 a) { return mul(a, 1.0 / std::sqrt(dot(a, a))); }
+
+// The renderer's pinhole (stages/render/renderer.cpp), to follow its rays.
+struct Frame {
+    Vec3 origin, fwd, right, up;
+    double tx, ty;
+    int w, h;
+    explicit Frame(const render::Camera& c)
+        : origin(c.position), fwd(normalize(sub(c.look_at, c.position))), right(normalize(cross(fwd, c.up))), up(cross(right, fwd)),
+          tx(std::tan(c.hfov_deg * kPi / 360.0)), ty(tx * c.height / c.width), w(c.width), h(c.height) {}
+    Vec3 pixel_ray(int x, int y) const {
+        const double px = (2.0 * (x + 0.5) / w - 1.0) * tx, py = (1.0 - 2.0 * (y + 0.5) / h) * ty;
+        return normalize(add(fwd, add(mul(right, px), mul(up, py))));
+    }
+    bool sees(Vec3 p) const {  // inside the frustum (any distance in front)
+        const Vec3 d = sub(p, origin);
+        const double z = dot(d, fwd);
+        return z > 0 && std::abs(dot(d, right)) <= tx * z && std::abs(dot(d, up)) <= ty * z;
+    }
+};
+
+struct Grid {
+    double v;
+    int nx, ny, nz;
+    std::size_t index(int i, int j, int k) const {
+        return (static_cast<std::size_t>(k) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i)) * static_cast<std::size_t>(ny) +
+               static_cast<std::size_t>(j);
+    }
+    std::size_t size() const { return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz); }
+    Vec3 centre(int i, int j, int k) const { return {(i + 0.5) * v, (j + 0.5) * v, (k + 0.5) * v}; }
+    // The voxel holding a point, or -1 outside the grid.
+    std::int64_t at(Vec3 p) const {
+        const int i = static_cast<int>(std::floor(p[0] / v)), j = static_cast<int>(std::floor(p[1] / v)), k = static_cast<int>(std::floor(p[2] / v));
+        if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return -1;
+        return static_cast<std::int64_t>(index(i, j, k));
+    }
+};
+
+// True when no wall cell lies on the floor segment from a to b.
+bool clear_of_walls(const OccupancyMap& walls, double ax, double az, double bx, double bz) {
+    const double len = std::hypot(bx - ax, bz - az);
+    const int steps = std::max(1, static_cast<int>(std::ceil(len / (walls.cell * 0.5))));
+    for (int s = 1; s < steps; ++s) {
+        const double t = static_cast<double>(s) / steps;
+        if (walls.at(walls.col(ax + t * (bx - ax)), walls.row(az + t * (bz - az)))) return false;
+    }
+    return true;
+}
+
+// Path lengths from one cell to every cell of the map (8-connected, no
+// corner cutting, as plan_path), and each cell's predecessor.
+struct DistanceField {
+    std::vector<double> dist;
+    std::vector<std::int64_t> from;
+};
+
+DistanceField distances(const OccupancyMap& m, double x, double z) {
+    DistanceField f;
+    f.dist.assign(m.blocked.size(), std::numeric_limits<double>::infinity());
+    f.from.assign(m.blocked.size(), -1);
+    const int si = m.col(x), sk = m.row(z);
+    if (m.at(si, sk)) return f;
+    auto idx = [&](int i, int k) { return static_cast<std::size_t>(k) * static_cast<std::size_t>(m.nx) + static_cast<std::size_t>(i); };
+    using Item = std::pair<double, std::size_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    f.dist[idx(si, sk)] = 0;
+    open.push({0, idx(si, sk)});
+    while (!open.empty()) {
+        const auto [d, at] = open.top();
+        open.pop();
+        if (d > f.dist[at]) continue;
+        const int i = static_cast<int>(at % static_cast<std::size_t>(m.nx)), k = static_cast<int>(at / static_cast<std::size_t>(m.nx));
+        for (int dk = -1; dk <= 1; ++dk)
+            for (int di = -1; di <= 1; ++di) {
+                if ((!di && !dk) || m.at(i + di, k + dk)) continue;
+                if (di && dk && (m.at(i + di, k) || m.at(i, k + dk))) continue;
+                const double nd = d + (di && dk ? std::sqrt(2.0) : 1.0) * m.cell;
+                const std::size_t n = idx(i + di, k + dk);
+                if (nd < f.dist[n]) {
+                    f.dist[n] = nd;
+                    f.from[n] = static_cast<std::int64_t>(at);
+                    open.push({nd, n});
+                }
+            }
+    }
+    return f;
+}
+
+struct Action {
+    std::size_t position;
+    double yaw, tilt;
+    std::vector<std::uint32_t> voxels;  // in the frustum, in range, not behind a wall
+};
+
+// A close-up of the target alone under a neutral light: its pixels are the template.
+LabelledImage target_reference(const Office& office, int target) {
+    render::Scene s;
+    render::Primitive q = office.scene.primitives[office.target_primitive[static_cast<std::size_t>(target)]];
+    q.position = {0, q.size[1], 0};
+    s.primitives.push_back(q);
+    render::Light l;
+    l.kind = render::LightKind::Point;
+    l.vector = {0.3, 1.5, -0.8};
+    l.intensity = 2.0;
+    s.lights.push_back(l);
+    s.ambient = office.scene.ambient;
+    s.camera.position = {0, 0.25, -0.35};
+    s.camera.look_at = {0, q.size[1], 0};
+    s.camera.hfov_deg = 40;
+    s.camera.width = s.camera.height = 96;
+    return render::render_scene(s, {}).image;
+}
+
+}  // namespace
+
+SearchResult run_search(const Office& office, int start, const SearchParams& p) {
+    if (p.target < 0 || p.target >= kTargets) throw std::invalid_argument("search: target must be 0.." + std::to_string(kTargets - 1));
+    if (start < 0 || start >= kStarts) throw std::invalid_argument("search: start must be 0.." + std::to_string(kStarts - 1));
+    if (!(p.voxel > 0) || !(p.lattice > 0) || !(p.speed > 0) || !(p.look_time > 0) || !(p.range_max > p.range_min) || p.min_pixels < 1 ||
+        !(p.detect_probability >= 0 && p.detect_probability < 1) || p.width < 8 || p.height < 8 ||
+        !(p.recognise_share > 0 && p.recognise_share <= 1))
+        throw std::invalid_argument("search: voxel, lattice, speed, look_time > 0; range_max > range_min; min_pixels >= 1; "
+                                    "detect_probability in [0, 1); recognise_share in (0, 1]; width, height >= 8");
+    const TargetInfo& info = target_infos()[static_cast<std::size_t>(p.target)];
+    const Grid grid{p.voxel, static_cast<int>(std::ceil(office.width / p.voxel)), static_cast<int>(std::ceil(kGridHeight / p.voxel)),
+                    static_cast<int>(std::ceil(office.depth / p.voxel))};
+
+    // Uniform prior over the voxels outside walls.
+    std::vector<double> prob(grid.size(), 0.0);
+    for (int k = 0; k < grid.nz; ++k)
+        for (int i = 0; i < grid.nx; ++i) {
+            const Vec3 c = grid.centre(i, 0, k);
+            if (office.walls.at(office.walls.col(c[0]), office.walls.row(c[2]))) continue;
+            for (int j = 0; j < grid.ny; ++j) prob[grid.index(i, j, k)] = 1.0;
+        }
+    auto normalise = [&] {
+        double total = 0;
+        for (double v : prob) total += v;
+        if (total > 0)
+            for (double& v : prob) v /= total;
+    };
+    normalise();
+
+    // Candidate positions and actions, with their voxels.
+    const OccupancyMap free = office.map.inflated(0.25);
+    std::vector<std::array<double, 2>> positions{{office.starts[static_cast<std::size_t>(start)].x, office.starts[static_cast<std::size_t>(start)].z}};
+    for (double z = p.lattice / 2; z < office.depth; z += p.lattice)
+        for (double x = p.lattice / 2; x < office.width; x += p.lattice)
+            if (!free.at(free.col(x), free.row(z))) positions.push_back({x, z});
+    std::vector<Action> actions;
+    const int reach = static_cast<int>(std::ceil(p.range_max / p.voxel));
+    for (std::size_t pos = 0; pos < positions.size(); ++pos)
+        for (int yaw = 0; yaw < 360; yaw += 30)
+            for (double tilt : {-20.0, 0.0, 20.0}) {
+                Action a{pos, static_cast<double>(yaw), tilt, {}};
+                const Frame frame(robot_camera({positions[pos][0], positions[pos][1], 0.0}, a.yaw, tilt, p.width, p.height));
+                const int ci = static_cast<int>(positions[pos][0] / p.voxel), ck = static_cast<int>(positions[pos][1] / p.voxel);
+                for (int k = std::max(0, ck - reach); k <= std::min(grid.nz - 1, ck + reach); ++k)
+                    for (int i = std::max(0, ci - reach); i <= std::min(grid.nx - 1, ci + reach); ++i) {
+                        bool column_clear = false, column_checked = false;
+                        for (int j = 0; j < grid.ny; ++j) {
+                            const Vec3 c = grid.centre(i, j, k);
+                            const double r = std::sqrt(dot(sub(c, frame.origin), sub(c, frame.origin)));
+                            if (r < p.range_min || r > p.range_max || !frame.sees(c)) continue;
+                            if (!column_checked) {
+                                column_clear = clear_of_walls(office.walls, frame.origin[0], frame.origin[2], c[0], c[2]);
+                                column_checked = true;
+                            }
+                            if (column_clear) a.voxels.push_back(static_cast<std::uint32_t>(grid.index(i, j, k)));
+                        }
+                    }
+                actions.push_back(std::move(a));
+            }
+
+    const LabelledImage reference = target_reference(office, p.target);
+    cv::Mat reference_mask = reference.labels == info.label;
+
+    SearchResult out;
+    double x = positions[0][0], z = positions[0][1], yaw = office.starts[static_cast<std::size_t>(start)].yaw_deg;
+    out.path.push_back({x, z});
+    std::vector<std::uint32_t> stamp(grid.size(), 0);
+    std::vector<std::uint8_t> biased(grid.size(), 0);
+    // An action is taken once: what it would see again is what it saw, plus
+    // what furniture hid from it, which looking again will not show.
+    std::vector<std::uint8_t> taken(actions.size(), 0);
+    std::uint32_t look_id = 0;
+    while (out.time < p.time_cap) {
+        // Greedy choice: P(view) / cost over the reachable actions.
+        const DistanceField field = distances(free, x, z);
+        std::size_t best = actions.size();
+        double best_score = -1, best_travel = 0, best_p = 0;
+        for (std::size_t a = 0; a < actions.size(); ++a) {
+            if (taken[a]) continue;
+            const auto& pos = positions[actions[a].position];
+            const double travel =
+                field.dist[static_cast<std::size_t>(free.row(pos[1])) * static_cast<std::size_t>(free.nx) + static_cast<std::size_t>(free.col(pos[0]))];
+            if (!std::isfinite(travel)) continue;
+            double pv = 0;
+            for (std::uint32_t v : actions[a].voxels) pv += prob[v];
+            double turn = std::fmod(std::abs(actions[a].yaw - yaw), 360.0);
+            turn = std::min(turn, 360.0 - turn);
+            const double cost = travel / p.speed + turn * p.pan_rate + p.look_time;
+            if (pv / cost > best_score) best_score = pv / cost, best = a, best_travel = travel, best_p = pv;
+        }
+        if (best == actions.size()) break;  // nowhere left to go
+        const Action& act = actions[best];
+        taken[best] = 1;
+        const auto& goal = positions[act.position];
+        // Move along the path, turn, look.
+        if (best_travel > 0) {
+            std::vector<std::array<double, 2>> leg;
+            for (std::int64_t at = static_cast<std::int64_t>(static_cast<std::size_t>(free.row(goal[1])) * static_cast<std::size_t>(free.nx) +
+                                                                static_cast<std::size_t>(free.col(goal[0])));
+                 at >= 0; at = field.from[static_cast<std::size_t>(at)]) {
+                const auto u = static_cast<std::size_t>(at);
+                leg.push_back({free.x_of(static_cast<int>(u % static_cast<std::size_t>(free.nx))), free.z_of(static_cast<int>(u / static_cast<std::size_t>(free.nx)))});
+            }
+            std::reverse(leg.begin(), leg.end());
+            out.path.insert(out.path.end(), leg.begin() + 1, leg.end());
+        }
+        double turn = std::fmod(std::abs(act.yaw - yaw), 360.0);
+        turn = std::min(turn, 360.0 - turn);
+        out.time += best_travel / p.speed + turn * p.pan_rate + p.look_time;
+        out.path_length += best_travel;
+        x = goal[0], z = goal[1], yaw = act.yaw;
+
+        render::Scene scene = office.scene;
+        scene.camera = robot_camera({x, z, 0.0}, yaw, act.tilt, p.width, p.height);
+        render::RenderOptions ro;
+        ro.depth = true;
+        const render::Rendered r = render::render_scene(scene, ro);
+        cv::Mat bp;
+        if (p.space) bp = backproject_map(r.image.rgb, reference.rgb, reference_mask, *p.space, p.normalised, BlackConvention::Grey, p.bins);
+        Look look{{x, z, yaw}, act.tilt, out.time, best_p, 0, 0};
+        const auto threshold = static_cast<int>(std::ceil(p.theta * 255.0 - 1e-9));
+        for (int py = 0; py < p.height; ++py)
+            for (int px = 0; px < p.width; ++px) {
+                const float d = r.depth.at<float>(py, px);
+                if (r.image.labels.at<std::uint8_t>(py, px) != info.label || d < p.range_min || d > p.range_max) continue;
+                ++look.target_pixels;
+                if (!p.space || bp.at<std::uint8_t>(py, px) >= threshold) ++look.recognised_pixels;
+            }
+        ++out.looks;
+        out.trace.push_back(look);
+        if (look.target_pixels >= p.min_pixels && look.recognised_pixels >= p.recognise_share * look.target_pixels) {
+            out.found = true;
+            break;
+        }
+        // Bayes on the voxels the look saw, then the colour bias.
+        const Frame frame(scene.camera);
+        ++look_id;
+        for (int py = 0; py < p.height; ++py)
+            for (int px = 0; px < p.width; ++px) {
+                const Vec3 dir = frame.pixel_ray(px, py);
+                const float d = r.depth.at<float>(py, px);
+                const double until = std::min(d > 0 ? static_cast<double>(d) : p.range_max, p.range_max);
+                for (double t = p.range_min; t < until; t += p.voxel * 0.5) {
+                    const std::int64_t v = grid.at(add(frame.origin, mul(dir, t)));
+                    if (v < 0 || stamp[static_cast<std::size_t>(v)] == look_id) continue;
+                    stamp[static_cast<std::size_t>(v)] = look_id;
+                    prob[static_cast<std::size_t>(v)] *= 1.0 - p.detect_probability;
+                }
+            }
+        normalise();
+        if (p.space) {
+            for (int py = 0; py < p.height; ++py)
+                for (int px = 0; px < p.width; ++px) {
+                    const float d = r.depth.at<float>(py, px);
+                    // Within range the look has examined the surface already
+                    // (a target there would have been recognised): the cue is
+                    // what it saw too far away to recognise.
+                    if (d <= p.range_max || d > kBiasRange) continue;
+                    const std::int64_t v = grid.at(add(frame.origin, mul(frame.pixel_ray(px, py), static_cast<double>(d) - 1e-3)));
+                    // Once a voxel: a surface seen again adds no evidence (else
+                    // a colourful corner would hold the robot's gaze forever).
+                    if (v < 0 || biased[static_cast<std::size_t>(v)]) continue;
+                    const double b = bp.at<std::uint8_t>(py, px) / 255.0;
+                    if (b <= 0) continue;
+                    biased[static_cast<std::size_t>(v)] = 1;
+                    prob[static_cast<std::size_t>(v)] += p.bias * b;
+                }
+            normalise();
+        }
+    }
+    out.grid_nx = grid.nx;
+    out.grid_nz = grid.nz;
+    out.floor_probability.assign(static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.nz), 0.0);
+    for (int k = 0; k < grid.nz; ++k)
+        for (int i = 0; i < grid.nx; ++i)
+            for (int j = 0; j < grid.ny; ++j)
+                out.floor_probability[static_cast<std::size_t>(k) * static_cast<std::size_t>(grid.nx) + static_cast<std::size_t>(i)] += prob[grid.index(i, j, k)];
+    return out;
+}
+
+TrialRecord record_of(const SearchResult& r, int target, int configuration, int start, const SearchParams& p) {
+    TrialRecord t;
+    t.target = target;
+    t.configuration = configuration;
+    t.start = start;
+    t.space = p.space;
+    t.normalised = p.normalised && p.space.has_value();
+    t.found = r.found;
+    t.time = r.time;
+    t.path_length = r.path_length;
+    t.looks = r.looks;
+    for (std::size_t i = 0; i < r.trace.size(); ++i)
+        if (r.trace[i].target_pixels > 0) {
+            t.first_in_view = static_cast<int>(i) + 1;
+            break;
+        }
+    return t;
+}
+
+namespace {
+constexpr const char* kWhat = "search trial";
+constexpr std::uint32_t kMagic = 0x54525343;  // "CSRT"
+constexpr std::uint32_t kFormat = 1;
+}  // namespace
+
+std::vector<std::uint8_t> encode_trial(const TrialRecord& t) {
+    std::vector<std::uint8_t> out;
+    detail::put_header(out, kMagic, kFormat);
+    for (int v : {t.target, t.configuration, t.start, t.space ? static_cast<int>(*t.space) : -1, int{t.normalised}, int{t.found}, t.looks,
+                  t.first_in_view})
+        detail::put_raw(out, static_cast<std::int32_t>(v));
+    detail::put_raw(out, t.time);
+    detail::put_raw(out, t.path_length);
+    return out;
+}
+
+TrialRecord decode_trial(std::span<const std::uint8_t> b) {
+    std::size_t at = 0;
+    detail::expect_header(b, at, kWhat, kMagic, kFormat);
+    TrialRecord t;
+    t.target = detail::get_raw<std::int32_t>(b, at, kWhat);
+    t.configuration = detail::get_raw<std::int32_t>(b, at, kWhat);
+    t.start = detail::get_raw<std::int32_t>(b, at, kWhat);
+    const auto space = detail::get_raw<std::int32_t>(b, at, kWhat);
+    if (space >= static_cast<std::int32_t>(kSpaceCount) || space < -1) throw std::runtime_error("search trial: unknown space");
+    if (space >= 0) t.space = static_cast<Space>(space);
+    t.normalised = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
+    t.found = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
+    t.looks = detail::get_raw<std::int32_t>(b, at, kWhat);
+    t.first_in_view = detail::get_raw<std::int32_t>(b, at, kWhat);
+    t.time = detail::get_raw<double>(b, at, kWhat);
+    t.path_length = detail::get_raw<double>(b, at, kWhat);
+    if (t.target < 0 || t.target >= kTargets || at != b.size()) throw std::runtime_error("search trial: malformed record");
+    return t;
+}
+
+}  // namespace chromasweep::search
