@@ -120,7 +120,7 @@ int run_search_trial(const SearchArgs& a, std::ostream& out) {
                 out << "  first in view at look " << (&look - r.trace.data()) + 1 << " (" << look.time << " s): " << look.target_pixels
                     << " target pixels in range, " << look.recognised_pixels << " recognised\n";
         }
-    out << "  in view in " << in_view << " of " << r.looks << " looks\n";
+    out << "  in view in " << in_view << " of " << r.looks << " looks; the colour bias raised " << r.biased_voxels << " voxels\n";
     if (!a.png.empty()) {
         if (!cv::imwrite(a.png, draw_trial(o, r, static_cast<std::size_t>(p.target)))) throw std::runtime_error("--png " + a.png + ": cannot write");
         out << "trial -> " << a.png << '\n';

@@ -269,7 +269,7 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
             }
         ++out.looks;
         out.trace.push_back(look);
-        if (look.target_pixels >= p.min_pixels && look.recognised_pixels >= p.recognise_share * look.target_pixels) {
+        if (look.target_pixels >= p.min_pixels && (!p.recognise_in_space || look.recognised_pixels >= p.recognise_share * look.target_pixels)) {
             out.found = true;
             break;
         }
@@ -304,6 +304,7 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
                     const double b = bp.at<std::uint8_t>(py, px) / 255.0;
                     if (b <= 0) continue;
                     biased[static_cast<std::size_t>(v)] = 1;
+                    ++out.biased_voxels;
                     prob[static_cast<std::size_t>(v)] += p.bias * b;
                 }
             normalise();

@@ -16,10 +16,11 @@
 //   greedy     the action of largest P(view) / cost;
 //   a look     renders the robot's camera (width x height, with depth); the
 //              target is found when at least min_pixels of its own pixels lie
-//              between range_min and range_max and at least recognise_share
-//              of those are recognised: their backprojection in the chosen
-//              space is >= theta (the no-colour baseline recognises every
-//              visible target pixel);
+//              between range_min and range_max (the detector is the same for
+//              every space, so spaces differ in guidance alone); with
+//              recognise_in_space, at least recognise_share of those must
+//              also be recognised: their backprojection in the chosen space
+//              >= theta (the no-colour baseline recognises every pixel);
 //   update     after a look that did not find it, Bayes: every voxel a pixel
 //              ray crossed within range (before its hit) is seen, and
 //              p(c) <- p(c) (1 - detect_probability) for seen voxels, then
@@ -56,6 +57,10 @@ struct SearchParams {
     double bias = 0.005;
     double theta = 0.1;
     int min_pixels = 8;
+    // false: a target seen (min_pixels in range) is found, in every space:
+    // the spaces differ only in how they guide the search; true: it must
+    // also be recognised in the space (recognise_share of its pixels).
+    bool recognise_in_space = false;
     double recognise_share = 0.5;
     double speed = 0.35;             // m/s (Pioneer 3 in the authors' planner)
     double pan_rate = 0.027;         // s a degree
@@ -76,6 +81,7 @@ struct SearchResult {
     double time = 0;          // s: travel + turning + looks
     double path_length = 0;   // m
     int looks = 0;
+    int biased_voxels = 0;    // voxels the colour bias raised
     std::vector<Look> trace;
     std::vector<std::array<double, 2>> path;  // every point the robot passed, (x, z)
     // The final probability grid, summed over height: nz rows of nx, for pictures.
