@@ -4,20 +4,15 @@
 #include <cmath>
 
 #include "stages/colour/groups.hpp"
+#include "stages/detail/random.hpp"
 
 namespace chromasweep {
 namespace {
 
-// splitmix64 and Box-Muller: specified bit for bit, unlike std::normal_distribution.
+// SplitMix64 and Box-Muller: specified bit for bit, unlike std::normal_distribution.
 struct Rng {
-    std::uint64_t s;
-    std::uint64_t next() {
-        std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
+    detail::SplitMix64 g;
+    double uniform() { return (static_cast<double>(g.next() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1): log-safe
     double gaussian() { return std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * 3.14159265358979323846 * uniform()); }
 };
 
@@ -27,7 +22,7 @@ LabelledImage make_swatches(const SwatchesParams& p) {
     LabelledImage img;
     img.rgb.create(p.height, p.width, CV_8UC3);
     img.labels.create(p.height, p.width, CV_8UC1);
-    Rng rng{p.seed};
+    Rng rng{{p.seed}};
     const int cols = 4, rows = 3;
     const int cw = p.width / cols, ch = p.height / rows;
     const int margin_x = std::max(1, cw / 8), margin_y = std::max(1, ch / 8);

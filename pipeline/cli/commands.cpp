@@ -412,9 +412,7 @@ int cmd_render(const RenderArgs& a, const StudyArgs& study) {
     if (a.out.empty() && a.save_scene.empty()) throw std::runtime_error("render needs --out IMAGE (or --save-scene FILE alone)");
     const render::Scene scene = study.shape.empty() ? load_scene(a.scene) : study_from_args(study);
     if (!a.save_scene.empty()) {
-        std::ofstream f(a.save_scene);
-        f << scene_to_json(scene).dump(2) << '\n';
-        if (!f.flush()) throw std::runtime_error("cannot write '" + a.save_scene + "'");
+        save_scene(scene, a.save_scene);
         std::cout << "scene -> " << a.save_scene << '\n';
         if (a.out.empty()) return 0;
     }

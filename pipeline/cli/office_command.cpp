@@ -149,9 +149,7 @@ int run_office(const OfficeArgs& a, std::ostream& out) {
     }
     if (a.view >= 0) o.scene.camera = search::robot_camera(o.starts[static_cast<std::size_t>(a.view)], a.pan, a.tilt, a.width, a.height);
     if (!a.save_scene.empty()) {
-        std::ofstream f(a.save_scene);
-        f << scene_to_json(o.scene).dump(2) << '\n';
-        if (!f.flush()) throw std::runtime_error("--save-scene " + a.save_scene + ": cannot write");
+        save_scene(o.scene, a.save_scene);
         out << "scene -> " << a.save_scene << '\n';
     }
     if (!a.out.empty()) {

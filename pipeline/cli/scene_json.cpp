@@ -197,4 +197,10 @@ render::Scene load_scene(const std::string& path) {
     return parse_scene(j, path);
 }
 
+void save_scene(const render::Scene& s, const std::string& path) {
+    std::ofstream f(path);
+    f << scene_to_json(s).dump(2) << '\n';
+    if (!f.flush()) throw std::runtime_error("cannot write '" + path + "'");
+}
+
 }  // namespace chromasweep::cli

@@ -23,4 +23,8 @@ render::Scene load_scene(const std::string& path);
 // another renderer (scripts/scene_to_pov.py).
 nlohmann::json scene_to_json(const render::Scene& s);
 
+// Writes scene_to_json(s) to a file; throws std::runtime_error naming it
+// when it cannot be written.
+void save_scene(const render::Scene& s, const std::string& path);
+
 }  // namespace chromasweep::cli
