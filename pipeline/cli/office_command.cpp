@@ -22,7 +22,7 @@ namespace {
 cv::Mat draw_map(const search::Office& o) {
     constexpr int kScale = 4;
     const search::OccupancyMap& m = o.map;
-    const search::OccupancyMap inflated = m.inflated(0.25);
+    const search::OccupancyMap inflated = m.inflated(search::kRobotRadius);
     cv::Mat img(m.nz * kScale, m.nx * kScale, CV_8UC3);
     for (int k = 0; k < m.nz; ++k)
         for (int i = 0; i < m.nx; ++i) {

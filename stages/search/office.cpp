@@ -114,7 +114,7 @@ OccupancyMap OccupancyMap::inflated(double radius) const {
             for (int dk = -r; dk <= r; ++dk)
                 for (int di = -r; di <= r; ++di)
                     if ((di * di + dk * dk) * cell * cell <= radius * radius + 1e-12 && inside(i + di, k + dk))
-                        out.blocked[static_cast<std::size_t>(k + dk) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i + di)] = 1;
+                        out.blocked[index(i + di, k + dk)] = 1;
         }
     return out;
 }
@@ -374,7 +374,7 @@ Office make_office(const OfficeParams& p) {
         for (const Rect& f : rects)
             for (int k = std::max(0, map.row(f.z0)); k <= std::min(map.nz - 1, map.row(f.z1)); ++k)
                 for (int i = std::max(0, map.col(f.x0)); i <= std::min(map.nx - 1, map.col(f.x1)); ++i)
-                    map.blocked[static_cast<std::size_t>(k) * static_cast<std::size_t>(map.nx) + static_cast<std::size_t>(i)] = 1;
+                    map.blocked[map.index(i, k)] = 1;
     };
     rasterise(m, footprints);
     rasterise(office.walls, wall_footprints);
@@ -408,52 +408,52 @@ render::Camera robot_camera(const Pose& pose, double pan_deg, double tilt_deg, i
     return c;
 }
 
-std::optional<Path> plan_path(const OccupancyMap& map, double x0, double z0, double x1, double z1) {
-    const int si = map.col(x0), sk = map.row(z0), gi = map.col(x1), gk = map.row(z1);
-    if (map.at(si, sk) || map.at(gi, gk)) return std::nullopt;
-    const auto index = [&](int i, int k) { return static_cast<std::size_t>(k) * static_cast<std::size_t>(map.nx) + static_cast<std::size_t>(i); };
-    const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> g(map.blocked.size(), inf);
-    std::vector<std::int64_t> from(map.blocked.size(), -1);
+DistanceField distance_field(const OccupancyMap& m, double x, double z) {
+    DistanceField f;
+    f.dist.assign(m.blocked.size(), std::numeric_limits<double>::infinity());
+    f.from.assign(m.blocked.size(), -1);
+    const int si = m.col(x), sk = m.row(z);
+    if (m.at(si, sk)) return f;
     using Item = std::pair<double, std::size_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-    auto h = [&](int i, int k) {  // octile distance, admissible on this grid
-        const double dx = std::abs(i - gi), dz = std::abs(k - gk);
-        return (std::max(dx, dz) + (std::sqrt(2.0) - 1) * std::min(dx, dz)) * map.cell;
-    };
-    g[index(si, sk)] = 0;
-    open.push({h(si, sk), index(si, sk)});
+    f.dist[m.index(si, sk)] = 0;
+    open.push({0, m.index(si, sk)});
     while (!open.empty()) {
-        const auto [f, at] = open.top();
+        const auto [d, at] = open.top();
         open.pop();
-        const int i = static_cast<int>(at % static_cast<std::size_t>(map.nx)), k = static_cast<int>(at / static_cast<std::size_t>(map.nx));
-        if (f > g[at] + h(i, k) + 1e-12) continue;  // a stale entry
-        if (i == gi && k == gk) break;
+        if (d > f.dist[at]) continue;  // a stale entry
+        const int i = static_cast<int>(at % static_cast<std::size_t>(m.nx)), k = static_cast<int>(at / static_cast<std::size_t>(m.nx));
         for (int dk = -1; dk <= 1; ++dk)
             for (int di = -1; di <= 1; ++di) {
-                if (!di && !dk) continue;
-                const int ni = i + di, nk = k + dk;
-                if (map.at(ni, nk)) continue;
-                if (di && dk && (map.at(i + di, k) || map.at(i, k + dk))) continue;  // no corner cutting
-                const double step = (di && dk ? std::sqrt(2.0) : 1.0) * map.cell;
-                const std::size_t n = index(ni, nk);
-                if (g[at] + step < g[n]) {
-                    g[n] = g[at] + step;
-                    from[n] = static_cast<std::int64_t>(at);
-                    open.push({g[n] + h(ni, nk), n});
+                if ((!di && !dk) || m.at(i + di, k + dk)) continue;
+                if (di && dk && (m.at(i + di, k) || m.at(i, k + dk))) continue;  // no corner cutting
+                const double nd = d + (di && dk ? std::sqrt(2.0) : 1.0) * m.cell;
+                const std::size_t n = m.index(i + di, k + dk);
+                if (nd < f.dist[n]) {
+                    f.dist[n] = nd;
+                    f.from[n] = static_cast<std::int64_t>(at);
+                    open.push({nd, n});
                 }
             }
     }
-    const std::size_t goal = index(gi, gk);
-    if (g[goal] == inf) return std::nullopt;
+    return f;
+}
+
+std::optional<Path> path_to(const OccupancyMap& m, const DistanceField& field, double x, double z) {
+    const int gi = m.col(x), gk = m.row(z);
+    if (!m.inside(gi, gk) || !std::isfinite(field.dist[m.index(gi, gk)])) return std::nullopt;
     Path path;
-    path.length = g[goal];
-    for (std::int64_t at = static_cast<std::int64_t>(goal); at >= 0; at = from[static_cast<std::size_t>(at)]) {
+    path.length = field.dist[m.index(gi, gk)];
+    for (std::int64_t at = static_cast<std::int64_t>(m.index(gi, gk)); at >= 0; at = field.from[static_cast<std::size_t>(at)]) {
         const auto u = static_cast<std::size_t>(at);
-        path.points.push_back({map.x_of(static_cast<int>(u % static_cast<std::size_t>(map.nx))), map.z_of(static_cast<int>(u / static_cast<std::size_t>(map.nx)))});
+        path.points.push_back({m.x_of(static_cast<int>(u % static_cast<std::size_t>(m.nx))), m.z_of(static_cast<int>(u / static_cast<std::size_t>(m.nx)))});
     }
     std::reverse(path.points.begin(), path.points.end());
     return path;
+}
+
+std::optional<Path> plan_path(const OccupancyMap& map, double x0, double z0, double x1, double z1) {
+    return path_to(map, distance_field(map, x0, z0), x1, z1);
 }
 
 }  // namespace chromasweep::search

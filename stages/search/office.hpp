@@ -34,6 +34,7 @@ namespace chromasweep::search {
 
 inline constexpr int kTargets = 6;
 inline constexpr int kStarts = 4;
+inline constexpr double kRobotRadius = 0.25;  // m: how far from obstacles the robot's centre must stay
 
 struct TargetInfo {
     const char* name;     // "blue cup", ...
@@ -56,7 +57,8 @@ struct OccupancyMap {
     std::vector<std::uint8_t> blocked;  // nz rows of nx
 
     bool inside(int i, int k) const { return i >= 0 && k >= 0 && i < nx && k < nz; }
-    bool at(int i, int k) const { return !inside(i, k) || blocked[static_cast<std::size_t>(k) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i)] != 0; }
+    std::size_t index(int i, int k) const { return static_cast<std::size_t>(k) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i); }
+    bool at(int i, int k) const { return !inside(i, k) || blocked[index(i, k)] != 0; }
     int col(double x) const;
     int row(double z) const;
     double x_of(int i) const { return x0 + (i + 0.5) * cell; }
@@ -72,7 +74,7 @@ struct OfficeParams {
     int distractors = 120;
     double near_share = 0.3; // share of distractors in colours near a target's
     double map_cell = 0.1;
-    double robot_radius = 0.25;  // for the start poses' clearance
+    double robot_radius = kRobotRadius;  // for the start poses' clearance
 };
 
 struct Office {
@@ -96,14 +98,28 @@ Office make_office(const OfficeParams& p);
 inline constexpr double kCameraHeight = 1.1;
 render::Camera robot_camera(const Pose& pose, double pan_deg, double tilt_deg, int width, int height);
 
-// A* on the inflated map between two points (8-connected, diagonal steps
-// only where both side cells are free): the path's points (cell centres,
-// from the start's cell to the goal's) and its length in metres; nullopt
-// when either end is blocked or there is no way.
+// Shortest paths on a map (8-connected, diagonal steps only where both side
+// cells are free), by Dijkstra from one point: every cell's path length in
+// metres (infinite where unreachable, or everywhere when the point is
+// blocked) and its predecessor.
+struct DistanceField {
+    std::vector<double> dist;
+    std::vector<std::int64_t> from;
+};
+DistanceField distance_field(const OccupancyMap& map, double x, double z);
+
+// A path: its points (cell centres, from the start's cell to the goal's)
+// and its length in metres.
 struct Path {
     std::vector<std::array<double, 2>> points;  // (x, z)
     double length = 0;
 };
+
+// The path from the field's origin to (x, z); nullopt where unreachable.
+std::optional<Path> path_to(const OccupancyMap& map, const DistanceField& field, double x, double z);
+
+// The shortest path between two points; nullopt when either end is blocked
+// or there is no way.
 std::optional<Path> plan_path(const OccupancyMap& map, double x0, double z0, double x1, double z1);
 
 }  // namespace chromasweep::search

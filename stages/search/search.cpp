@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <queue>
 #include <stdexcept>
 #include <string>
 
@@ -74,43 +72,10 @@ bool clear_of_walls(const OccupancyMap& walls, double ax, double az, double bx, 
     return true;
 }
 
-// Path lengths from one cell to every cell of the map (8-connected, no
-// corner cutting, as plan_path), and each cell's predecessor.
-struct DistanceField {
-    std::vector<double> dist;
-    std::vector<std::int64_t> from;
-};
-
-DistanceField distances(const OccupancyMap& m, double x, double z) {
-    DistanceField f;
-    f.dist.assign(m.blocked.size(), std::numeric_limits<double>::infinity());
-    f.from.assign(m.blocked.size(), -1);
-    const int si = m.col(x), sk = m.row(z);
-    if (m.at(si, sk)) return f;
-    auto idx = [&](int i, int k) { return static_cast<std::size_t>(k) * static_cast<std::size_t>(m.nx) + static_cast<std::size_t>(i); };
-    using Item = std::pair<double, std::size_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-    f.dist[idx(si, sk)] = 0;
-    open.push({0, idx(si, sk)});
-    while (!open.empty()) {
-        const auto [d, at] = open.top();
-        open.pop();
-        if (d > f.dist[at]) continue;
-        const int i = static_cast<int>(at % static_cast<std::size_t>(m.nx)), k = static_cast<int>(at / static_cast<std::size_t>(m.nx));
-        for (int dk = -1; dk <= 1; ++dk)
-            for (int di = -1; di <= 1; ++di) {
-                if ((!di && !dk) || m.at(i + di, k + dk)) continue;
-                if (di && dk && (m.at(i + di, k) || m.at(i, k + dk))) continue;
-                const double nd = d + (di && dk ? std::sqrt(2.0) : 1.0) * m.cell;
-                const std::size_t n = idx(i + di, k + dk);
-                if (nd < f.dist[n]) {
-                    f.dist[n] = nd;
-                    f.from[n] = static_cast<std::int64_t>(at);
-                    open.push({nd, n});
-                }
-            }
-    }
-    return f;
+// Degrees to turn from one yaw to another, the short way round.
+double turn_between(double from, double to) {
+    const double t = std::fmod(std::abs(to - from), 360.0);
+    return std::min(t, 360.0 - t);
 }
 
 struct Action {
@@ -169,7 +134,7 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
     normalise();
 
     // Candidate positions and actions, with their voxels.
-    const OccupancyMap free = office.map.inflated(0.25);
+    const OccupancyMap free = office.map.inflated(kRobotRadius);
     std::vector<std::array<double, 2>> positions{{office.starts[static_cast<std::size_t>(start)].x, office.starts[static_cast<std::size_t>(start)].z}};
     for (double z = p.lattice / 2; z < office.depth; z += p.lattice)
         for (double x = p.lattice / 2; x < office.width; x += p.lattice)
@@ -213,20 +178,17 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
     std::uint32_t look_id = 0;
     while (out.time < p.time_cap) {
         // Greedy choice: P(view) / cost over the reachable actions.
-        const DistanceField field = distances(free, x, z);
+        const DistanceField field = distance_field(free, x, z);
         std::size_t best = actions.size();
         double best_score = -1, best_travel = 0, best_p = 0;
         for (std::size_t a = 0; a < actions.size(); ++a) {
             if (taken[a]) continue;
             const auto& pos = positions[actions[a].position];
-            const double travel =
-                field.dist[static_cast<std::size_t>(free.row(pos[1])) * static_cast<std::size_t>(free.nx) + static_cast<std::size_t>(free.col(pos[0]))];
+            const double travel = field.dist[free.index(free.col(pos[0]), free.row(pos[1]))];
             if (!std::isfinite(travel)) continue;
             double pv = 0;
             for (std::uint32_t v : actions[a].voxels) pv += prob[v];
-            double turn = std::fmod(std::abs(actions[a].yaw - yaw), 360.0);
-            turn = std::min(turn, 360.0 - turn);
-            const double cost = travel / p.speed + turn * p.pan_rate + p.look_time;
+            const double cost = travel / p.speed + turn_between(yaw, actions[a].yaw) * p.pan_rate + p.look_time;
             if (pv / cost > best_score) best_score = pv / cost, best = a, best_travel = travel, best_p = pv;
         }
         if (best == actions.size()) break;  // nowhere left to go
@@ -235,19 +197,10 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
         const auto& goal = positions[act.position];
         // Move along the path, turn, look.
         if (best_travel > 0) {
-            std::vector<std::array<double, 2>> leg;
-            for (std::int64_t at = static_cast<std::int64_t>(static_cast<std::size_t>(free.row(goal[1])) * static_cast<std::size_t>(free.nx) +
-                                                                static_cast<std::size_t>(free.col(goal[0])));
-                 at >= 0; at = field.from[static_cast<std::size_t>(at)]) {
-                const auto u = static_cast<std::size_t>(at);
-                leg.push_back({free.x_of(static_cast<int>(u % static_cast<std::size_t>(free.nx))), free.z_of(static_cast<int>(u / static_cast<std::size_t>(free.nx)))});
-            }
-            std::reverse(leg.begin(), leg.end());
+            const std::vector<std::array<double, 2>> leg = path_to(free, field, goal[0], goal[1])->points;
             out.path.insert(out.path.end(), leg.begin() + 1, leg.end());
         }
-        double turn = std::fmod(std::abs(act.yaw - yaw), 360.0);
-        turn = std::min(turn, 360.0 - turn);
-        out.time += best_travel / p.speed + turn * p.pan_rate + p.look_time;
+        out.time += best_travel / p.speed + turn_between(yaw, act.yaw) * p.pan_rate + p.look_time;
         out.path_length += best_travel;
         x = goal[0], z = goal[1], yaw = act.yaw;
 

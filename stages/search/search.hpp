@@ -11,7 +11,7 @@
 //              about the same coverage), tilts -20, 0, +20 degrees;
 //   P(view)    the probability in the voxels inside the camera's frustum,
 //              between range_min and range_max, and not behind a wall;
-//   cost       travel (A* path length / speed) + turning (pan_rate a degree)
+//   cost       travel (shortest path length / speed) + turning (pan_rate a degree)
 //              + look_time (processing, a fixed time a look);
 //   greedy     the action of largest P(view) / cost;
 //   a look     renders the robot's camera (width x height, with depth); the
