@@ -19,3 +19,6 @@ target_link_libraries(bench_silhouette PRIVATE chromasweep_stages nlohmann_json:
 
 add_executable(bench_cluster cluster/bench_cluster.cpp)
 target_link_libraries(bench_cluster PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)
+
+add_executable(bench_search search/bench_search.cpp)
+target_link_libraries(bench_search PRIVATE chromasweep_stages nlohmann_json::nlohmann_json chromasweep_warnings)

@@ -46,11 +46,12 @@ std::vector<ViewDef> search_views() {
          "CASE WHEN space = 'none' THEN 'no colour' ELSE space || CASE normalised WHEN 1 THEN '''' ELSE '' END END AS label, "
          "count(*) AS trials, sum(found) AS found, avg(time) AS mean_time, min(CASE WHEN found = 1 THEN time END) AS best_time, "
          "avg(path_length) AS mean_path, avg(looks) AS mean_looks, "
+         "CASE WHEN sum(cue) > 0 THEN sum(cue_on_target) / sum(cue) END AS cue_on_target, "
          "RANK() OVER (PARTITION BY experiment, node, target ORDER BY avg(time)) AS rank "
          "FROM search_trials_by_experiment GROUP BY experiment, node, target, space, normalised"},
         {"search_by_space",
          "SELECT experiment, node, space, normalised, label, count(*) AS targets, sum(trials) AS trials, sum(found) AS found, "
-         "avg(mean_time) AS mean_time, RANK() OVER (PARTITION BY experiment, node ORDER BY avg(mean_time)) AS rank "
+         "avg(mean_time) AS mean_time, avg(mean_looks) AS mean_looks, avg(cue_on_target) AS cue_on_target, RANK() OVER (PARTITION BY experiment, node ORDER BY avg(mean_time)) AS rank "
          "FROM search GROUP BY experiment, node, space, normalised"},
     };
 }

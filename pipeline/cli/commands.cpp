@@ -584,6 +584,8 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     trial->add_option("--width", sa.width, "Robot camera width")->check(CLI::Range(8, 4096))->capture_default_str();
     trial->add_option("--height", sa.height, "Robot camera height")->check(CLI::Range(8, 4096))->capture_default_str();
     trial->add_option("--time-cap", sa.time_cap, "Give up after this many seconds")->check(CLI::Range(1.0, 1e6))->capture_default_str();
+    trial->add_option("--bias", sa.bias, "Probability a voxel fully covered by the target's colour gains")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+    trial->add_option("--cue-range", sa.cue_range, "Surfaces up to this far (m) beyond recognition range are colour cues")->check(CLI::Range(3.0, 100.0))->capture_default_str();
     trial->add_option("--png", sa.png, "Draw the trial: floor plan, path, looks, final probability");
 
     ClusterArgs ca;

@@ -109,6 +109,8 @@ int run_search_trial(const SearchArgs& a, std::ostream& out) {
     p.width = a.width;
     p.height = a.height;
     p.time_cap = a.time_cap;
+    p.bias = a.bias;
+    p.cue_range = a.cue_range;
     const search::SearchResult r = search::run_search(o, a.start, p);
     out << std::fixed << std::setprecision(1) << search::target_infos()[static_cast<std::size_t>(p.target)].name << " from start " << a.start
         << " in " << a.space << ": " << (r.found ? "found" : "not found") << " after " << r.time << " s, " << r.looks << " looks, "
@@ -120,7 +122,10 @@ int run_search_trial(const SearchArgs& a, std::ostream& out) {
                 out << "  first in view at look " << (&look - r.trace.data()) + 1 << " (" << look.time << " s): " << look.target_pixels
                     << " target pixels in range, " << look.recognised_pixels << " recognised\n";
         }
-    out << "  in view in " << in_view << " of " << r.looks << " looks; the colour bias raised " << r.biased_voxels << " voxels\n";
+    double cue = 0, on_target = 0;
+    for (const auto& look : r.trace) cue += look.cue, on_target += look.cue_on_target;
+    out << "  in view in " << in_view << " of " << r.looks << " looks; colour cue " << std::setprecision(0) << cue << " ZED pixels ("
+        << std::setprecision(1) << (cue > 0 ? 100 * on_target / cue : 0.0) << " % on the target), " << r.biased_voxels << " voxels raised\n";
     if (!a.png.empty()) {
         if (!cv::imwrite(a.png, draw_trial(o, r, static_cast<std::size_t>(p.target)))) throw std::runtime_error("--png " + a.png + ": cannot write");
         out << "trial -> " << a.png << '\n';

@@ -7,6 +7,8 @@
 #include <ostream>
 #include <string>
 
+#include "stages/search/search.hpp"
+
 namespace chromasweep::cli {
 
 struct OfficeArgs {
@@ -31,8 +33,9 @@ struct SearchArgs {
     std::string target = "blue cup";
     std::string space = "C1C2C3";   // "none": the no-colour baseline; a trailing ' = normalised
     int bins = 64;
-    int width = 160, height = 128;
+    int width = search::SearchParams{}.width, height = search::SearchParams{}.height;
     double time_cap = 1200;
+    double bias = search::SearchParams{}.bias, cue_range = search::SearchParams{}.cue_range;
     std::string png;
 };
 

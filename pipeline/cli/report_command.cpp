@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <iomanip>
+#include <cmath>
 #include <map>
 #include <sstream>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "db/sqlite.hpp"
 #include "stages/colour/groups.hpp"
@@ -290,6 +293,35 @@ void discriminability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     }
 }
 
+// Every trial of a search node by its coordinates other than the space:
+// the trials two spaces ran alike, for paired comparisons.
+struct PairedTimes {
+    std::map<std::string, std::map<std::string, double>> times;  // trial -> label -> time
+    std::map<std::string, double> looks, cue_share;               // label -> mean looks, cue on the target / cue
+};
+
+PairedTimes paired_times(db::Database& d, const std::string& experiment, const std::string& node) {
+    PairedTimes p;
+    db::Statement st(d, "SELECT coords, CASE WHEN space = 'none' THEN 'no colour' ELSE space || CASE normalised WHEN 1 THEN '''' ELSE '' END END, "
+                        "time, looks, cue, cue_on_target FROM search_trials_by_experiment WHERE experiment=? AND node=?");
+    st.bind(1, experiment);
+    st.bind(2, node);
+    std::map<std::string, std::array<double, 4>> acc;  // label -> looks, trials, cue, cue on the target
+    while (st.step()) {
+        nlohmann::json coords = nlohmann::json::parse(st.column_text(0), nullptr, false);
+        if (coords.is_object()) coords.erase("space"), coords.erase("normalised");
+        const std::string label = st.column_text(1);
+        p.times[coords.dump()][label] = st.column_double(2);
+        auto& a = acc[label];
+        a[0] += st.column_double(3), a[1] += 1, a[2] += st.column_double(4), a[3] += st.column_double(5);
+    }
+    for (const auto& [label, a] : acc) {
+        p.looks[label] = a[0] / a[1];
+        if (a[2] > 0) p.cue_share[label] = a[3] / a[2];
+    }
+    return p;
+}
+
 // The study's Table 4: per target, the spaces ranked by mean search time
 // (best time beside it); then the average over targets and the gains.
 void search_report(db::Database& d, const ReportArgs& a, std::ostream& out) {
@@ -348,16 +380,49 @@ void search_report(db::Database& d, const ReportArgs& a, std::ostream& out) {
         std::vector<std::pair<double, std::string>> average;
         for (const auto& [label, acc] : by_space) average.emplace_back(acc.first / acc.second, label);
         std::sort(average.begin(), average.end());
-        out << "\nAverage over targets\n";
-        for (std::size_t i = 0; i < average.size(); ++i) out << "  " << (i + 1) << ". " << average[i].second << " " << fixed(average[i].first, 1) << " s\n";
-        if (average.size() > 1) {
-            const double best = average.front().first, worst = average.back().first;
-            out << "Best (" << average.front().second << ") against worst (" << average.back().second << "): " << fixed(100 * (worst - best) / worst, 1)
-                << " % less time";
-            const auto none = std::find_if(average.begin(), average.end(), [](const auto& x) { return x.second == "no colour"; });
-            if (none != average.end() && none != average.begin())
-                out << "; against no colour: " << fixed(100 * (none->first - best) / none->first, 1) << " % less time";
-            out << "\n";
+        const PairedTimes paired = paired_times(d, experiment, node);
+        out << "\nAverage over targets (looks a trial; share of the colour cue that fell on the target)\n";
+        for (std::size_t i = 0; i < average.size(); ++i) {
+            const auto& [mean, label] = average[i];
+            out << "  " << (i + 1) << ". " << std::left << std::setw(10) << label << std::right << " " << fixed(mean, 1) << " s";
+            if (const auto it = paired.looks.find(label); it != paired.looks.end()) out << ", " << fixed(it->second, 1) << " looks";
+            if (const auto it = paired.cue_share.find(label); it != paired.cue_share.end())
+                out << ", " << fixed(100 * it->second, 0) << " % of the cue on the target";
+            out << '\n';
+        }
+        // The gains: the best space against the worst space and against no colour.
+        std::vector<std::pair<double, std::string>> spaces;
+        for (const auto& x : average)
+            if (x.second != "no colour") spaces.push_back(x);
+        const auto none = std::find_if(average.begin(), average.end(), [](const auto& x) { return x.second == "no colour"; });
+        if (spaces.size() > 1)
+            out << "Best space (" << spaces.front().second << ") against the worst (" << spaces.back().second
+                << "): " << fixed(100 * (spaces.back().first - spaces.front().first) / spaces.back().first, 1) << " % less time\n";
+        if (!spaces.empty() && none != average.end())
+            out << "Best space (" << spaces.front().second << ") against no colour: "
+                << fixed(100 * (none->first - spaces.front().first) / none->first, 1) << " % less time\n";
+        // Paired differences: every trial is run in every space, so each
+        // space's time minus the best space's on the same trial, with a 95 %
+        // interval (normal approximation) of its mean.
+        if (spaces.size() > 1) {
+            const std::string& best = spaces.front().second;
+            out << "Paired with " << best << " on the same trials (mean extra time, 95 % interval; trials slower / faster)\n";
+            for (const auto& [mean, label] : average) {
+                if (label == best) continue;
+                double sum = 0, sq = 0;
+                int n = 0, slower = 0, faster = 0;
+                for (const auto& [trial, times] : paired.times) {
+                    const auto a = times.find(label), b = times.find(best);
+                    if (a == times.end() || b == times.end()) continue;
+                    const double diff = a->second - b->second;
+                    sum += diff, sq += diff * diff, ++n;
+                    slower += diff > 1e-9, faster += diff < -1e-9;
+                }
+                if (n < 2) continue;
+                const double m = sum / n, sd = std::sqrt(std::max(0.0, (sq - n * m * m) / (n - 1)));
+                out << "  " << std::left << std::setw(10) << label << std::right << " " << (m >= 0 ? "+" : "") << fixed(m, 1) << " s +- "
+                    << fixed(1.96 * sd / std::sqrt(n), 1) << " (" << n << " trials: " << slower << " slower, " << faster << " faster)\n";
+            }
         }
         out << '\n';
     }

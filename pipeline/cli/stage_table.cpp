@@ -379,7 +379,7 @@ struct SearchStageParams {
 StageDef search_stage() {
     StageDef d;
     d.name = "search";
-    d.version = "1";
+    d.version = "2";
     d.doc = "One trial of the colour-guided visual search: a robot in a seeded office looks for one target (docs/search.md)";
     std::vector<std::string> targets, spaces = space_names();
     for (const auto& t : search::target_infos()) targets.emplace_back(t.name);
@@ -392,8 +392,11 @@ StageDef search_stage() {
         {"space", ParamType::Choice, Json(), 0, 0, spaces, true, "colour space guiding and recognising; none: the no-colour baseline"},
         {"normalised", ParamType::Bool, false, 0, 0, {}, false, "pixel-wise normalised images (the primed spaces)"},
         {"bins", ParamType::Int, 64, 1, 256, {}, false, "template bins a channel"},
-        {"width", ParamType::Int, 160, 8, 4096, {}, false, "robot camera width"},
-        {"height", ParamType::Int, 128, 8, 4096, {}, false, "robot camera height"},
+        {"width", ParamType::Int, 320, 8, 4096, {}, false, "robot camera width"},
+        {"height", ParamType::Int, 256, 8, 4096, {}, false, "robot camera height"},
+        {"bias", ParamType::Double, 0.005, 0.0, 1.0, {}, false,
+         "colour cue: probability a ZED pixel (1280 x 1024) of full backprojection beyond recognition range adds to its voxel"},
+        {"cue_range", ParamType::Double, 12.0, 3.0, 100.0, {}, false, "colour cue: surfaces seen up to this far (m) count"},
         {"time_cap", ParamType::Double, 1200.0, 1.0, 1e6, {}, false, "give up after this many seconds"},
     };
     d.output = &trial_type();
@@ -413,6 +416,8 @@ StageDef search_stage() {
         p.search.width = j.at("width").get<int>();
         p.search.height = j.at("height").get<int>();
         p.search.time_cap = j.at("time_cap").get<double>();
+        p.search.bias = j.at("bias").get<double>();
+        p.search.cue_range = j.at("cue_range").get<double>();
         return p;
     };
     d.run = [](const std::any& a, std::span<const Value>, const pipeline::JobContext&) {
@@ -432,13 +437,16 @@ StageDef search_stage() {
          {"time", "REAL"},
          {"path_length", "REAL"},
          {"looks", "INTEGER"},
-         {"first_in_view", "INTEGER"}},
+         {"first_in_view", "INTEGER"},
+         {"cue", "REAL"},
+         {"cue_on_target", "REAL"}},
         [](const Value& v) {
             const auto& t = v.as<search::TrialRecord>();
             return std::vector<std::vector<pipeline::Cell>>{{std::string(search::target_infos()[static_cast<std::size_t>(t.target)].name),
                                                              t.space ? std::string(name(*t.space)) : std::string("none"), std::int64_t{t.normalised},
                                                              std::int64_t{t.configuration}, std::int64_t{t.start}, std::int64_t{t.found}, t.time,
-                                                             t.path_length, std::int64_t{t.looks}, std::int64_t{t.first_in_view}}};
+                                                             t.path_length, std::int64_t{t.looks}, std::int64_t{t.first_in_view}, t.cue,
+                                                             t.cue_on_target}};
         },
         db::search_views()};
     return d;

@@ -323,8 +323,9 @@ struct Renderer::Impl {
 Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {}
 Renderer::~Renderer() = default;
 
-Rendered Renderer::render(const RenderOptions& opt) const {
-    const Camera& cam = impl_->desc.camera;
+Rendered Renderer::render(const RenderOptions& opt) const { return render(impl_->desc.camera, opt); }
+
+Rendered Renderer::render(const Camera& cam, const RenderOptions& opt) const {
     const int w = cam.width, h = cam.height, n = std::max(1, opt.supersample);
     const Vec3 fwd = normalize(sub(cam.look_at, cam.position));
     const Vec3 right = normalize(cross(fwd, cam.up));

@@ -31,6 +31,9 @@ public:
     Renderer& operator=(const Renderer&) = delete;
 
     Rendered render(const RenderOptions& opt = {}) const;
+    // The same scene from another camera: one BVH serves many views (the
+    // visual search renders every look of a trial from one Renderer).
+    Rendered render(const Camera& camera, const RenderOptions& opt = {}) const;
 
 private:
     struct Impl;

@@ -14,7 +14,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kGridHeight = 2.0;   // the probability grid covers heights 0 to 2 m
-constexpr double kBiasRange = 6.0;    // pixels whose surface is nearer than this bias their voxel
+constexpr int kZedWidth = 1280, kZedHeight = 1024;  // the study's camera: the colour cue's unit pixel
 
 using render::Vec3;
 
@@ -110,9 +110,9 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
     if (start < 0 || start >= kStarts) throw std::invalid_argument("search: start must be 0.." + std::to_string(kStarts - 1));
     if (!(p.voxel > 0) || !(p.lattice > 0) || !(p.speed > 0) || !(p.look_time > 0) || !(p.range_max > p.range_min) || p.min_pixels < 1 ||
         !(p.detect_probability >= 0 && p.detect_probability < 1) || p.width < 8 || p.height < 8 ||
-        !(p.recognise_share > 0 && p.recognise_share <= 1))
+        !(p.recognise_share > 0 && p.recognise_share <= 1) || !(p.bias >= 0) || !(p.cue_range >= p.range_max))
         throw std::invalid_argument("search: voxel, lattice, speed, look_time > 0; range_max > range_min; min_pixels >= 1; "
-                                    "detect_probability in [0, 1); recognise_share in (0, 1]; width, height >= 8");
+                                    "detect_probability in [0, 1); recognise_share in (0, 1]; bias >= 0; cue_range >= range_max; width, height >= 8");
     const TargetInfo& info = target_infos()[static_cast<std::size_t>(p.target)];
     const Grid grid{p.voxel, static_cast<int>(std::ceil(office.width / p.voxel)), static_cast<int>(std::ceil(kGridHeight / p.voxel)),
                     static_cast<int>(std::ceil(office.depth / p.voxel))};
@@ -167,11 +167,13 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
     const LabelledImage reference = target_reference(office, p.target);
     cv::Mat reference_mask = reference.labels == info.label;
 
+    const render::Renderer renderer(office.scene);
     SearchResult out;
     double x = positions[0][0], z = positions[0][1], yaw = office.starts[static_cast<std::size_t>(start)].yaw_deg;
     out.path.push_back({x, z});
     std::vector<std::uint32_t> stamp(grid.size(), 0);
-    std::vector<std::uint8_t> biased(grid.size(), 0);
+    std::vector<double> cover(grid.size(), 0.0), best_cover(grid.size(), 0.0);  // a voxel's colour cue: this look, best so far
+    std::vector<std::uint32_t> touched;
     // An action is taken once: what it would see again is what it saw, plus
     // what furniture hid from it, which looking again will not show.
     std::vector<std::uint8_t> taken(actions.size(), 0);
@@ -204,11 +206,10 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
         out.path_length += best_travel;
         x = goal[0], z = goal[1], yaw = act.yaw;
 
-        render::Scene scene = office.scene;
-        scene.camera = robot_camera({x, z, 0.0}, yaw, act.tilt, p.width, p.height);
+        const render::Camera camera = robot_camera({x, z, 0.0}, yaw, act.tilt, p.width, p.height);
         render::RenderOptions ro;
         ro.depth = true;
-        const render::Rendered r = render::render_scene(scene, ro);
+        const render::Rendered r = renderer.render(camera, ro);
         cv::Mat bp;
         if (p.space) bp = backproject_map(r.image.rgb, reference.rgb, reference_mask, *p.space, p.normalised, BlackConvention::Grey, p.bins);
         Look look{{x, z, yaw}, act.tilt, out.time, best_p, 0, 0};
@@ -226,8 +227,8 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
             out.found = true;
             break;
         }
-        // Bayes on the voxels the look saw, then the colour bias.
-        const Frame frame(scene.camera);
+        // Bayes on the voxels the look saw, then the colour cue.
+        const Frame frame(camera);
         ++look_id;
         for (int py = 0; py < p.height; ++py)
             for (int px = 0; px < p.width; ++px) {
@@ -243,24 +244,40 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
             }
         normalise();
         if (p.space) {
+            // The colour cue: surfaces seen beyond range_max (too far to
+            // recognise; nearer ones the look has examined) raise their
+            // voxel by bias x backprojection for every pixel on them, as the
+            // authors' p <- p + 0.005 bp, a pixel counted as the number of
+            // ZED pixels (1280 x 1024 over the same field) it spans, so the
+            // weight of a sighting does not depend on our resolution. A
+            // voxel keeps its best sighting: seeing it again adds nothing
+            // new, looking at it from within range lowers it.
+            const double zed_pixels = static_cast<double>(kZedWidth) * kZedHeight / (static_cast<double>(p.width) * p.height);
             for (int py = 0; py < p.height; ++py)
                 for (int px = 0; px < p.width; ++px) {
                     const float d = r.depth.at<float>(py, px);
-                    // Within range the look has examined the surface already
-                    // (a target there would have been recognised): the cue is
-                    // what it saw too far away to recognise.
-                    if (d <= p.range_max || d > kBiasRange) continue;
+                    if (d <= p.range_max || d > p.cue_range) continue;
+                    const std::uint8_t b = bp.at<std::uint8_t>(py, px);
+                    if (b == 0) continue;
                     const std::int64_t v = grid.at(add(frame.origin, mul(frame.pixel_ray(px, py), static_cast<double>(d) - 1e-3)));
-                    // Once a voxel: a surface seen again adds no evidence (else
-                    // a colourful corner would hold the robot's gaze forever).
-                    if (v < 0 || biased[static_cast<std::size_t>(v)]) continue;
-                    const double b = bp.at<std::uint8_t>(py, px) / 255.0;
-                    if (b <= 0) continue;
-                    biased[static_cast<std::size_t>(v)] = 1;
-                    ++out.biased_voxels;
-                    prob[static_cast<std::size_t>(v)] += p.bias * b;
+                    if (v < 0) continue;
+                    const double w = b / 255.0 * zed_pixels;
+                    look.cue += w;
+                    if (r.image.labels.at<std::uint8_t>(py, px) == info.label) look.cue_on_target += w;
+                    if (cover[static_cast<std::size_t>(v)] == 0) touched.push_back(static_cast<std::uint32_t>(v));
+                    cover[static_cast<std::size_t>(v)] += w;
                 }
+            for (std::uint32_t v : touched) {
+                const double c = cover[v];
+                cover[v] = 0;
+                if (c <= best_cover[v]) continue;
+                if (best_cover[v] == 0) ++out.biased_voxels;
+                prob[v] += p.bias * (c - best_cover[v]);
+                best_cover[v] = c;
+            }
+            touched.clear();
             normalise();
+            out.trace.back() = look;
         }
     }
     out.grid_nx = grid.nx;
@@ -289,13 +306,14 @@ TrialRecord record_of(const SearchResult& r, int target, int configuration, int 
             t.first_in_view = static_cast<int>(i) + 1;
             break;
         }
+    for (const Look& l : r.trace) t.cue += l.cue, t.cue_on_target += l.cue_on_target;
     return t;
 }
 
 namespace {
 constexpr const char* kWhat = "search trial";
 constexpr std::uint32_t kMagic = 0x54525343;  // "CSRT"
-constexpr std::uint32_t kFormat = 1;
+constexpr std::uint32_t kFormat = 2;
 }  // namespace
 
 std::vector<std::uint8_t> encode_trial(const TrialRecord& t) {
@@ -306,6 +324,8 @@ std::vector<std::uint8_t> encode_trial(const TrialRecord& t) {
         detail::put_raw(out, static_cast<std::int32_t>(v));
     detail::put_raw(out, t.time);
     detail::put_raw(out, t.path_length);
+    detail::put_raw(out, t.cue);
+    detail::put_raw(out, t.cue_on_target);
     return out;
 }
 
@@ -325,6 +345,8 @@ TrialRecord decode_trial(std::span<const std::uint8_t> b) {
     t.first_in_view = detail::get_raw<std::int32_t>(b, at, kWhat);
     t.time = detail::get_raw<double>(b, at, kWhat);
     t.path_length = detail::get_raw<double>(b, at, kWhat);
+    t.cue = detail::get_raw<double>(b, at, kWhat);
+    t.cue_on_target = detail::get_raw<double>(b, at, kWhat);
     if (t.target < 0 || t.target >= kTargets || at != b.size()) throw std::runtime_error("search trial: malformed record");
     return t;
 }

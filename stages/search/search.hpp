@@ -49,12 +49,13 @@ struct SearchParams {
     std::optional<Space> space;      // colour guidance; nullopt: the no-colour baseline
     bool normalised = true;
     int bins = 64;
-    int width = 160, height = 128;   // the robot camera's resolution
+    int width = 320, height = 256;   // the robot camera's resolution (the ZED's / 4)
     double voxel = 0.2;
     double lattice = 1.0;
     double range_min = 0.5, range_max = 3.0;
     double detect_probability = 0.9;
-    double bias = 0.005;
+    double bias = 0.005;             // probability a ZED pixel (1280 x 1024) of full backprojection adds to its voxel
+    double cue_range = 12.0;         // m: surfaces seen between range_max and this are colour cues (12: the whole office)
     double theta = 0.1;
     int min_pixels = 8;
     // false: a target seen (min_pixels in range) is found, in every space:
@@ -74,6 +75,9 @@ struct Look {
     double time = 0;     // when the look ended, s
     double p_view = 0;   // P(view) when it was chosen
     int target_pixels = 0, recognised_pixels = 0;
+    // The colour cue this look gave (pixels beyond range_max weighted by
+    // their backprojection, in ZED pixels), and the part of it on the target.
+    double cue = 0, cue_on_target = 0;
 };
 
 struct SearchResult {
@@ -101,6 +105,7 @@ struct TrialRecord {
     double time = 0, path_length = 0;
     int looks = 0;
     int first_in_view = 0;  // the look that first had target pixels in range (0: none did)
+    double cue = 0, cue_on_target = 0;  // the colour cue over the trial (Look::cue), and on the target
 };
 TrialRecord record_of(const SearchResult& r, int target, int configuration, int start, const SearchParams& p);
 std::vector<std::uint8_t> encode_trial(const TrialRecord& t);

@@ -7,22 +7,23 @@
 namespace chromasweep::search {
 namespace {
 
-// A bare 4 x 4 m room, walls all round, the red can on the floor at
-// (2.8, 2.0) and the robot at (1.0, 2.0).
-Office bare_room() {
+// A bare room `width` x `depth` m, walls all round (in the map; the
+// renderer shows the floor and the can), the red can on the floor at
+// (can_x, can_z) and the robot at (1.0, depth / 2) heading `yaw`.
+Office room(double width, double depth, double can_x, double can_z, double yaw) {
     Office o;
-    o.width = 4;
-    o.depth = 4;
+    o.width = width;
+    o.depth = depth;
     render::Primitive floor;
     floor.shape = render::Shape::Plane;
-    floor.position = {2, 0, 2};
-    floor.size = {4, 0, 0};
+    floor.position = {width / 2, 0, depth / 2};
+    floor.size = {std::max(width, depth), 0, 0};
     floor.material.srgb = {128, 118, 104};
     o.scene.primitives.push_back(floor);
     render::Primitive can;
     can.shape = render::Shape::Cylinder;
     can.size = {0.1, 0.15, 0};
-    can.position = {2.8, 0.15, 2.0};
+    can.position = {can_x, 0.15, can_z};
     can.material.srgb = {254, 39, 18};
     can.label = target_infos()[4].label;
     o.target_primitive.fill(0);
@@ -31,20 +32,39 @@ Office bare_room() {
     o.scene.primitives.push_back(can);
     render::Light l;
     l.kind = render::LightKind::Point;
-    l.vector = {2, 2.4, 2};
+    l.vector = {width / 2, 2.4, depth / 2};
     l.intensity = 5;
     o.scene.lights.push_back(l);
     o.scene.ambient = 0.3;
     OccupancyMap m;
     m.cell = 0.1;
-    m.nx = m.nz = 40;
-    m.blocked.assign(1600, 0);
-    for (int i = 0; i < 40; ++i) m.blocked[static_cast<std::size_t>(i)] = m.blocked[39u * 40u + static_cast<std::size_t>(i)] =
-        m.blocked[static_cast<std::size_t>(i) * 40u] = m.blocked[static_cast<std::size_t>(i) * 40u + 39u] = 1;
+    m.nx = static_cast<int>(std::lround(width / m.cell));
+    m.nz = static_cast<int>(std::lround(depth / m.cell));
+    m.blocked.assign(static_cast<std::size_t>(m.nx) * static_cast<std::size_t>(m.nz), 0);
+    for (int k = 0; k < m.nz; ++k)
+        for (int i = 0; i < m.nx; ++i)
+            if (i == 0 || k == 0 || i == m.nx - 1 || k == m.nz - 1) m.blocked[m.index(i, k)] = 1;
     o.map = m;
     o.walls = m;
-    for (auto& s : o.starts) s = {1.0, 2.0, 270.0};  // facing away from the can
+    for (auto& s : o.starts) s = {1.0, depth / 2, yaw};
     return o;
+}
+
+// 4 x 4 m, the can at (2.8, 2.0), the robot facing away from it.
+Office bare_room() { return room(4, 4, 2.8, 2.0, 270.0); }
+
+// 8 x 8 m, the can 6.4 m ahead of the robot: beyond recognition range
+// (3 m), well within the colour cue's.
+Office long_room() { return room(8, 8, 7.4, 4.0, 90.0); }
+
+// A box on the floor in the given colour, labelled as background.
+void add_decoy(Office& o, render::Vec3 at, std::array<std::uint8_t, 3> srgb) {
+    render::Primitive b;
+    b.shape = render::Shape::Box;
+    b.size = {0.1, 0.15, 0.1};
+    b.position = at;
+    b.material.srgb = srgb;
+    o.scene.primitives.push_back(b);
 }
 
 SearchParams small(std::optional<Space> space) {
@@ -53,6 +73,14 @@ SearchParams small(std::optional<Space> space) {
     p.space = space;
     p.width = 96;
     p.height = 80;
+    return p;
+}
+
+// A camera sharp enough to see the can far away.
+SearchParams sharp(std::optional<Space> space) {
+    SearchParams p = small(space);
+    p.width = 192;
+    p.height = 160;
     return p;
 }
 
@@ -110,6 +138,74 @@ TEST(Search, LooksThatMissMoveProbabilityAwayFromWhatTheySaw) {
     EXPECT_LT(near, cells / (r.grid_nx * r.grid_nz));
 }
 
+TEST(Search, TheColourCueLeadsTheRobotToATargetSeenFarAway) {
+    // The first look (from the start, towards the can) sees it 7.4 m away:
+    // with colour, its voxel is raised and the robot goes straight there;
+    // without, it sweeps the room from the start outwards.
+    const Office o = long_room();
+    const SearchResult colour = run_search(o, 0, sharp(Space::C1C2C3)), none = run_search(o, 0, sharp(std::nullopt));
+    ASSERT_TRUE(colour.found);
+    ASSERT_TRUE(none.found);
+    EXPECT_GT(colour.trace.front().cue, 0);
+    EXPECT_EQ(colour.trace.front().cue_on_target, colour.trace.front().cue);  // nothing else is red
+    EXPECT_GT(colour.biased_voxels, 0);
+    EXPECT_LE(colour.looks, 3);
+    EXPECT_LT(colour.looks, none.looks);
+    EXPECT_LT(colour.time, 0.6 * none.time);
+    EXPECT_EQ(none.biased_voxels, 0);
+    for (const Look& l : none.trace) EXPECT_EQ(l.cue, 0);
+}
+
+TEST(Search, OnlyTheCueSetsSpacesApart) {
+    // With no surface eligible as a cue (cue_range = range_max), a colour
+    // space searches exactly like the no-colour baseline: the detector is
+    // the same for every space.
+    const Office o = long_room();
+    SearchParams c = small(Space::C1C2C3), n = small(std::nullopt);
+    c.cue_range = n.cue_range = c.range_max;
+    const SearchResult a = run_search(o, 0, c), b = run_search(o, 0, n);
+    EXPECT_EQ(a.looks, b.looks);
+    EXPECT_EQ(a.time, b.time);
+    EXPECT_EQ(a.path, b.path);
+    EXPECT_EQ(a.biased_voxels, 0);
+}
+
+TEST(Search, ACueIsWeighedInZedPixelsWhateverTheResolution) {
+    // The first look is the same action at any resolution (P(view) comes
+    // from the frustum, not the pixels) and sees the can, all of it in the
+    // template's colour (backprojection 1), 6.4 m away. Its cue, in ZED
+    // pixels, is then the can's apparent size at the study's resolution:
+    // its silhouette (0.2 x 0.3 m) over the distance squared, in ZED pixel
+    // solid angles (2 tan 55 deg / 1280)^2 shrunk by cos^3 of its angle
+    // below the camera's axis (centre 0.95 m below, 6.4 m ahead): 304.
+    // Each resolution samples the can's outline, so it lands within 20 %.
+    const Office o = long_room();
+    const double pixel = std::pow(2 * std::tan(55.0 * std::acos(-1.0) / 180.0) / 1280, 2);
+    const double off_axis = std::atan(0.95 / 6.4), expected = 0.2 * 0.3 / (6.4 * 6.4) / (pixel * std::pow(std::cos(off_axis), 3));
+    EXPECT_NEAR(expected, 304, 1);
+    SearchParams p = sharp(Space::C1C2C3);
+    double first_yaw = -1;
+    for (int scale : {1, 2, 4}) {
+        p.width = 192 * scale;
+        p.height = 160 * scale;
+        const Look l = run_search(o, 0, p).trace.front();
+        if (first_yaw < 0) first_yaw = l.pose.yaw_deg;
+        EXPECT_EQ(l.pose.yaw_deg, first_yaw) << p.width;
+        EXPECT_EQ(l.cue, l.cue_on_target) << p.width;
+        EXPECT_NEAR(l.cue / expected, 1.0, 0.2) << p.width << " x " << p.height;
+    }
+}
+
+TEST(Search, ADecoyOfTheTargetsColourTakesPartOfTheCueAnotherColourNone) {
+    Office same = long_room(), other = long_room();
+    add_decoy(same, {7.4, 0.15, 3.0}, {254, 39, 18});
+    add_decoy(other, {7.4, 0.15, 3.0}, {2, 71, 254});
+    const Look s = run_search(same, 0, sharp(Space::C1C2C3)).trace.front(), t = run_search(other, 0, sharp(Space::C1C2C3)).trace.front();
+    EXPECT_GT(s.cue, s.cue_on_target * 1.5);
+    EXPECT_EQ(t.cue, t.cue_on_target);
+    EXPECT_GT(t.cue, 0);
+}
+
 TEST(Search, RejectsBadParameters) {
     const Office o = bare_room();
     SearchParams p = small(std::nullopt);
@@ -121,6 +217,12 @@ TEST(Search, RejectsBadParameters) {
     EXPECT_THROW(run_search(o, 0, p), std::invalid_argument);
     p = small(std::nullopt);
     p.recognise_share = 0;
+    EXPECT_THROW(run_search(o, 0, p), std::invalid_argument);
+    p = small(std::nullopt);
+    p.cue_range = 2.0;  // nearer than range_max
+    EXPECT_THROW(run_search(o, 0, p), std::invalid_argument);
+    p = small(std::nullopt);
+    p.bias = -0.1;
     EXPECT_THROW(run_search(o, 0, p), std::invalid_argument);
 }
 
