@@ -36,8 +36,11 @@ def main():
     print("| step | time |")
     print("|---|---:|")
     print(f"| make_office (office, map, scene) | {costs['office_ms']:.1f} ms |")
-    print(f"| the office's Embree scene (BVH build) | {costs['bvh_ms']:.1f} ms |")
-    print(f"| one look's render (shadows, depth) | {costs['look_ms']:.2f} ms |")
+    print(f"| the office's Embree scene (BVH build), Medium quality as a trial builds it | {costs['bvh_ms']:.1f} ms |")
+    print(f"| the same at High quality (the renderer's default) | {costs['bvh_high_ms']:.1f} ms "
+          f"(**{costs['bvh_high_ms'] / costs['bvh_ms']:.1f}×**) |")
+    print(f"| one look's render (shadows, depth) on the Medium scene | {costs['look_ms']:.2f} ms |")
+    print(f"| the same on the High scene | {costs['look_high_ms']:.2f} ms |")
     print(f"| the same with its own scene build (every look before a trial kept one Renderer) | {costs['look_with_build_ms']:.1f} ms "
           f"(**{costs['look_with_build_ms'] / costs['look_ms']:.1f}×**) |")
     print()

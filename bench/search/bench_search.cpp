@@ -3,9 +3,11 @@
 // Usage: bench_search [--reps N] [--seed S] [--configuration C]
 // In one process, on one thread, best of N after a warm-up:
 //   office     make_office: the seeded office, its map and scene;
-//   bvh        building the office's Embree scene (a Renderer);
+//   bvh        building the office's Embree scene (a Renderer), at the
+//              search's Medium quality and at the default High;
 //   look       one robot-camera render (320 x 256, shadows, depth) on a
-//              built scene, and the same with its own scene build, as
+//              built scene (Medium, and High), and the same with its own
+//              scene build (High), as
 //              every look did before a trial kept one Renderer: their
 //              ratio is what that saves a look;
 //   trial      every target from start 0 in C1C2C3 and with no colour:
@@ -65,18 +67,21 @@ int main(int argc, char** argv) {
     const double office_s = best_of(reps, [&] { (void)search::make_office(op); });
     const search::Office office = search::make_office(op);
     const search::SearchParams defaults;
-    const double bvh_s = best_of(reps, [&] { const render::Renderer r(office.scene); });
-    const render::Renderer renderer(office.scene);
+    const double bvh_high_s = best_of(reps, [&] { const render::Renderer r(office.scene); });
+    const double bvh_s = best_of(reps, [&] { const render::Renderer r(office.scene, render::BuildQuality::Medium); });
+    const render::Renderer renderer(office.scene, render::BuildQuality::Medium), high(office.scene);
     const search::Pose& start = office.starts[0];
     const render::Camera camera = search::robot_camera({start.x, start.z, 0.0}, start.yaw_deg, 0.0, defaults.width, defaults.height);
     render::RenderOptions ro;
     ro.depth = true;
     const double look_s = best_of(reps, [&] { (void)renderer.render(camera, ro); });
+    const double look_high_s = best_of(reps, [&] { (void)high.render(camera, ro); });
     render::Scene scene = office.scene;
     scene.camera = camera;
     const double look_built_s = best_of(reps, [&] { (void)render::render_scene(scene, ro); });
     std::cout << nlohmann::json{{"what", "costs"},           {"primitives", office.scene.primitives.size()},
                                 {"office_ms", 1e3 * office_s}, {"bvh_ms", 1e3 * bvh_s},
+                                {"bvh_high_ms", 1e3 * bvh_high_s}, {"look_high_ms", 1e3 * look_high_s},
                                 {"look_ms", 1e3 * look_s},     {"look_with_build_ms", 1e3 * look_built_s},
                                 {"width", defaults.width},     {"height", defaults.height}}
                      .dump()

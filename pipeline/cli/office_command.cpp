@@ -1,5 +1,6 @@
 #include "pipeline/cli/office_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -49,7 +50,9 @@ cv::Mat draw_map(const search::Office& o) {
 }
 
 // The trial over the floor plan: the final probability (summed over height)
-// in red, the path in blue, each look an arrow from where it was taken.
+// in red, saturating at its 95th percentile (a colour cue can hold most of
+// the mass in a few cells; the rest must stay visible), the path in blue,
+// each look an arrow from where it was taken.
 cv::Mat draw_trial(const search::Office& o, const search::SearchResult& r, std::size_t target) {
     cv::Mat img = draw_map(o);
     const search::OccupancyMap& m = o.map;
@@ -57,13 +60,16 @@ cv::Mat draw_trial(const search::Office& o, const search::SearchResult& r, std::
     auto px = [&](double x, double z) {
         return cv::Point(static_cast<int>((x - m.x0) / m.cell * scale), static_cast<int>((m.nz - (z - m.z0) / m.cell) * scale));
     };
-    double top = 0;
-    for (double v : r.floor_probability) top = std::max(top, v);
+    std::vector<double> sorted;
+    for (double v : r.floor_probability)
+        if (v > 0) sorted.push_back(v);
+    std::sort(sorted.begin(), sorted.end());
+    const double top = sorted.empty() ? 0 : sorted[sorted.size() * 95 / 100];
     const double voxel = o.width / r.grid_nx;
     cv::Mat heat = img.clone();
     for (int k = 0; k < r.grid_nz; ++k)
         for (int i = 0; i < r.grid_nx; ++i) {
-            const double v = top > 0 ? r.floor_probability[static_cast<std::size_t>(k) * static_cast<std::size_t>(r.grid_nx) + static_cast<std::size_t>(i)] / top : 0;
+            const double v = top <= 0 ? 0 : std::min(1.0, r.floor_probability[static_cast<std::size_t>(k) * static_cast<std::size_t>(r.grid_nx) + static_cast<std::size_t>(i)] / top);
             if (v < 0.02) continue;
             cv::rectangle(heat, cv::Rect(px(i * voxel, (k + 1) * voxel), px((i + 1) * voxel, k * voxel)),
                           cv::Scalar(255 * (1 - v), 255 * (1 - v), 255), cv::FILLED);

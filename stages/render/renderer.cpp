@@ -153,9 +153,9 @@ struct Renderer::Impl {
     std::vector<std::size_t> primitive_of_geometry;
     std::vector<Vec3> albedo;  // linear, per primitive
 
-    explicit Impl(const Scene& s) : desc(s) {
+    Impl(const Scene& s, BuildQuality quality) : desc(s) {
         scene = rtcNewScene(device.d);
-        rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+        rtcSetSceneBuildQuality(scene, quality == BuildQuality::High ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
         for (std::size_t i = 0; i < s.primitives.size(); ++i) {
             const Primitive& p = s.primitives[i];
             RTCGeometry g;
@@ -320,7 +320,7 @@ struct Renderer::Impl {
     }
 };
 
-Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {}
+Renderer::Renderer(const Scene& scene, BuildQuality quality) : impl_(std::make_unique<Impl>(scene, quality)) {}
 Renderer::~Renderer() = default;
 
 Rendered Renderer::render(const RenderOptions& opt) const { return render(impl_->desc.camera, opt); }

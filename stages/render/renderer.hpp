@@ -23,9 +23,17 @@ struct Rendered {
     std::uint64_t rays = 0;  // primary + shadow rays traced
 };
 
+// How hard Embree works on the scene's BVH: High (the default) traces
+// fastest and suits one large image; Medium builds about 3x faster for a
+// scene rendered at low resolution (the visual search's office). The hits,
+// and so the images, are the same either way; depths agree to float
+// rounding (tested).
+enum class BuildQuality { Medium, High };
+
 class Renderer {
 public:
-    explicit Renderer(const Scene& scene);  // builds the Embree scene; throws std::runtime_error
+    // Builds the Embree scene; throws std::runtime_error.
+    explicit Renderer(const Scene& scene, BuildQuality quality = BuildQuality::High);
     ~Renderer();
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;

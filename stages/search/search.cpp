@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -53,6 +54,31 @@ struct Grid {
     }
     std::size_t size() const { return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz); }
     Vec3 centre(int i, int j, int k) const { return {(i + 0.5) * v, (j + 0.5) * v, (k + 0.5) * v}; }
+    // Calls f(voxel index) for every voxel the ray o + t d (d a unit
+    // vector) passes through for t in [t0, t1), in order (Amanatides & Woo's
+    // traversal: exact, each voxel once).
+    template <class F>
+    void walk(Vec3 o, Vec3 d, double t0, double t1, F&& f) const {
+        if (!(t1 > t0)) return;
+        const Vec3 s = add(o, mul(d, t0));
+        int cell[3] = {static_cast<int>(std::floor(s[0] / v)), static_cast<int>(std::floor(s[1] / v)), static_cast<int>(std::floor(s[2] / v))};
+        const int n[3] = {nx, ny, nz};
+        int step[3];
+        double next[3], delta[3];
+        for (int a = 0; a < 3; ++a) {
+            step[a] = d[a] > 0 ? 1 : -1;
+            delta[a] = d[a] != 0 ? v / std::abs(d[a]) : std::numeric_limits<double>::infinity();
+            const double boundary = (cell[a] + (d[a] > 0 ? 1 : 0)) * v;
+            next[a] = d[a] != 0 ? t0 + (boundary - s[a]) / d[a] : std::numeric_limits<double>::infinity();
+        }
+        for (double t = t0; t < t1;) {
+            if (cell[0] >= 0 && cell[1] >= 0 && cell[2] >= 0 && cell[0] < n[0] && cell[1] < n[1] && cell[2] < n[2]) f(index(cell[0], cell[1], cell[2]));
+            const int a = next[0] < next[1] ? (next[0] < next[2] ? 0 : 2) : (next[1] < next[2] ? 1 : 2);
+            t = next[a];
+            next[a] += delta[a];
+            cell[a] += step[a];
+        }
+    }
     // The voxel holding a point, or -1 outside the grid.
     std::int64_t at(Vec3 p) const {
         const int i = static_cast<int>(std::floor(p[0] / v)), j = static_cast<int>(std::floor(p[1] / v)), k = static_cast<int>(std::floor(p[2] / v));
@@ -141,33 +167,47 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
             if (!free.at(free.col(x), free.row(z))) positions.push_back({x, z});
     std::vector<Action> actions;
     const int reach = static_cast<int>(std::ceil(p.range_max / p.voxel));
-    for (std::size_t pos = 0; pos < positions.size(); ++pos)
+    std::vector<std::uint8_t> column_clear;  // a position's columns within reach: not behind a wall
+    for (std::size_t pos = 0; pos < positions.size(); ++pos) {
+        const double px = positions[pos][0], pz = positions[pos][1];
+        const int ci = static_cast<int>(px / p.voxel), ck = static_cast<int>(pz / p.voxel);
+        const int i0 = std::max(0, ci - reach), i1 = std::min(grid.nx - 1, ci + reach), k0 = std::max(0, ck - reach),
+                  k1 = std::min(grid.nz - 1, ck + reach);
+        const int span = i1 - i0 + 1;
+        column_clear.assign(static_cast<std::size_t>(span) * static_cast<std::size_t>(k1 - k0 + 1), 0);
+        for (int k = k0; k <= k1; ++k)
+            for (int i = i0; i <= i1; ++i) {
+                const Vec3 c = grid.centre(i, 0, k);
+                column_clear[static_cast<std::size_t>(k - k0) * static_cast<std::size_t>(span) + static_cast<std::size_t>(i - i0)] =
+                    clear_of_walls(office.walls, px, pz, c[0], c[2]);
+            }
         for (int yaw = 0; yaw < 360; yaw += 30)
             for (double tilt : {-20.0, 0.0, 20.0}) {
                 Action a{pos, static_cast<double>(yaw), tilt, {}};
-                const Frame frame(robot_camera({positions[pos][0], positions[pos][1], 0.0}, a.yaw, tilt, p.width, p.height));
-                const int ci = static_cast<int>(positions[pos][0] / p.voxel), ck = static_cast<int>(positions[pos][1] / p.voxel);
-                for (int k = std::max(0, ck - reach); k <= std::min(grid.nz - 1, ck + reach); ++k)
-                    for (int i = std::max(0, ci - reach); i <= std::min(grid.nx - 1, ci + reach); ++i) {
-                        bool column_clear = false, column_checked = false;
+                const Frame frame(robot_camera({px, pz, 0.0}, a.yaw, tilt, p.width, p.height));
+                for (int k = k0; k <= k1; ++k)
+                    for (int i = i0; i <= i1; ++i) {
+                        if (!column_clear[static_cast<std::size_t>(k - k0) * static_cast<std::size_t>(span) + static_cast<std::size_t>(i - i0)]) continue;
                         for (int j = 0; j < grid.ny; ++j) {
                             const Vec3 c = grid.centre(i, j, k);
                             const double r = std::sqrt(dot(sub(c, frame.origin), sub(c, frame.origin)));
-                            if (r < p.range_min || r > p.range_max || !frame.sees(c)) continue;
-                            if (!column_checked) {
-                                column_clear = clear_of_walls(office.walls, frame.origin[0], frame.origin[2], c[0], c[2]);
-                                column_checked = true;
-                            }
-                            if (column_clear) a.voxels.push_back(static_cast<std::uint32_t>(grid.index(i, j, k)));
+                            if (r >= p.range_min && r <= p.range_max && frame.sees(c)) a.voxels.push_back(static_cast<std::uint32_t>(grid.index(i, j, k)));
                         }
                     }
                 actions.push_back(std::move(a));
             }
+    }
 
     const LabelledImage reference = target_reference(office, p.target);
     cv::Mat reference_mask = reference.labels == info.label;
 
-    const render::Renderer renderer(office.scene);
+    const render::Renderer renderer(office.scene, render::BuildQuality::Medium);
+    // The Bayes update follows every stride-th pixel ray in each direction:
+    // rays at most half a voxel apart at range_max (every voxel a look sees
+    // is crossed by several), measured at the image centre where pixels
+    // subtend the most.
+    const double pixel_angle = 2 * std::tan(55.0 * kPi / 180.0) / p.width;
+    const int stride = std::max(1, static_cast<int>(std::floor(0.5 * p.voxel / (p.range_max * pixel_angle))));
     SearchResult out;
     double x = positions[0][0], z = positions[0][1], yaw = office.starts[static_cast<std::size_t>(start)].yaw_deg;
     out.path.push_back({x, z});
@@ -230,17 +270,15 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
         // Bayes on the voxels the look saw, then the colour cue.
         const Frame frame(camera);
         ++look_id;
-        for (int py = 0; py < p.height; ++py)
-            for (int px = 0; px < p.width; ++px) {
-                const Vec3 dir = frame.pixel_ray(px, py);
+        for (int py = stride / 2; py < p.height; py += stride)
+            for (int px = stride / 2; px < p.width; px += stride) {
                 const float d = r.depth.at<float>(py, px);
                 const double until = std::min(d > 0 ? static_cast<double>(d) : p.range_max, p.range_max);
-                for (double t = p.range_min; t < until; t += p.voxel * 0.5) {
-                    const std::int64_t v = grid.at(add(frame.origin, mul(dir, t)));
-                    if (v < 0 || stamp[static_cast<std::size_t>(v)] == look_id) continue;
-                    stamp[static_cast<std::size_t>(v)] = look_id;
-                    prob[static_cast<std::size_t>(v)] *= 1.0 - p.detect_probability;
-                }
+                grid.walk(frame.origin, frame.pixel_ray(px, py), p.range_min, until, [&](std::size_t v) {
+                    if (stamp[v] == look_id) return;
+                    stamp[v] = look_id;
+                    prob[v] *= 1.0 - p.detect_probability;
+                });
             }
         normalise();
         if (p.space) {

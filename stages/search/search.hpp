@@ -14,19 +14,26 @@
 //   cost       travel (shortest path length / speed) + turning (pan_rate a degree)
 //              + look_time (processing, a fixed time a look);
 //   greedy     the action of largest P(view) / cost;
-//   a look     renders the robot's camera (width x height, with depth); the
-//              target is found when at least min_pixels of its own pixels lie
-//              between range_min and range_max (the detector is the same for
-//              every space, so spaces differ in guidance alone); with
+//   a look     renders the robot's camera (width x height, with depth) from
+//              one Embree scene built for the trial; the target is found
+//              when at least min_pixels of its own pixels lie between
+//              range_min and range_max (the detector is the same for every
+//              space, so spaces differ in guidance alone); with
 //              recognise_in_space, at least recognise_share of those must
 //              also be recognised: their backprojection in the chosen space
 //              >= theta (the no-colour baseline recognises every pixel);
-//   update     after a look that did not find it, Bayes: every voxel a pixel
-//              ray crossed within range (before its hit) is seen, and
-//              p(c) <- p(c) (1 - detect_probability) for seen voxels, then
-//              renormalised; then the colour bias: each pixel's surface
-//              voxel (within 6 m) gets bias x its backprojection, and the
-//              grid is renormalised (the authors' p <- p + 0.005 bp);
+//   update     after a look that did not find it, Bayes: every voxel a ray
+//              crossed within range (before its hit) is seen, and
+//              p(c) <- p(c) (1 - detect_probability), renormalised; rays
+//              every few pixels, at most half a voxel apart at range_max,
+//              each traversed voxel by voxel;
+//   colour cue then every pixel whose surface lies beyond range_max (up to
+//              cue_range) adds bias x its backprojection (0-1) to its
+//              surface's voxel, a pixel counted as the ZED pixels (1280 x
+//              1024 over the same field) it spans: the authors'
+//              p <- p + 0.005 bp at the study's resolution, whatever ours; a
+//              voxel keeps its best sighting (no gain from seeing it again);
+//              renormalised;
 //   stop       found, or time_cap seconds.
 //
 // Templates: the target's pixels in a close-up render of it alone under the

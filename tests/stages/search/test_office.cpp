@@ -108,6 +108,27 @@ TEST(Office, ARobotViewShowsOnlyTargetLabels) {
     EXPECT_GT(seen.size(), 1u) << "no target in sixteen views";
 }
 
+TEST(Office, OneMediumQualitySceneRendersEveryViewAsAFreshBuildWould) {
+    // A trial builds the office's Embree scene once, at Medium quality, and
+    // renders every look from it with the look's camera: the images and
+    // labels must be those of a scene built for that camera alone, the
+    // depths too up to float rounding (Embree's BVH layout changes the
+    // order of a few operations: measured 2.4e-7 m at most).
+    const Office o = make_office({});
+    const render::Renderer shared(o.scene, render::BuildQuality::Medium);
+    render::RenderOptions opt;
+    opt.depth = true;
+    for (double pan : {0.0, 135.0}) {
+        render::Scene scene = o.scene;
+        scene.camera = robot_camera(o.starts[1], pan, -20.0, 200, 160);
+        const render::Rendered fresh = render::render_scene(scene, opt), reused = shared.render(scene.camera, opt);
+        EXPECT_EQ(cv::norm(fresh.image.rgb, reused.image.rgb, cv::NORM_INF), 0.0) << pan;
+        EXPECT_EQ(cv::norm(fresh.image.labels, reused.image.labels, cv::NORM_INF), 0.0) << pan;
+        EXPECT_LE(cv::norm(fresh.depth, reused.depth, cv::NORM_INF), 1e-6) << pan;
+        EXPECT_GT(cv::countNonZero(fresh.depth > 0), 200 * 160 / 2);
+    }
+}
+
 TEST(PlanPath, StraightAroundAndBlocked) {
     OccupancyMap m;
     m.cell = 0.1;
