@@ -7,7 +7,7 @@
 #   make bench       benchmarks, with the tables of docs/benchmarks.md
 #   make bench-sweep the study's 4752 renders, their detectability and discriminability through the pipeline (~25 min)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
-#   make deps-optional  scikit-image, scikit-learn and POV-Ray for the optional cross-checks
+#   make deps-optional  scikit-image, scikit-learn, POV-Ray and Chromium for the optional cross-checks
 #   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
 
 SHELL := /bin/bash
@@ -21,7 +21,7 @@ DEPS := cmake make g++ pkg-config python3 \
 	libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
 	libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libsqlite3-dev \
 	libgtest-dev libgmock-dev libbenchmark-dev
-OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn povray
+OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn povray chromium
 
 define install_missing
 	@missing=$$(for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \

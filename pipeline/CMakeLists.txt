@@ -19,6 +19,11 @@ add_library(chromasweep_cli STATIC
   cli/stage_table.cpp
   cli/commands.cpp
   cli/report_command.cpp
+  cli/table_output.cpp
+  cli/export_command.cpp
+  report/svg.cpp
+  report/html_report.cpp
+  report/sample_maps.cpp
   cli/silhouette_command.cpp
   cli/cluster_command.cpp
   cli/csv_points.cpp

@@ -44,7 +44,7 @@ chromasweep_test(test_pipeline
 chromasweep_test(test_processes SOURCES pipeline/test_processes.cpp LIBS chromasweep_db)
 add_dependencies(test_processes chromasweep_toy)
 
-chromasweep_test(test_cli SOURCES cli/test_colour_command.cpp cli/test_scene_json.cpp LIBS chromasweep_cli)
+chromasweep_test(test_cli SOURCES cli/test_colour_command.cpp cli/test_scene_json.cpp cli/test_report_svg.cpp LIBS chromasweep_cli)
 
 # The real binary: exit codes and messages as a user sees them.
 add_test(NAME cli.colour_binary
@@ -62,6 +62,7 @@ chromasweep_optional_check(povray_render check_povray.py)                     # 
 chromasweep_optional_check(sklearn_average_precision check_sklearn_ap.py)     # counts and AP against numpy, scikit-learn
 chromasweep_optional_check(sklearn_silhouette check_sklearn_silhouette.py)    # the silhouette against scikit-learn
 chromasweep_optional_check(sklearn_cluster check_sklearn_cluster.py)          # EM, silhouettes, ARI, NMI against scikit-learn
+chromasweep_optional_check(chromium_report check_report_browser.py)           # the HTML report opened in headless Chromium
 
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current
@@ -84,3 +85,5 @@ add_test(NAME cli.detect_binary
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.
 add_test(NAME experiments.paper_synthetic_plans_4752_renders
   COMMAND bash -c "$<TARGET_FILE:chromasweep> plan ${PROJECT_SOURCE_DIR}/experiments/paper-synthetic.json --db /nonexistent/x.sqlite | grep -E '^render +render +4752 '")
+add_test(NAME cli.report_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/report_binary.sh" "$<TARGET_FILE:chromasweep>")

@@ -20,7 +20,10 @@
 #include "pipeline/cli/cluster_command.hpp"
 #include "pipeline/cli/office_command.hpp"
 #include "pipeline/cli/silhouette_command.hpp"
+#include "pipeline/cli/export_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
+#include "pipeline/report/html_report.hpp"
+#include "pipeline/cli/table_output.hpp"
 #include "pipeline/cli/stages_command.hpp"
 #include "stages/backproject.hpp"
 #include "stages/colour/space.hpp"
@@ -290,79 +293,13 @@ int cmd_status(const Common& c) {
 
 // ---- query ----------------------------------------------------------------
 
-std::string cell_text(db::Statement& st, int i) {
-    switch (st.column_type(i)) {
-        case db::ColumnType::Null: return "";
-        case db::ColumnType::Float: {
-            char buf[40];
-            std::snprintf(buf, sizeof buf, "%.10g", st.column_double(i));
-            return buf;
-        }
-        case db::ColumnType::Blob: return "<blob " + std::to_string(st.column_blob(i).size()) + " bytes>";
-        default: return st.column_text(i);
-    }
-}
-
-std::string csv_escape(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string out = "\"";
-    for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-    return out + "\"";
-}
-
 int cmd_query(const std::string& sql, const std::string& format, const Common& c) {
     if (!database_exists(c.db)) return kBadInput;
     db::OpenOptions ro;
     ro.read_only = true;
     db::Database dbh(c.db, ro);  // read-only: a query never changes results
     db::Statement st(dbh, sql);
-    const int n = st.column_count();
-    std::vector<std::string> names;
-    for (int i = 0; i < n; ++i) names.push_back(st.column_name(i));
-    std::vector<std::vector<std::string>> rows;
-    std::vector<std::vector<int>> types;
-    pipeline::Json json_rows = pipeline::Json::array();
-    while (st.step()) {
-        if (format == "json") {
-            pipeline::Json r = pipeline::Json::object();
-            for (int i = 0; i < n; ++i) {
-                switch (st.column_type(i)) {
-                    case db::ColumnType::Integer: r[names[i]] = st.column_int(i); break;
-                    case db::ColumnType::Float: r[names[i]] = st.column_double(i); break;
-                    case db::ColumnType::Null: r[names[i]] = nullptr; break;
-                    default: r[names[i]] = cell_text(st, i);
-                }
-            }
-            json_rows.push_back(std::move(r));
-            continue;
-        }
-        std::vector<std::string> r;
-        for (int i = 0; i < n; ++i) r.push_back(cell_text(st, i));
-        rows.push_back(std::move(r));
-    }
-    if (format == "json") {
-        std::cout << json_rows.dump(2) << '\n';
-    } else if (format == "table") {
-        std::vector<std::size_t> w(static_cast<std::size_t>(n));
-        for (int i = 0; i < n; ++i) w[i] = names[i].size();
-        for (const auto& r : rows)
-            for (int i = 0; i < n; ++i) w[i] = std::max(w[i], r[i].size());
-        auto line = [&](const std::vector<std::string>& r) {
-            for (int i = 0; i < n; ++i) std::cout << (i ? " | " : "") << std::left << std::setw(static_cast<int>(w[i])) << r[i];
-            std::cout << '\n';
-        };
-        line(names);
-        for (int i = 0; i < n; ++i) std::cout << (i ? "-+-" : "") << std::string(w[i], '-');
-        std::cout << '\n';
-        for (const auto& r : rows) line(r);
-    } else {
-        for (int i = 0; i < n; ++i) std::cout << (i ? "," : "") << csv_escape(names[i]);
-        std::cout << '\n';
-        for (const auto& r : rows) {
-            for (int i = 0; i < n; ++i) std::cout << (i ? "," : "") << csv_escape(r[i]);
-            std::cout << '\n';
-        }
-    }
+    write_rows(st, format, std::cout);
     return 0;
 }
 
@@ -620,15 +557,25 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     backproj->add_option("--out", bp.out, "The map: PNG, round(255 h / max h)")->required();
 
     ReportArgs report_args;
+    std::string report_out;
     auto* report = app.add_subcommand("report",
                                       "Print the study's tables from a results database (detectability: Table 2 and the rankings; "
-                                      "discriminability: the silhouette ranking)");
+                                      "discriminability: the silhouette ranking; search: Table 4), or with --out write the HTML report "
+                                      "of every section, figures included");
     report->add_option("WHAT", report_args.what, "detectability | discriminability | search")
         ->check(CLI::IsMember({"detectability", "discriminability", "search"}))
         ->capture_default_str();
     report->add_option("--experiment", report_args.experiment, "Experiment (default: the only one with such results)");
+    report->add_option("--node", report_args.node, "Only this node of the experiment (default: every node)");
     report->add_option("--top", report_args.top, "Spaces listed per colour and measure")->check(CLI::Range(1, 42))->capture_default_str();
+    auto* report_out_opt = report->add_option("--out", report_out, "Write DIR/index.html and its figures instead (every section with data)");
     add_common(report, common, false, true);
+
+    ExportArgs export_args;
+    auto* exp = app.add_subcommand("export", "Write every view of a results database to DIR/<view>.csv or .json");
+    exp->add_option("--format", export_args.format, "csv | json")->check(CLI::IsMember({"csv", "json"}))->capture_default_str();
+    exp->add_option("--out", export_args.out, "Directory to write the views into (created)")->required();
+    add_common(exp, common, false, true);
 
     bool schema = false;
     auto* stages = app.add_subcommand("stages", "List the stages with their inputs, outputs and parameters");
@@ -675,7 +622,25 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (report->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
             report_args.db = common.db;
-            run_report(report_args, std::cout);
+            if (report_out_opt->count() == 0) {
+                run_report(report_args, std::cout);
+                return 0;
+            }
+            if (report->get_option("WHAT")->count() > 0) {
+                std::cerr << "chromasweep: report --out writes every section; leave out WHAT ('" << report_args.what << "')\n";
+                return kBadInput;
+            }
+            const report::HtmlReportResult r = report::write_html_report({common.db, report_out, report_args.experiment});
+            std::cout << "report: " << r.index << " (" << r.figures.size() << " figures; sections: ";
+            for (std::size_t i = 0; i < r.sections.size(); ++i) std::cout << (i ? ", " : "") << r.sections[i];
+            std::cout << (r.sections.empty() ? "none with results yet" : "") << ")\n";
+            return 0;
+        }
+        if (exp->parsed()) {
+            if (!database_exists(common.db)) return kBadInput;
+            export_args.db = common.db;
+            const std::vector<std::string> files = run_export(export_args);
+            std::cout << "exported " << files.size() << " views to " << export_args.out << " as " << export_args.format << '\n';
             return 0;
         }
         if (stages->parsed()) {

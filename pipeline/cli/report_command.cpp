@@ -53,6 +53,9 @@ std::string resolve_experiment(db::Database& d, const ReportArgs& a, const std::
     return a.experiment;
 }
 
+// " in node N" when the report is limited to one node.
+std::string of_node(const ReportArgs& a) { return a.node.empty() ? std::string() : " in node '" + a.node + "'"; }
+
 // Prints rows of cells in columns, left-aligned, two spaces apart.
 void print_columns(const std::vector<std::vector<std::string>>& table, std::ostream& out) {
     std::vector<std::size_t> w;
@@ -99,8 +102,9 @@ void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     std::vector<Section> sections;
     {
         db::Statement st(d, "SELECT node, theta, space, normalised, colour, recall, precision, f_measure, ap, images, bin_counts "
-                            "FROM detectability_by_colour WHERE experiment=? ORDER BY node, theta");
+                            "FROM detectability_by_colour WHERE experiment=? AND (?2 = '' OR node = ?2) ORDER BY node, theta");
         st.bind(1, experiment);
+        st.bind(2, a.node);
         while (st.step()) {
             const std::string node = st.column_text(0);
             const double theta = st.column_double(1);
@@ -121,7 +125,7 @@ void detectability(db::Database& d, const ReportArgs& a, std::ostream& out) {
             sections.back().rows.push_back(std::move(c));
         }
     }
-    if (sections.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished backprojections yet");
+    if (sections.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished backprojections" + of_node(a) + " yet");
     for (const Section& s : sections) {
         std::int64_t images = 0, bin_counts = 0;
         for (const auto& r : s.rows) images = std::max(images, r.images / std::max<std::int64_t>(1, r.bin_counts)),
@@ -240,8 +244,9 @@ void discriminability(db::Database& d, const ReportArgs& a, std::ostream& out) {
     };
     std::vector<Block> blocks;
     db::Statement st(d, "SELECT node, bins, label, normalised, images, scored, silhouette_em, silhouette_gt, ari, nmi "
-                        "FROM discriminability WHERE experiment=? ORDER BY node, bins, silhouette_em DESC, space, normalised");
+                        "FROM discriminability WHERE experiment=? AND (?2 = '' OR node = ?2) ORDER BY node, bins, silhouette_em DESC, space, normalised");
     st.bind(1, experiment);
+    st.bind(2, a.node);
     while (st.step()) {
         const std::string node = st.column_text(0);
         const std::int64_t bins = st.column_int(1);
@@ -254,7 +259,7 @@ void discriminability(db::Database& d, const ReportArgs& a, std::ostream& out) {
         if (r.scored) r.em = st.column_double(6), r.gt = st.column_double(7), r.ari = st.column_double(8), r.nmi = st.column_double(9);
         blocks.back().rows.push_back(std::move(r));
     }
-    if (blocks.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished cluster jobs yet");
+    if (blocks.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished cluster jobs" + of_node(a) + " yet");
     for (const Block& b : blocks) {
         std::int64_t images = 0;
         for (const auto& r : b.rows) images = std::max(images, r.images);
@@ -336,8 +341,9 @@ void search_report(db::Database& d, const ReportArgs& a, std::ostream& out) {
     std::vector<Row> rows;
     {
         db::Statement st(d, "SELECT node, target, label, mean_time, best_time, trials, found FROM search WHERE experiment=? "
-                            "ORDER BY node, target, mean_time, label");
+                            "AND (?2 = '' OR node = ?2) ORDER BY node, target, mean_time, label");
         st.bind(1, experiment);
+        st.bind(2, a.node);
         while (st.step()) {
             Row r;
             r.node = st.column_text(0);
@@ -351,7 +357,7 @@ void search_report(db::Database& d, const ReportArgs& a, std::ostream& out) {
             rows.push_back(std::move(r));
         }
     }
-    if (rows.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished search trials yet");
+    if (rows.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished search trials" + of_node(a) + " yet");
     std::vector<std::string> nodes;
     for (const Row& r : rows)
         if (std::find(nodes.begin(), nodes.end(), r.node) == nodes.end()) nodes.push_back(r.node);
@@ -412,9 +418,9 @@ void search_report(db::Database& d, const ReportArgs& a, std::ostream& out) {
                 double sum = 0, sq = 0;
                 int n = 0, slower = 0, faster = 0;
                 for (const auto& [trial, times] : paired.times) {
-                    const auto a = times.find(label), b = times.find(best);
-                    if (a == times.end() || b == times.end()) continue;
-                    const double diff = a->second - b->second;
+                    const auto mine = times.find(label), theirs = times.find(best);
+                    if (mine == times.end() || theirs == times.end()) continue;
+                    const double diff = mine->second - theirs->second;
                     sum += diff, sq += diff * diff, ++n;
                     slower += diff > 1e-9, faster += diff < -1e-9;
                 }

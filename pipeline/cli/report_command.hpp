@@ -16,6 +16,7 @@ struct ReportArgs {
     std::string db;
     std::string what = "detectability";
     std::string experiment;  // empty: the only one with such results
+    std::string node;        // empty: every node of the experiment
     int top = 3;             // spaces listed per colour and measure
 };
 

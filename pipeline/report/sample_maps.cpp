@@ -1,0 +1,146 @@
+#include "pipeline/report/sample_maps.hpp"
+
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "db/store.hpp"
+#include "stages/backproject.hpp"
+#include "stages/colour/groups.hpp"
+#include "stages/colour/space.hpp"
+#include "stages/image.hpp"
+
+namespace chromasweep::report {
+namespace {
+
+struct Job {
+    std::string stage;
+    nlohmann::json params;
+    std::vector<std::string> inputs;
+};
+
+std::optional<Job> job(db::Database& d, const std::string& key) {
+    db::Statement st(d, "SELECT stage, params, inputs FROM jobs WHERE key=?");
+    st.bind(1, key);
+    if (!st.step()) return std::nullopt;
+    Job j{st.column_text(0), nlohmann::json::parse(st.column_text(1), nullptr, false), {}};
+    const nlohmann::json in = nlohmann::json::parse(st.column_text(2), nullptr, false);
+    if (in.is_array())
+        for (const auto& k : in)
+            if (k.is_string()) j.inputs.push_back(k.get<std::string>());
+    return j;
+}
+
+// What a convert job converted: the image job behind it (past a normalise
+// view), whether it was normalised and the black convention.
+struct Source {
+    std::string image_key;
+    bool normalised = false;
+    BlackConvention black = BlackConvention::Grey;
+};
+
+std::optional<Source> source_of_convert(db::Database& d, const std::string& convert_key) {
+    const auto c = job(d, convert_key);
+    if (!c || c->stage != "convert" || c->inputs.empty()) return std::nullopt;
+    Source s;
+    if (c->params.is_object() && c->params.value("black", std::string("grey")) == "zero") s.black = BlackConvention::Zero;
+    std::string key = c->inputs[0];
+    const auto n = job(d, key);
+    if (!n) return std::nullopt;
+    if (n->stage == "normalise") {
+        if (n->inputs.empty()) return std::nullopt;
+        s.normalised = n->params.is_object() && n->params.value("mode", std::string("none")) == "pixelwise";
+        key = n->inputs[0];
+    }
+    s.image_key = key;
+    return s;
+}
+
+std::optional<LabelledImage> image_of(db::Store& store, const std::string& key) {
+    try {
+        const auto bytes = store.read_artifact(key);
+        if (!bytes) return std::nullopt;
+        return decode_labelled_image(*bytes);
+    } catch (const std::exception&) {
+        return std::nullopt;  // not an image (or unreadable): no sample from it
+    }
+}
+
+int label_of(const std::string& code) {
+    for (std::size_t i = 0; i < kGroups.size(); ++i)
+        if (kGroups[i].code == code) return static_cast<int>(i) + 1;
+    return 0;
+}
+
+}  // namespace
+
+std::vector<SampleRow> sample_maps(const std::string& db_path, const std::string& experiment, const std::string& node, double theta,
+                                   const std::vector<ColourPick>& picks) {
+    db::Store store(db_path, db::Store::Mode::ReadOnly);
+    db::Database& d = store.db();
+    std::vector<SampleRow> out;
+    for (const ColourPick& pick : picks) {
+        // The backproject job of the best space that found the most pixels of the colour (64 bins preferred).
+        db::Statement st(d, "SELECT job_key, bins FROM backproject_counts_by_experiment WHERE experiment=? AND node=? AND theta=? AND colour=? "
+                            "AND space=? AND normalised=? AND positives > 0 ORDER BY bins = 64 DESC, tp DESC, job_key LIMIT 1");
+        st.bind(1, experiment).bind(2, node).bind(3, theta).bind(4, pick.colour).bind(5, pick.best_space).bind(6, std::int64_t{pick.best_normalised});
+        if (!st.step()) continue;
+        const std::string bp_key = st.column_text(0);
+        const int bins = static_cast<int>(st.column_int(1));
+        const auto bp = job(d, bp_key);
+        if (!bp || bp->inputs.size() < 2) continue;
+        const auto image_source = source_of_convert(d, bp->inputs[0]);
+        const auto tpl = job(d, bp->inputs[1]);
+        if (!image_source || !tpl || tpl->inputs.empty()) continue;
+        const auto tpl_source = source_of_convert(d, tpl->inputs[0]);
+        if (!tpl_source) continue;
+        const auto image = image_of(store, image_source->image_key), reference = image_of(store, tpl_source->image_key);
+        if (!image || !reference) continue;
+        const auto best = find_space(pick.best_space), worst = find_space(pick.worst_space);
+        if (!best || !worst) continue;
+        const cv::Mat mask = reference->labels == label_of(pick.colour);
+        SampleRow row;
+        static_cast<ColourPick&>(row) = pick;
+        row.bins = bins;
+        row.image = image->rgb;
+        row.truth = image->labels == label_of(pick.colour);
+        row.best_map = backproject_map(image->rgb, reference->rgb, mask, *best, pick.best_normalised, image_source->black, bins);
+        row.worst_map = backproject_map(image->rgb, reference->rgb, mask, *worst, pick.worst_normalised, image_source->black, bins);
+        db::Statement name(d, "SELECT node, coords FROM experiment_jobs WHERE job_key=? ORDER BY node LIMIT 1");
+        name.bind(1, image_source->image_key);
+        row.image_name = name.step() ? name.column_text(0) + " " + name.column_text(1) : image_source->image_key;
+        row.image_name += ", maps at " + std::to_string(bins) + " bins";
+        out.push_back(std::move(row));
+    }
+    return out;
+}
+
+void write_sample_png(const std::string& path, const SampleRow& row) {
+    constexpr int kHeight = 200;
+    auto fit = [&](const cv::Mat& m) {
+        cv::Mat rgb = m;
+        if (m.channels() == 1) cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
+        cv::Mat out;
+        cv::resize(rgb, out, cv::Size(std::max(1, m.cols * kHeight / std::max(1, m.rows)), kHeight), 0, 0, cv::INTER_AREA);
+        return out;
+    };
+    const std::string best = row.best_space + (row.best_normalised ? "'" : ""), worst = row.worst_space + (row.worst_normalised ? "'" : "");
+    std::vector<std::pair<cv::Mat, std::string>> tiles{
+        {fit(row.image), "image"}, {fit(row.truth), "ground truth"}, {fit(row.best_map), "best: " + best}, {fit(row.worst_map), "worst: " + worst}};
+    int width = 0;
+    for (const auto& t : tiles) width += t.first.cols + 6;
+    cv::Mat canvas(kHeight + 24, width, CV_8UC3, cv::Scalar(255, 255, 255));
+    int x = 0;
+    for (const auto& [tile, text] : tiles) {
+        tile.copyTo(canvas(cv::Rect(x, 24, tile.cols, tile.rows)));
+        cv::putText(canvas, text, cv::Point(x + 2, 17), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+        x += tile.cols + 6;
+    }
+    cv::Mat bgr;
+    cv::cvtColor(canvas, bgr, cv::COLOR_RGB2BGR);
+    if (!cv::imwrite(path, bgr)) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace chromasweep::report
