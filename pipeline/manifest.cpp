@@ -220,8 +220,10 @@ bool Validator::expand_files(const ParamSpec& spec, const Ordered& listing, cons
         return false;
     }
     std::sort(files.begin(), files.end());
+    // Each file as the pattern names its folder (relative to the manifest's
+    // folder if the pattern is), so that it resolves like any path value.
     out = Ordered::array();
-    for (const auto& f : files) out.push_back(f.lexically_normal().string());
+    for (const auto& f : files) out.push_back((pattern.parent_path() / f.filename()).lexically_normal().string());
     return true;
 }
 

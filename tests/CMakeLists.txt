@@ -87,3 +87,7 @@ add_test(NAME experiments.paper_synthetic_plans_4752_renders
   COMMAND bash -c "$<TARGET_FILE:chromasweep> plan ${PROJECT_SOURCE_DIR}/experiments/paper-synthetic.json --db /nonexistent/x.sqlite | grep -E '^render +render +4752 '")
 add_test(NAME cli.report_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/report_binary.sh" "$<TARGET_FILE:chromasweep>")
+# The shipped manifests plan when named relative to the working directory, as the docs run them.
+add_test(NAME experiments.manifests_plan_from_the_repository
+  COMMAND bash -c "set -e; for m in experiments/paper-real.json experiments/quick.json; do $<TARGET_FILE:chromasweep> plan $m --db /nonexistent/plan-only.sqlite | tail -1; done"
+  WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
