@@ -2,12 +2,8 @@
 # The cluster stage and `chromasweep report discriminability`, as a user
 # runs them: the view against the stored scores, the same results on one
 # worker and on two, a bad parameter named by its JSON path, errors.
-set -u
+source "$(dirname "$0")/checks.sh"
 bin=$1
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 
 cat > "$d/m.json" <<'JSON'
 {"experiment": "sep", "nodes": {

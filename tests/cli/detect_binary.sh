@@ -1,12 +1,8 @@
 #!/usr/bin/env bash
 # build/chromasweep backproject and report, as a user types them: outputs,
 # exit codes, and errors that name what is wrong.
-set -u
+source "$(dirname "$0")/checks.sh"
 bin=$1
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 
 "$bin" render --study cube --camera 0 --lighting 54 --width 160 --height 128 --out "$d/ref.png" --labels "$d/ref_labels.png" > /dev/null
 "$bin" render --study cube --camera 3 --lighting 20 --width 160 --height 128 --out "$d/img.png" > /dev/null

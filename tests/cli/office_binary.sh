@@ -1,12 +1,8 @@
 #!/usr/bin/env bash
 # build/chromasweep office as a user runs it: the summary, the map and a view
 # written, the same office for the same seed, errors named.
-set -u
+source "$(dirname "$0")/checks.sh"
 bin=$1
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 
 out=$("$bin" office --seed 3 --configuration 2 --map "$d/map.png" --view 1 --pan 30 --width 160 --height 128 --out "$d/view.png" --labels "$d/labels.png" --save-scene "$d/scene.json" 2>&1); st=$?
 check "office exits 0" "[ $st = 0 ]"

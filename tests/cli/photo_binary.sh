@@ -4,13 +4,9 @@
 # layout (a subset of the shipped set), editing one image reruns only its
 # jobs, and bad files (unreadable, mask of another size, a label above 12,
 # a missing mask) are errors naming the file with nothing stored lost.
-set -u
+source "$(dirname "$0")/checks.sh"
 bin=$1
 src=$2   # the source tree
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 data="$src/experiments/data/colorseg-sfu"
 mkdir -p "$d/set/images" "$d/set/labels"
 for f in mondrian_8_bit_blocks1 fluorescent_8_bit_paper mondrian_8_bit_macbeth; do

@@ -1,12 +1,8 @@
 #!/usr/bin/env bash
 # build/chromasweep render: writes the image, labels and depth; bad scenes exit 2 naming the pointer.
-set -u
+source "$(dirname "$0")/checks.sh"
 bin=$1
 src=$2
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 "$bin" render --scene "$src/experiments/scenes/study-spheres.json" --out "$d/i.png" --labels "$d/l.png" --depth "$d/z.tiff" > "$d/out" 2>&1
 check "render exits 0" "[ $? = 0 ]"
 check "image, labels and depth written" "[ -s $d/i.png ] && [ -s $d/l.png ] && [ -s $d/z.tiff ]"

@@ -4,12 +4,8 @@
 # exists and is not empty, its tables hold the database's numbers, a
 # database with search results only gets a search section only, every view
 # is exported, errors are named and leave the database as it was.
-set -u
+source "$(dirname "$0")/checks.sh"
 bin=$1
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail=0
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 
 cat > "$d/m.json" <<'JSON'
 {"experiment": "small", "description": "A small experiment with every section.", "nodes": {
