@@ -119,12 +119,18 @@ struct Experiment {
     std::string name, manifest, manifest_path, status, submitted;
 };
 
-void header_section(db::Database& d, const Experiment& e, std::ostringstream& o) {
+// The experiment's name, description, headlines (`glance`), runs, jobs and manifest.
+void header_section(db::Database& d, const Experiment& e, const std::vector<std::string>& glance, std::ostringstream& o) {
     std::string description;
     const nlohmann::json m = nlohmann::json::parse(e.manifest, nullptr, false);
     if (m.is_object() && m.contains("description") && m["description"].is_string()) description = m["description"].get<std::string>();
     o << "<h2 id=\"" << h(slug(e.name)) << "\">Experiment " << h(e.name) << "</h2>\n";
     if (!description.empty()) o << "<p class=\"desc\">" << h(description) << "</p>\n";
+    if (!glance.empty()) {
+        o << "<div class=\"glance\"><h3>At a glance</h3><ul>";
+        for (const auto& g : glance) o << "<li>" << g << "</li>";
+        o << "</ul></div>\n";
+    }
     o << "<table class=\"facts\"><tr><th>manifest</th><td><code>" << h(e.manifest_path) << "</code></td></tr>"
       << "<tr><th>status</th><td>" << h(e.status) << ", submitted " << h(e.submitted) << "</td></tr>"
       << "<tr><th>software</th><td>chromasweep " << h(CHROMASWEEP_VERSION) << "</td></tr>";
@@ -164,8 +170,10 @@ struct Score {
     double theta = 0, recall = 0, precision = 0, f = 0, ap = 0;
 };
 
+// Each section adds its headline to `glance` (HTML), shown under the
+// experiment's header: which space wins, at a glance.
 void detectability_section(db::Database& d, const fs::path& db_path, const Experiment& e, Page& page, std::ostringstream& o,
-                           std::vector<std::string>& sections) {
+                           std::vector<std::string>& sections, std::vector<std::string>& glance) {
     if (!has_view(d, "detectability_ranking")) return;
     std::map<std::string, std::vector<Score>> ranking, by_colour;  // node -> rows
     {
@@ -233,6 +241,15 @@ void detectability_section(db::Database& d, const fs::path& db_path, const Exper
             std::vector<std::string> colours;
             for (const auto& [code, v] : per) colours.push_back(code);
             std::sort(colours.begin(), colours.end(), [](const std::string& a, const std::string& b) { return colour_order(a) < colour_order(b); });
+            {
+                std::string line = "<b>Detectability</b> (node <code>" + h(node) + "</code>, &theta; = " + fixed(theta, 2) + "): best " +
+                                   h(at.front().label) + " (F " + fixed(at.front().f, 3) + ")" + (colours.empty() ? "" : "; per colour: ");
+                for (const auto& code : colours) {
+                    const auto best = std::max_element(per[code].begin(), per[code].end(), [](const Score& x, const Score& y) { return x.f < y.f; });
+                    line += "<span class=\"win\">" + swatch(code) + h(best->label) + "</span> ";
+                }
+                glance.push_back(line);
+            }
             o << "<table class=\"grid top3\"><caption>Per colour: the three best spaces by F, by recall and by precision (Table 2's shape)</caption>"
                  "<tr><th>colour</th><th>by F</th><th>by recall</th><th>by precision</th></tr>\n";
             for (const auto& code : colours) {
@@ -317,7 +334,8 @@ void detectability_section(db::Database& d, const fs::path& db_path, const Exper
 
 // ---- discriminability -----------------------------------------------------
 
-void discriminability_section(db::Database& d, const Experiment& e, Page& page, std::ostringstream& o, std::vector<std::string>& sections) {
+void discriminability_section(db::Database& d, const Experiment& e, Page& page, std::ostringstream& o, std::vector<std::string>& sections,
+                              std::vector<std::string>& glance) {
     if (!has_view(d, "discriminability")) return;
     struct Row {
         std::string label;
@@ -356,6 +374,9 @@ void discriminability_section(db::Database& d, const Experiment& e, Page& page, 
             c.series[1].values.push_back(r.gt);
         }
         o << "<figure>" << img(page.figure("discriminability", "svg", render_svg(c)), c.title) << "</figure>\n";
+        if (!rows.empty())
+            glance.push_back("<b>Discriminability</b> (node <code>" + h(key.first) + "</code>, " + std::to_string(key.second) + " bins): best " +
+                             h(rows.front().label) + " (silhouette " + fixed(rows.front().em, 3) + ")");
         o << "<table class=\"grid top3\"><caption>The three best spaces by the EM clustering's silhouette (Table 3's shape), with ARI and NMI"
              "</caption><tr><th>rank</th><th>original</th><th>normalised</th><th>combined</th></tr>\n";
         std::vector<const Row*> orig, norm, all;
@@ -382,7 +403,8 @@ void discriminability_section(db::Database& d, const Experiment& e, Page& page, 
 
 // ---- search ---------------------------------------------------------------
 
-void search_section(db::Database& d, const Experiment& e, Page& page, std::ostringstream& o, std::vector<std::string>& sections) {
+void search_section(db::Database& d, const Experiment& e, Page& page, std::ostringstream& o, std::vector<std::string>& sections,
+                    std::vector<std::string>& glance) {
     if (!has_view(d, "search")) return;
     struct Row {
         std::string target, label;
@@ -467,7 +489,12 @@ void search_section(db::Database& d, const Experiment& e, Page& page, std::ostri
         if (!spaces.empty() && !std::isnan(none))
             o << (spaces.size() > 1 ? "; against no colour: <b>" : "<p>Against no colour: <b>") << fixed(100 * (none - spaces.front().first) / none, 1)
               << " %</b> less time";
-        if (!spaces.empty()) o << ". Paired intervals: <code>chromasweep report --db DB search</code>.</p>\n";
+        if (!spaces.empty()) {
+            o << ". Paired intervals: <code>chromasweep report --db DB search</code>.</p>\n";
+            glance.push_back("<b>Visual search</b> (node <code>" + h(node) + "</code>): fastest " + h(spaces.front().second) + " (" +
+                             fixed(spaces.front().first, 1) + " s on average" +
+                             (std::isnan(none) ? std::string() : ", " + fixed(100 * (none - spaces.front().first) / none, 0) + " % less than no colour") + ")");
+        }
     }
 }
 
@@ -487,7 +514,9 @@ caption { text-align: left; font-weight: bold; padding: 4px 0; }
 .sw { display: inline-block; width: 12px; height: 12px; margin-right: 6px; border: 1px solid #999; vertical-align: -1px; }
 tr.total td, tr.total th { border-top: 2px solid #666; font-weight: bold; }
 table.samples img { max-width: 100%; } .cap { color: #555; font-size: 12px; margin-top: 2px; }
-nav a { margin-right: 14px; } pre { background: #f5f5f5; padding: 10px; overflow-x: auto; font-size: 12px; }
+nav a { margin-right: 14px; }
+div.glance { background: #f3f7fb; border-left: 4px solid #0072B2; padding: 4px 16px; margin: 12px 0; }
+div.glance li { margin: 6px 0; line-height: 1.6; } .win { white-space: nowrap; margin-right: 8px; } pre { background: #f5f5f5; padding: 10px; overflow-x: auto; font-size: 12px; }
 )";
 
 }  // namespace
@@ -516,10 +545,13 @@ HtmlReportResult write_html_report(const HtmlReportArgs& a) {
     std::ostringstream body;
     for (const auto& e : experiments) {
         Page page(a.out, e.name);
-        header_section(d, e, body);
-        detectability_section(d, a.db, e, page, body, result.sections);
-        discriminability_section(d, e, page, body, result.sections);
-        search_section(d, e, page, body, result.sections);
+        std::ostringstream sections;
+        std::vector<std::string> glance;
+        detectability_section(d, a.db, e, page, sections, result.sections, glance);
+        discriminability_section(d, e, page, sections, result.sections, glance);
+        search_section(d, e, page, sections, result.sections, glance);
+        header_section(d, e, glance, body);
+        body << sections.str();
         result.figures.insert(result.figures.end(), page.files().begin(), page.files().end());
     }
     std::ostringstream o;

@@ -50,6 +50,10 @@ q="SELECT label || ' <span class=\"v\">' || printf('%.1f', mean_time) FROM searc
 fastest=$("$bin" query --db "$d/r.sqlite" "$q" | tail -1 | sed 's/^"//; s/"$//; s/""/"/g')
 avg=$(grep '<tr class="total"><th>average</th>' "$d/rep/index.html")
 check "the fastest space on average is the database's ($fastest)" "[ -n \"\$fastest\" ] && [[ \"\$avg\" == *\"<td>\$fastest\"* ]]"
+q="SELECT 'best ' || label || ' (F ' || printf('%.3f', f_measure) || ')' FROM detectability_ranking WHERE node='backproject' AND theta=0.1 ORDER BY f_measure DESC LIMIT 1"
+winner=$("$bin" query --db "$d/r.sqlite" "$q" | tail -1 | sed "s/'/\&#39;/g")
+glance=$(grep -o '<div class="glance">.*</div>' "$d/rep/index.html")
+check "at a glance: the best space overall is the database's ($winner)" "[ -n \"\$winner\" ] && [[ \"\$glance\" == *\"Detectability\"*\"\$winner\"*'Discriminability'*'Visual search'* ]]"
 check "the database is unchanged by the report" "[ \"\$(sha256sum $d/r.sqlite | cut -d' ' -f1)\" = $before ]"
 
 # A database with search results only: a search section only.
