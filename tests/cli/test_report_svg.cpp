@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <regex>
 #include <string>
 
 #include "pipeline/report/svg.hpp"
@@ -35,9 +34,12 @@ TEST(ReportSvg, ABarPerValueWithItsValueInItsTooltipAndNoneForMissing) {
     EXPECT_NE(svg.find("<title>HSV&#39;, recall: 0.25</title>"), std::string::npos);
     EXPECT_NE(svg.find("<title>Lab, F: 0.125</title>"), std::string::npos);
     // Heights are proportional to the values on a 0..1 axis.
-    const std::regex bar("height=\"([0-9.]+)\" fill=\"#222222\"><title>(RGB|HSV&#39;|Lab)");
     std::vector<double> heights;
-    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), bar); it != std::sregex_iterator(); ++it) heights.push_back(std::stod((*it)[1]));
+    const std::string tail = "\" fill=\"#222222\"><title>";
+    for (std::size_t at = svg.find(tail); at != std::string::npos; at = svg.find(tail, at + 1)) {
+        const std::size_t start = svg.rfind("height=\"", at) + 8;
+        heights.push_back(std::stod(svg.substr(start, at - start)));
+    }
     ASSERT_EQ(heights.size(), 3u);
     EXPECT_NEAR(heights[1] / heights[0], 0.75, 0.01);
     EXPECT_NEAR(heights[2] / heights[0], 0.125, 0.01);
