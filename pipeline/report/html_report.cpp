@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -175,26 +176,39 @@ struct Score {
 void detectability_section(db::Database& d, const fs::path& db_path, const Experiment& e, Page& page, std::ostringstream& o,
                            std::vector<std::string>& sections, std::vector<std::string>& glance) {
     if (!has_view(d, "detectability_ranking")) return;
+    // One pass over detectability_by_colour (the costly view: it
+    // aggregates every detection row); the ranking is its mean over colours,
+    // as the detectability_ranking view defines it (SQL's avg: NULLs left out).
     std::map<std::string, std::vector<Score>> ranking, by_colour;  // node -> rows
-    {
-        db::Statement st(d, "SELECT node, theta, space, normalised, recall, precision, f_measure, ap FROM detectability_ranking WHERE experiment=? "
-                            "ORDER BY node, theta, f_measure DESC");
-        st.bind(1, e.name);
-        while (st.step()) {
-            Score s{st.column_text(2), label_of(st.column_text(2), st.column_int(3) != 0), "", st.column_int(3) != 0, st.column_double(1),
-                    st.column_double(4), st.column_double(5), st.column_double(6), st.is_null(7) ? std::nan("") : st.column_double(7)};
-            ranking[st.column_text(0)].push_back(s);
-        }
-    }
-    if (ranking.empty()) return;
     {
         db::Statement st(d, "SELECT node, theta, space, normalised, colour, recall, precision, f_measure, ap FROM detectability_by_colour "
                             "WHERE experiment=? ORDER BY node, theta, colour, f_measure DESC");
         st.bind(1, e.name);
+        auto value = [&](int i) { return st.is_null(i) ? std::nan("") : st.column_double(i); };
         while (st.step())
             by_colour[st.column_text(0)].push_back({st.column_text(2), label_of(st.column_text(2), st.column_int(3) != 0), st.column_text(4),
-                                                    st.column_int(3) != 0, st.column_double(1), st.column_double(5), st.column_double(6),
-                                                    st.column_double(7), st.is_null(8) ? std::nan("") : st.column_double(8)});
+                                                    st.column_int(3) != 0, st.column_double(1), value(5), value(6), value(7), value(8)});
+    }
+    if (by_colour.empty()) return;
+    for (const auto& [node, rows] : by_colour) {
+        struct Sum {
+            double r = 0, p = 0, f = 0, ap = 0;
+            int nr = 0, np = 0, nf = 0, nap = 0;
+        };
+        std::map<std::tuple<double, std::string, bool>, Sum> sums;
+        for (const Score& c : rows) {
+            Sum& x = sums[{c.theta, c.space, c.normalised}];
+            if (!std::isnan(c.recall)) x.r += c.recall, ++x.nr;
+            if (!std::isnan(c.precision)) x.p += c.precision, ++x.np;
+            if (!std::isnan(c.f)) x.f += c.f, ++x.nf;
+            if (!std::isnan(c.ap)) x.ap += c.ap, ++x.nap;
+        }
+        auto mean = [](double sum, int n) { return n ? sum / n : std::nan(""); };
+        std::vector<Score>& out = ranking[node];
+        for (const auto& [k, x] : sums)
+            out.push_back({std::get<1>(k), label_of(std::get<1>(k), std::get<2>(k)), "", std::get<2>(k), std::get<0>(k), mean(x.r, x.nr), mean(x.p, x.np),
+                           mean(x.f, x.nf), mean(x.ap, x.nap)});
+        std::stable_sort(out.begin(), out.end(), [](const Score& x, const Score& y) { return x.theta != y.theta ? x.theta < y.theta : x.f > y.f; });
     }
     sections.push_back(e.name + ": detectability");
     o << "<h3 id=\"" << h(slug(e.name)) << "-detectability\">Detectability: histogram backprojection</h3>\n"

@@ -1,6 +1,8 @@
 #include "pipeline/report/sample_maps.hpp"
 
+#include <map>
 #include <stdexcept>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -81,14 +83,34 @@ std::vector<SampleRow> sample_maps(const std::string& db_path, const std::string
     db::Store store(db_path, db::Store::Mode::ReadOnly);
     db::Database& d = store.db();
     std::vector<SampleRow> out;
+    // For each pick, the backproject job of its best space that found the
+    // most pixels of its colour (64 bins preferred): one pass over the
+    // detections of the node (a view over every detection row) for all picks.
+    struct Candidate {
+        std::string key;
+        int bins = 0;
+        std::int64_t tp = -1;
+    };
+    std::map<std::tuple<std::string, std::string, bool>, Candidate> best_job;
+    for (const ColourPick& pick : picks) best_job[{pick.colour, pick.best_space, pick.best_normalised}];
+    {
+        db::Statement st(d, "SELECT colour, space, normalised, bins, tp, job_key FROM backproject_counts_by_experiment WHERE experiment=? AND node=? "
+                            "AND theta=? AND positives > 0");
+        st.bind(1, experiment).bind(2, node).bind(3, theta);
+        while (st.step()) {
+            const auto it = best_job.find({st.column_text(0), st.column_text(1), st.column_int(2) != 0});
+            if (it == best_job.end()) continue;
+            Candidate c{st.column_text(5), static_cast<int>(st.column_int(3)), st.column_int(4)};
+            Candidate& b = it->second;
+            const auto rank = [](const Candidate& x) { return std::make_tuple(x.bins == 64, x.tp); };
+            if (b.tp < 0 || rank(c) > rank(b) || (rank(c) == rank(b) && c.key < b.key)) b = c;
+        }
+    }
     for (const ColourPick& pick : picks) {
-        // The backproject job of the best space that found the most pixels of the colour (64 bins preferred).
-        db::Statement st(d, "SELECT job_key, bins FROM backproject_counts_by_experiment WHERE experiment=? AND node=? AND theta=? AND colour=? "
-                            "AND space=? AND normalised=? AND positives > 0 ORDER BY bins = 64 DESC, tp DESC, job_key LIMIT 1");
-        st.bind(1, experiment).bind(2, node).bind(3, theta).bind(4, pick.colour).bind(5, pick.best_space).bind(6, std::int64_t{pick.best_normalised});
-        if (!st.step()) continue;
-        const std::string bp_key = st.column_text(0);
-        const int bins = static_cast<int>(st.column_int(1));
+        const Candidate& chosen = best_job[{pick.colour, pick.best_space, pick.best_normalised}];
+        if (chosen.tp < 0) continue;
+        const std::string bp_key = chosen.key;
+        const int bins = chosen.bins;
         const auto bp = job(d, bp_key);
         if (!bp || bp->inputs.size() < 2) continue;
         const auto image_source = source_of_convert(d, bp->inputs[0]);
