@@ -206,7 +206,7 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
     // rays at most half a voxel apart at range_max (every voxel a look sees
     // is crossed by several), measured at the image centre where pixels
     // subtend the most.
-    const double pixel_angle = 2 * std::tan(55.0 * kPi / 180.0) / p.width;
+    const double pixel_angle = 2 * std::tan(robot_camera({0, 0, 0}, 0, 0, p.width, p.height).hfov_deg * kPi / 360.0) / p.width;
     const int stride = std::max(1, static_cast<int>(std::floor(0.5 * p.voxel / (p.range_max * pixel_angle))));
     SearchResult out;
     double x = positions[0][0], z = positions[0][1], yaw = office.starts[static_cast<std::size_t>(start)].yaw_deg;
