@@ -86,11 +86,11 @@ public:
     Page(fs::path dir, std::string experiment) : dir_(std::move(dir)), prefix_(slug(experiment)) {}
     // Writes a figure file and returns its name (relative to the page).
     std::string figure(const std::string& section, const std::string& ext, const std::string& content) {
-        const std::string name = prefix_ + "-" + section + "-" + std::to_string(++count_[section]) + "." + ext;
+        const std::string name = figure_path(section, ext);
         write(dir_ / name, content);
-        files_.push_back((dir_ / name).string());
         return name;
     }
+    // The next figure's name (recorded as written); the caller writes the file.
     std::string figure_path(const std::string& section, const std::string& ext) {
         const std::string name = prefix_ + "-" + section + "-" + std::to_string(++count_[section]) + "." + ext;
         files_.push_back((dir_ / name).string());
@@ -173,9 +173,10 @@ struct Score {
 
 // Each section adds its headline to `glance` (HTML), shown under the
 // experiment's header: which space wins, at a glance.
-void detectability_section(db::Database& d, const fs::path& db_path, const Experiment& e, Page& page, std::ostringstream& o,
+void detectability_section(db::Store& store, const Experiment& e, Page& page, std::ostringstream& o,
                            std::vector<std::string>& sections, std::vector<std::string>& glance) {
-    if (!has_view(d, "detectability_ranking")) return;
+    db::Database& d = store.db();
+    if (!has_view(d, "detectability_by_colour")) return;
     // One pass over detectability_by_colour (the costly view: it
     // aggregates every detection row); the ranking is its mean over colours,
     // as the detectability_ranking view defines it (SQL's avg: NULLs left out).
@@ -220,7 +221,8 @@ void detectability_section(db::Database& d, const fs::path& db_path, const Exper
         // Bars, tables and samples at one threshold: the stage's default 0.1
         // or the nearest; every threshold is in the precision-recall curves.
         const double shown = *std::min_element(thetas.begin(), thetas.end(), [](double x, double y) { return std::abs(x - 0.1) < std::abs(y - 0.1); });
-        for (double theta : {shown}) {
+        {
+            const double theta = shown;
             o << "<h4>Node <code>" << h(node) << "</code>, &theta; = " << fixed(theta, 3);
             if (thetas.size() > 1) o << " (of " << thetas.size() << " thresholds; all of them in the precision-recall curves below)";
             o << "</h4>\n";
@@ -288,7 +290,7 @@ void detectability_section(db::Database& d, const fs::path& db_path, const Exper
                 if (v.size() >= 2) picks.push_back({code, v.front().space, v.front().normalised, v.front().f, v.back().space, v.back().normalised, v.back().f});
             }
             if (!picks.empty()) {
-                const std::vector<SampleRow> samples = sample_maps(db_path.string(), e.name, node, theta, picks);
+                const std::vector<SampleRow> samples = sample_maps(store, e.name, node, theta, picks);
                 if (!samples.empty()) {
                     o << "<table class=\"samples\"><caption>For each colour, the image in which its best space found most of its pixels, the colour's true "
                          "pixels, and its backprojection maps (white: h = max h) in the best and the worst space by F</caption>\n";
@@ -537,9 +539,8 @@ div.glance li { margin: 6px 0; line-height: 1.6; } .win { white-space: nowrap; m
 
 HtmlReportResult write_html_report(const HtmlReportArgs& a) {
     if (!fs::exists(a.db)) throw std::runtime_error(a.db + ": no such database");
-    db::OpenOptions ro;
-    ro.read_only = true;
-    db::Database d(a.db, ro);
+    db::Store store(a.db, db::Store::Mode::ReadOnly);  // read-only: a report never changes results
+    db::Database& d = store.db();
     std::vector<Experiment> experiments;
     {
         db::Statement st(d, "SELECT id, name, manifest, manifest_path, status, submitted_at FROM experiments ORDER BY id");
@@ -561,7 +562,7 @@ HtmlReportResult write_html_report(const HtmlReportArgs& a) {
         Page page(a.out, e.name);
         std::ostringstream sections;
         std::vector<std::string> glance;
-        detectability_section(d, a.db, e, page, sections, result.sections, glance);
+        detectability_section(store, e, page, sections, result.sections, glance);
         discriminability_section(d, e, page, sections, result.sections, glance);
         search_section(d, e, page, sections, result.sections, glance);
         header_section(d, e, glance, body);

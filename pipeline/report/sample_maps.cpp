@@ -78,9 +78,8 @@ int label_of(const std::string& code) {
 
 }  // namespace
 
-std::vector<SampleRow> sample_maps(const std::string& db_path, const std::string& experiment, const std::string& node, double theta,
+std::vector<SampleRow> sample_maps(db::Store& store, const std::string& experiment, const std::string& node, double theta,
                                    const std::vector<ColourPick>& picks) {
-    db::Store store(db_path, db::Store::Mode::ReadOnly);
     db::Database& d = store.db();
     std::vector<SampleRow> out;
     // For each pick, the backproject job of its best space that found the

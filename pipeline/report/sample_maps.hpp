@@ -12,6 +12,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "db/store.hpp"
+
 namespace chromasweep::report {
 
 struct ColourPick {
@@ -32,8 +34,8 @@ struct SampleRow : ColourPick {
 
 // One row a pick whose images can be found (none where the backproject
 // node's inputs are not stored images, e.g. swatches with their artifacts
-// collected). Opens the database read-only.
-std::vector<SampleRow> sample_maps(const std::string& db, const std::string& experiment, const std::string& node, double theta,
+// collected). `store` is the report's read-only store.
+std::vector<SampleRow> sample_maps(db::Store& store, const std::string& experiment, const std::string& node, double theta,
                                    const std::vector<ColourPick>& picks);
 
 // The image, its ground truth, the best map and the worst map side by side,
