@@ -11,23 +11,15 @@
 #include <nlohmann/json.hpp>
 
 #include "db/sqlite.hpp"
+#include "pipeline/report/common.hpp"
 #include "stages/colour/groups.hpp"
 #include "stages/search/office.hpp"
 
 namespace chromasweep::cli {
 namespace {
 
-std::string fixed(double v, int digits = 3) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-    return buf;
-}
-
-bool has_view(db::Database& d, const std::string& name) {
-    db::Statement st(d, "SELECT 1 FROM sqlite_master WHERE type='view' AND name=?");
-    st.bind(1, name);
-    return st.step();
-}
+using report::fixed;
+using report::has_view;
 
 // The experiment to report: the one asked for, or the only one with results
 // of `stage`; `what` names the results in the errors.

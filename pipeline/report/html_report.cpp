@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "db/sqlite.hpp"
+#include "pipeline/report/common.hpp"
 #include "pipeline/report/sample_maps.hpp"
 #include "pipeline/report/svg.hpp"
 #include "stages/colour/groups.hpp"
@@ -29,19 +30,7 @@ namespace fs = std::filesystem;
 namespace chromasweep::report {
 namespace {
 
-std::string fixed(double v, int digits) {
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-    return buf;
-}
-
 std::string h(std::string_view s) { return escape_xml(s); }
-
-bool has_view(db::Database& d, const std::string& name) {
-    db::Statement st(d, "SELECT 1 FROM sqlite_master WHERE type='view' AND name=?");
-    st.bind(1, name);
-    return st.step();
-}
 
 // A file-name-safe form of a name: letters, digits, '-' and '_' kept, the rest '_'.
 std::string slug(std::string_view s) {
