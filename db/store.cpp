@@ -2,6 +2,7 @@
 
 #include <xxhash.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -82,7 +83,68 @@ bool is_identifier(const std::string& s) {
     return true;
 }
 
+std::string checked_name(const std::string& s, const char* what) {
+    if (!is_identifier(s)) throw DbError(std::string("not a ") + what + " name: '" + s + "'", 0);
+    return s;
+}
+
+std::string create_table_sql(const std::string& name, const std::vector<ResultColumn>& columns) {
+    std::string sql = "CREATE TABLE " + checked_name(name, "table") + "(job_key TEXT NOT NULL REFERENCES jobs(key) ON DELETE CASCADE";
+    for (const auto& c : columns) sql += ", " + checked_name(c.name, "column") + " " + c.type;
+    return sql + ")";
+}
+
+// INSERT INTO t(job_key, a, b) VALUES(?, ?, ?): by name, so a row goes where
+// its declaration says whatever order the table's columns are in.
+std::string insert_sql(const std::string& name, const std::vector<ResultColumn>& columns) {
+    std::string cols = "job_key", marks = "?";
+    for (const auto& c : columns) cols += ", " + c.name, marks += ", ?";
+    return "INSERT INTO " + name + "(" + cols + ") VALUES(" + marks + ")";
+}
+
+void insert_rows(Statement& st, const std::string& key, const std::vector<Row>& rows, const ResultTableSpec& t) {
+    for (const Row& row : rows) {
+        if (row.size() != t.columns.size())
+            throw std::logic_error("a row of " + t.name + " has " + std::to_string(row.size()) + " cells for " + std::to_string(t.columns.size()) +
+                                   " columns");
+        st.bind(1, key);
+        for (std::size_t i = 0; i < row.size(); ++i) bind_cell(st, static_cast<int>(i) + 2, row[i]);
+        st.run();
+    }
+}
+
+std::string meta_key(const ResultTableSpec& t) { return "result_table:" + t.name; }
+
+constexpr std::pair<RunStatus, const char*> kRunWords[] = {{RunStatus::Queued, "queued"},     {RunStatus::Running, "running"},
+                                                           {RunStatus::Complete, "complete"}, {RunStatus::Failed, "failed"},
+                                                           {RunStatus::Interrupted, "interrupted"}};
+constexpr std::pair<JobStatus, const char*> kJobWords[] = {{JobStatus::Done, "done"}, {JobStatus::Failed, "failed"}, {JobStatus::Skipped, "skipped"}};
+
 }  // namespace
+
+const char* text(RunStatus s) {
+    for (const auto& [v, w] : kRunWords)
+        if (v == s) return w;
+    return "?";
+}
+
+const char* text(JobStatus s) {
+    for (const auto& [v, w] : kJobWords)
+        if (v == s) return w;
+    return "?";
+}
+
+RunStatus run_status_from(std::string_view word) {
+    for (const auto& [v, w] : kRunWords)
+        if (word == w) return v;
+    throw DbError("unknown experiment or run status '" + std::string(word) + "'", 0);
+}
+
+JobStatus job_status_from(std::string_view word) {
+    for (const auto& [v, w] : kJobWords)
+        if (word == w) return v;
+    throw DbError("unknown job status '" + std::string(word) + "'", 0);
+}
 
 const std::vector<Migration>& schema_migrations() {
     // Forward migrations, one per version step, appended as the schema grows.
@@ -166,14 +228,14 @@ void Store::migrate(const std::vector<Migration>& migrations) {
 }
 
 ExperimentRow Store::upsert_experiment(const std::string& name, const std::string& manifest, const std::string& manifest_path,
-                                       const std::string& base_dir, const std::string& status) {
+                                       const std::string& base_dir, RunStatus status) {
     const std::string now = now_iso8601();
     Statement st(db_,
                  "INSERT INTO experiments(name, manifest, manifest_path, base_dir, status, submitted_at, updated_at) "
                  "VALUES(?, ?, ?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE SET manifest=excluded.manifest, "
                  "manifest_path=excluded.manifest_path, base_dir=excluded.base_dir, status=excluded.status, "
                  "updated_at=excluded.updated_at");
-    st.bind(1, name).bind(2, manifest).bind(3, manifest_path).bind(4, base_dir).bind(5, status).bind(6, now).bind(7, now);
+    st.bind(1, name).bind(2, manifest).bind(3, manifest_path).bind(4, base_dir).bind(5, text(status)).bind(6, now).bind(7, now);
     st.run();
     return *experiment(name);
 }
@@ -183,7 +245,7 @@ std::optional<ExperimentRow> Store::experiment(const std::string& name) {
     st.bind(1, name);
     if (!st.step()) return std::nullopt;
     return ExperimentRow{st.column_int(0),  st.column_text(1), st.column_text(2), st.column_text(3),
-                         st.column_text(4), st.column_text(5), st.column_text(6)};
+                         st.column_text(4), run_status_from(st.column_text(5)), st.column_text(6)};
 }
 
 std::vector<ExperimentRow> Store::experiments() {
@@ -191,13 +253,13 @@ std::vector<ExperimentRow> Store::experiments() {
     Statement st(db_, "SELECT id, name, manifest, manifest_path, base_dir, status, submitted_at FROM experiments ORDER BY id");
     while (st.step())
         out.push_back({st.column_int(0), st.column_text(1), st.column_text(2), st.column_text(3), st.column_text(4),
-                       st.column_text(5), st.column_text(6)});
+                       run_status_from(st.column_text(5)), st.column_text(6)});
     return out;
 }
 
-void Store::set_experiment_status(std::int64_t id, const std::string& status) {
+void Store::set_experiment_status(std::int64_t id, RunStatus status) {
     Statement st(db_, "UPDATE experiments SET status=?, updated_at=? WHERE id=?");
-    st.bind(1, status).bind(2, now_iso8601()).bind(3, id).run();
+    st.bind(1, text(status)).bind(2, now_iso8601()).bind(3, id).run();
 }
 
 std::unordered_map<std::string, std::string> Store::membership(std::int64_t experiment_id) {
@@ -226,7 +288,7 @@ std::unordered_map<std::string, JobState> Store::job_states() {
                  "SELECT j.key, j.status, j.stage, j.version, j.params, j.inputs, a.job_key IS NOT NULL "
                  "FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key");
     while (st.step())
-        out.emplace(st.column_text(0), JobState{st.column_text(1), st.column_text(2), st.column_text(3), st.column_text(4),
+        out.emplace(st.column_text(0), JobState{job_status_from(st.column_text(1)), st.column_text(2), st.column_text(3), st.column_text(4),
                                                 st.column_text(5), st.column_int(6) != 0});
     return out;
 }
@@ -237,10 +299,10 @@ std::int64_t Store::begin_run(std::int64_t experiment_id, int threads, std::int6
     return db_.last_insert_rowid();
 }
 
-void Store::finish_run(std::int64_t run_id, const RunCounts& c, const std::string& status) {
+void Store::finish_run(std::int64_t run_id, const RunCounts& c, RunStatus status) {
     Statement st(db_,
                  "UPDATE runs SET finished_at=?, status=?, executed=?, cached=?, failed=?, skipped=?, rebuilt=? WHERE id=?");
-    st.bind(1, now_iso8601()).bind(2, status).bind(3, c.executed).bind(4, c.cached).bind(5, c.failed).bind(6, c.skipped);
+    st.bind(1, now_iso8601()).bind(2, text(status)).bind(3, c.executed).bind(4, c.cached).bind(5, c.failed).bind(6, c.skipped);
     st.bind(7, c.rebuilt).bind(8, run_id).run();
 }
 
@@ -251,9 +313,9 @@ void Store::write_batch(const std::vector<FinishedJob>& batch, std::int64_t run_
                   "INSERT OR REPLACE INTO jobs(key, stage, version, params, inputs, status, reason, error, started_at, seconds, run_id) "
                   "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     Statement art(db_, "INSERT OR REPLACE INTO artifacts(job_key, type, size, checksum, data) VALUES(?, ?, ?, ?, ?)");
-    std::unordered_map<std::string, Statement> result_inserts;
+    std::unordered_map<const ResultTableSpec*, Statement> result_inserts;
     for (const FinishedJob& f : batch) {
-        job.bind(1, f.key).bind(2, f.stage).bind(3, f.version).bind(4, f.params).bind(5, f.inputs).bind(6, f.status);
+        job.bind(1, f.key).bind(2, f.stage).bind(3, f.version).bind(4, f.params).bind(5, f.inputs).bind(6, text(f.status));
         job.bind(7, f.reason);
         if (f.error.empty()) job.bind_null(8);
         else job.bind(8, f.error);
@@ -265,18 +327,11 @@ void Store::write_batch(const std::vector<FinishedJob>& batch, std::int64_t run_
             art.run();
         }
         if (!f.result_rows.empty()) {
+            if (!f.result_table) throw std::logic_error("job " + f.key + " has result rows and no table");
             auto it = result_inserts.find(f.result_table);
-            if (it == result_inserts.end()) {
-                std::string sql = "INSERT INTO " + f.result_table + " VALUES(?";
-                for (std::size_t i = 0; i < f.result_rows[0].size(); ++i) sql += ", ?";
-                sql += ")";
-                it = result_inserts.emplace(f.result_table, Statement(db_, sql)).first;
-            }
-            for (const auto& row : f.result_rows) {
-                it->second.bind(1, f.key);
-                for (std::size_t i = 0; i < row.size(); ++i) bind_cell(it->second, static_cast<int>(i) + 2, row[i]);
-                it->second.run();
-            }
+            if (it == result_inserts.end())
+                it = result_inserts.emplace(f.result_table, Statement(db_, insert_sql(f.result_table->name, f.result_table->columns))).first;
+            insert_rows(it->second, f.key, f.result_rows, *f.result_table);
         }
     }
     tx.commit();
@@ -293,21 +348,140 @@ std::optional<std::vector<std::uint8_t>> Store::read_artifact(const std::string&
     return data;
 }
 
-void Store::ensure_result_table(const std::string& name, const std::vector<std::pair<std::string, std::string>>& columns) {
-    if (!is_identifier(name)) throw DbError("not a table name: '" + name + "'", 0);
-    std::string sql = "CREATE TABLE IF NOT EXISTS " + name + "(job_key TEXT NOT NULL REFERENCES jobs(key) ON DELETE CASCADE";
-    for (const auto& [col, type] : columns) {
-        if (!is_identifier(col)) throw DbError("not a column name: '" + col + "'", 0);
-        sql += ", " + col + " " + type;
+std::string Store::difference(const ResultTableSpec& t) {
+    std::vector<ResultColumn> have;
+    {
+        Statement st(db_, "SELECT name, upper(type) FROM pragma_table_info(?) ORDER BY cid");
+        st.bind(1, t.name);
+        while (st.step())
+            if (st.column_text(0) != "job_key") have.push_back({st.column_text(0), st.column_text(1)});
     }
-    sql += "); CREATE INDEX IF NOT EXISTS " + name + "_by_job ON " + name + "(job_key);";
-    db_.exec(sql);
+    if (have.empty()) return "";  // no such table
+    std::string out;
+    auto note = [&](const std::string& s) { out += (out.empty() ? "" : "; ") + s; };
+    auto find = [](const std::vector<ResultColumn>& v, const std::string& name) {
+        return std::find_if(v.begin(), v.end(), [&](const ResultColumn& c) { return c.name == name; });
+    };
+    for (const auto& c : t.columns) {
+        const auto it = find(have, c.name);
+        if (it == have.end()) note("column '" + c.name + "' added");
+        else if (it->type != c.type) note("column '" + c.name + "' is " + c.type + ", was " + it->type);
+    }
+    for (const auto& c : have)
+        if (find(t.columns, c.name) == t.columns.end()) note("column '" + c.name + "' removed");
+    if (out.empty() && have != t.columns) note("columns reordered");
+    Statement v(db_, "SELECT value FROM meta WHERE key=?");
+    v.bind(1, meta_key(t));
+    // A table made before declarations had versions holds version 1's rows.
+    const std::string recorded = v.step() ? v.column_text(0) : "1";
+    if (recorded != t.version) note("version " + recorded + " -> " + t.version + " (the rows of the same artifacts change)");
+    return out;
 }
 
-void Store::ensure_result_view(const std::string& table) {
-    ensure_view(table + "_by_experiment",
+void Store::record(const ResultTableSpec& t) {
+    Statement st(db_, "INSERT INTO meta(key, value) VALUES(?, ?) ON CONFLICT(key) DO UPDATE SET value=excluded.value");
+    st.bind(1, meta_key(t)).bind(2, t.version).run();
+}
+
+void Store::create_views(const ResultTableSpec& t) {
+    ensure_view(t.name + "_by_experiment",
                 "SELECT e.name AS experiment, ej.node AS node, ej.coords AS coords, r.* FROM experiment_jobs ej "
-                "JOIN experiments e ON e.id = ej.experiment_id JOIN " + table + " r ON r.job_key = ej.job_key");
+                "JOIN experiments e ON e.id = ej.experiment_id JOIN " + t.name + " r ON r.job_key = ej.job_key");
+    for (const auto& [view, select] : t.views) ensure_view(view, select);
+}
+
+TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
+    TableSync out{t.name, change, 0, 0, {}};
+    const std::string fresh = t.name + "__rebuild";
+    Transaction tx(db_);
+    const std::int64_t done = [&] {
+        Statement st(db_, "SELECT count(*) FROM jobs WHERE stage=? AND status='done'");
+        st.bind(1, t.stage);
+        st.step();
+        return st.column_int(0);
+    }();
+    if (done > 0 && !t.rows_from_artifact)
+        throw DbError("'" + db_.path() + "': result table '" + t.name + "' differs from this chromasweep's declaration (" + change +
+                          ") and cannot be rebuilt: stage " + t.stage + " stores no artifacts to rebuild its rows from; nothing was changed",
+                      0);
+    db_.exec("DROP TABLE IF EXISTS " + fresh + "; " + create_table_sql(fresh, t.columns));
+    Statement ins(db_, insert_sql(fresh, t.columns));
+    std::vector<std::pair<std::string, std::string>> unreadable;  // key, why
+    {
+        // In the order the old table held them, so that aggregates over the
+        // rebuilt table sum in the same order.
+        Statement st(db_, "SELECT j.key, a.size, a.checksum, a.data, a.job_key IS NOT NULL FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key "
+                          "WHERE j.stage = ? AND j.status = 'done' ORDER BY (SELECT min(r.rowid) FROM " + t.name +
+                              " r WHERE r.job_key = j.key) NULLS LAST, j.key");
+        st.bind(1, t.stage);
+        while (st.step()) {
+            const std::string key = st.column_text(0);
+            if (st.column_int(4) == 0) {
+                unreadable.emplace_back(key, "its artifact is missing");
+                continue;
+            }
+            const std::vector<std::uint8_t> data = st.column_blob(3);
+            if (static_cast<std::int64_t>(data.size()) != st.column_int(1) || checksum(data) != st.column_int(2)) {
+                unreadable.emplace_back(key, "its artifact does not match its checksum");
+                continue;
+            }
+            std::vector<Row> rows;
+            try {
+                rows = t.rows_from_artifact(data);
+            } catch (const std::exception& e) {
+                unreadable.emplace_back(key, std::string("its artifact cannot be read: ") + e.what());
+                continue;
+            }
+            insert_rows(ins, key, rows, t);
+            ++out.jobs;
+            out.rows += static_cast<std::int64_t>(rows.size());
+        }
+    }
+    Statement fail(db_, "UPDATE jobs SET status='failed', error=? WHERE key=?");
+    for (const auto& [key, why] : unreadable) {
+        fail.bind(1, "result table " + t.name + " was rebuilt and " + why + "; the job runs again").bind(2, key).run();
+        out.unreadable.push_back(key + ": " + why);
+    }
+    // The views that read the table keep their text: legacy renaming leaves
+    // them alone (the modern one would refuse while the old table is gone),
+    // and they are recreated below.
+    db_.exec("DROP TABLE " + t.name + "; PRAGMA legacy_alter_table=ON; ALTER TABLE " + fresh + " RENAME TO " + t.name +
+             "; PRAGMA legacy_alter_table=OFF; CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key);");
+    create_views(t);
+    record(t);
+    tx.commit();
+    return out;
+}
+
+void Store::ensure_result_table(const ResultTableSpec& t) {
+    checked_name(t.name, "table");
+    if (const std::string change = difference(t); !change.empty()) {
+        rebuild(t, change);
+        return;
+    }
+    if (query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='" + t.name + "'").value_or(0) == 0)
+        db_.exec(create_table_sql(t.name, t.columns) + "; CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key);");
+    create_views(t);
+    record(t);
+}
+
+std::vector<TableSync> Store::sync_result_tables(const std::vector<const ResultTableSpec*>& tables) {
+    std::vector<TableSync> out;
+    for (const ResultTableSpec* t : tables) {
+        checked_name(t->name, "table");
+        if (const std::string change = difference(*t); !change.empty()) out.push_back(rebuild(*t, change));
+    }
+    return out;
+}
+
+void Store::check_result_tables(const std::vector<const ResultTableSpec*>& tables) {
+    for (const ResultTableSpec* t : tables) {
+        checked_name(t->name, "table");
+        if (const std::string change = difference(*t); !change.empty())
+            throw DbError("'" + db_.path() + "': result table '" + t->name + "' differs from this chromasweep's declaration (" + change +
+                              "); `chromasweep migrate --db " + db_.path() + "` rebuilds it from the stored artifacts without recomputing any job",
+                          0);
+    }
 }
 
 void Store::ensure_overview_view() {

@@ -10,8 +10,11 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <unordered_map>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -19,7 +22,58 @@
 
 namespace chromasweep::db {
 
+// A cell of a result row; a NaN double is stored as SQL NULL.
 using Cell = std::variant<std::int64_t, double, std::string>;
+using Row = std::vector<Cell>;
+
+// Where an experiment or a run stands; stored as the words text() gives.
+// Runs are never Queued.
+enum class RunStatus { Queued, Running, Complete, Failed, Interrupted };
+// How a job ended.
+enum class JobStatus { Done, Failed, Skipped };
+const char* text(RunStatus s);
+const char* text(JobStatus s);
+// Throws DbError naming the word for one that is none of them.
+RunStatus run_status_from(std::string_view word);
+JobStatus job_status_from(std::string_view word);
+
+// A column of a result table, after its job_key.
+struct ResultColumn {
+    std::string name;
+    std::string type;  // INTEGER | REAL | TEXT
+    bool operator==(const ResultColumn&) const = default;
+};
+
+// A view: its name and its SELECT.
+using ViewDef = std::pair<std::string, std::string>;
+
+// A result table as its stage declares it. Its rows are a function of the
+// job's stored artifact, which is the source of truth: when the declaration
+// changes (a column added, removed, renamed, retyped, reordered, or the
+// version bumped because the same artifact now gives other rows), the table
+// is rebuilt from the artifacts without recomputing any job.
+struct ResultTableSpec {
+    std::string name;                  // the table
+    std::string stage;                 // the stage whose jobs write it
+    std::string version = "1";         // bump when the rows of an unchanged artifact change
+    std::vector<ResultColumn> columns;
+    // Created with the table, in order (each may read the ones before), over
+    // <name>_by_experiment: the table with experiment, node and coordinates.
+    std::vector<ViewDef> views;
+    // One job's rows from its artifact; empty for a stage that stores none
+    // (its table cannot be rebuilt).
+    std::function<std::vector<Row>(std::span<const std::uint8_t>)> rows_from_artifact;
+};
+
+// What opening a database found of one result table, and what it did.
+struct TableSync {
+    std::string table;
+    std::string change;            // "column 'x' added; ..."
+    std::int64_t jobs = 0, rows = 0;  // rebuilt from their artifacts
+    // Jobs whose artifact is missing, corrupt or unreadable: marked failed,
+    // so the next run recomputes them (and writes their rows).
+    std::vector<std::string> unreadable;
+};
 
 // A forward migration from version `from` to `from + 1`, run in a transaction.
 struct Migration {
@@ -34,13 +88,15 @@ int current_schema_version(const std::vector<Migration>& migrations = schema_mig
 
 struct ExperimentRow {
     std::int64_t id = 0;
-    std::string name, manifest, manifest_path, base_dir, status, submitted_at;
+    std::string name, manifest, manifest_path, base_dir;
+    RunStatus status = RunStatus::Queued;
+    std::string submitted_at;
 };
 
 // What the database remembers of one job, for the cache and for the reason
 // a job runs again.
 struct JobState {
-    std::string status;  // done | failed | skipped
+    JobStatus status = JobStatus::Done;
     std::string stage, version, params, inputs;
     bool has_artifact = false;
 };
@@ -48,14 +104,14 @@ struct JobState {
 // A finished job, as the executor hands it to the writer.
 struct FinishedJob {
     std::string key, stage, version, params, inputs;  // inputs: JSON array of keys
-    std::string status;                               // done | failed | skipped
+    JobStatus status = JobStatus::Done;
     std::string reason, error;
     double started_at = 0, seconds = 0;
     std::vector<std::uint8_t> artifact;  // empty: none (a view, a failure)
     std::string artifact_type;
     bool store_artifact = false;
-    std::string result_table;
-    std::vector<std::vector<Cell>> result_rows;
+    const ResultTableSpec* result_table = nullptr;  // where result_rows go (its columns, in order)
+    std::vector<Row> result_rows;
 };
 
 struct MembershipRow {
@@ -81,10 +137,10 @@ public:
 
     // Experiments.
     ExperimentRow upsert_experiment(const std::string& name, const std::string& manifest, const std::string& manifest_path,
-                                    const std::string& base_dir, const std::string& status);
+                                    const std::string& base_dir, RunStatus status);
     std::optional<ExperimentRow> experiment(const std::string& name);
     std::vector<ExperimentRow> experiments();
-    void set_experiment_status(std::int64_t id, const std::string& status);
+    void set_experiment_status(std::int64_t id, RunStatus status);
 
     // The jobs an experiment currently consists of ("node\ncoords" -> key).
     std::unordered_map<std::string, std::string> membership(std::int64_t experiment_id);
@@ -95,7 +151,7 @@ public:
 
     // Runs.
     std::int64_t begin_run(std::int64_t experiment_id, int threads, std::int64_t planned);
-    void finish_run(std::int64_t run_id, const RunCounts& counts, const std::string& status);
+    void finish_run(std::int64_t run_id, const RunCounts& counts, RunStatus status);
 
     // One transaction for a batch of finished jobs: their rows, artifacts and result rows.
     void write_batch(const std::vector<FinishedJob>& batch, std::int64_t run_id);
@@ -104,11 +160,21 @@ public:
     // throws CorruptArtifact if the stored bytes do not match their checksum.
     std::optional<std::vector<std::uint8_t>> read_artifact(const std::string& key);
 
-    void ensure_result_table(const std::string& name, const std::vector<std::pair<std::string, std::string>>& columns);
+    // Creates the table if it is missing, and (re)creates its views. A table
+    // that exists is taken as it is: sync_result_tables brings it in line.
+    void ensure_result_table(const ResultTableSpec& table);
+    // Brings every result table the database has in line with its
+    // declaration, rebuilding from the stored artifacts those that differ
+    // (in one transaction each). A table no declaration names is left alone.
+    // Returns what was found different. Throws DbError naming the table and
+    // the change for a table that differs and cannot be rebuilt; the
+    // database is then left as it was.
+    std::vector<TableSync> sync_result_tables(const std::vector<const ResultTableSpec*>& tables);
+    // For read-only use: throws DbError naming the table and the change if a
+    // table differs from its declaration (sync_result_tables would rebuild it).
+    void check_result_tables(const std::vector<const ResultTableSpec*>& tables);
     // (Re)creates a view over the result tables; sql is the SELECT.
     void ensure_view(const std::string& name, const std::string& select_sql);
-    // <table>_by_experiment: a result table with experiment, node and coordinates.
-    void ensure_result_view(const std::string& table);
     // job_overview: every job of every experiment with its status, reason and time.
     void ensure_overview_view();
 
@@ -118,6 +184,12 @@ public:
 
 private:
     void migrate(const std::vector<Migration>& migrations);
+    // How the table in the database differs from its declaration: "" if it
+    // does not (or does not exist).
+    std::string difference(const ResultTableSpec& table);
+    TableSync rebuild(const ResultTableSpec& table, const std::string& change);
+    void create_views(const ResultTableSpec& table);
+    void record(const ResultTableSpec& table);
     Database db_;
 };
 

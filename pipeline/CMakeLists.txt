@@ -1,5 +1,5 @@
-# pipeline/: the engine (manifests, plans, keys, the scheduler), which knows
-# nothing of colour.
+# pipeline/: the engine (manifests, plans, keys, the scheduler, the typed
+# stage declarations of declare.hpp), which knows nothing of colour.
 add_library(chromasweep_pipeline STATIC
   key.cpp
   stage.cpp
@@ -12,18 +12,54 @@ target_link_libraries(chromasweep_pipeline
   PUBLIC chromasweep_db nlohmann_json::nlohmann_json TBB::tbb
   PRIVATE xxhash chromasweep_warnings)
 
-# pipeline/cli: the application: the stage recipe and the commands, a library
-# so tests can drive them in-process, and the thin executable build/chromasweep.
+# pipeline/report: the text report and the HTML page, a section a file,
+# every number from the measures of measures.cpp, read from the views.
+add_library(chromasweep_report STATIC
+  report/common.cpp
+  report/measures.cpp
+  report/page.cpp
+  report/svg.cpp
+  report/sample_maps.cpp
+  report/detectability.cpp
+  report/discriminability.cpp
+  report/search.cpp
+  report/summary.cpp
+  report/text_report.cpp
+  report/html_report.cpp)
+target_link_libraries(chromasweep_report
+  PUBLIC chromasweep_db chromasweep_stages nlohmann_json::nlohmann_json
+  PRIVATE chromasweep_warnings)
+target_compile_definitions(chromasweep_report PRIVATE CHROMASWEEP_VERSION="${PROJECT_VERSION}")
+
+# pipeline/registry: where the engine meets colour. Every stage declared in
+# a file of its own, registered in registry.cpp.
+add_library(chromasweep_registry STATIC
+  registry/types.cpp
+  registry/catalogue.cpp
+  registry/registry.cpp
+  registry/render.cpp
+  registry/swatches.cpp
+  registry/photo.cpp
+  registry/chart_patches.cpp
+  registry/chart_reference.cpp
+  registry/normalise.cpp
+  registry/convert.cpp
+  registry/template.cpp
+  registry/backproject.cpp
+  registry/cluster.cpp
+  registry/search.cpp)
+target_link_libraries(chromasweep_registry
+  PUBLIC chromasweep_pipeline chromasweep_report chromasweep_stages
+  PRIVATE chromasweep_warnings)
+
+# pipeline/cli: the commands, a library so tests can drive them in-process,
+# and the thin executable build/chromasweep.
 add_library(chromasweep_cli STATIC
-  cli/colour_command.cpp
-  cli/stage_table.cpp
   cli/commands.cpp
-  cli/report_command.cpp
+  cli/stage_options.cpp
+  cli/colour_command.cpp
   cli/table_output.cpp
   cli/export_command.cpp
-  report/svg.cpp
-  report/html_report.cpp
-  report/sample_maps.cpp
   cli/silhouette_command.cpp
   cli/cluster_command.cpp
   cli/csv_points.cpp
@@ -31,7 +67,7 @@ add_library(chromasweep_cli STATIC
   cli/stages_command.cpp
   cli/scene_json.cpp)
 target_link_libraries(chromasweep_cli
-  PUBLIC chromasweep_pipeline chromasweep_stages CLI11::CLI11
+  PUBLIC chromasweep_registry CLI11::CLI11
   PRIVATE chromasweep_warnings)
 target_compile_definitions(chromasweep_cli PUBLIC CHROMASWEEP_VERSION="${PROJECT_VERSION}")
 

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 
 namespace chromasweep::pipeline {
@@ -127,7 +128,7 @@ private:
     Value obtain(std::uint32_t j);
     Value compute(std::uint32_t j);
     db::Store& reader();
-    db::FinishedJob record(std::uint32_t j, const char* status, std::string reason, double started, double seconds);
+    db::FinishedJob record(std::uint32_t j, db::JobStatus status, std::string reason, double started, double seconds);
     db::FinishedJob record_done(std::uint32_t j, const Value& v, Reason reason, double started, double seconds);
     void note_failure(std::uint32_t j, const std::string& message);
 
@@ -153,7 +154,7 @@ db::Store& Execution::reader() {
     return *r;
 }
 
-db::FinishedJob Execution::record(std::uint32_t j, const char* status, std::string reason, double started, double seconds) {
+db::FinishedJob Execution::record(std::uint32_t j, db::JobStatus status, std::string reason, double started, double seconds) {
     const Job& job = plan_.jobs[j];
     const StageDef& st = plan_.stage_of(job);
     db::FinishedJob f;
@@ -172,14 +173,14 @@ db::FinishedJob Execution::record(std::uint32_t j, const char* status, std::stri
 // A finished job's row with its artifact (if stored) and result rows.
 db::FinishedJob Execution::record_done(std::uint32_t j, const Value& v, Reason reason, double started, double seconds) {
     const StageDef& st = plan_.stage_of(plan_.jobs[j]);
-    db::FinishedJob f = record(j, "done", reason_text(reason), started, seconds);
+    db::FinishedJob f = record(j, db::JobStatus::Done, reason_text(reason), started, seconds);
     if (st.persist) {
         f.artifact = st.output->encode(v.data.get());
         f.artifact_type = st.output->name;
         f.store_artifact = true;
     }
     if (st.results) {
-        f.result_table = st.results->name;
+        f.result_table = &st.results->spec;
         f.result_rows = st.results->rows(v);
     }
     return f;
@@ -242,13 +243,13 @@ void Execution::execute(std::uint32_t j, tbb::task_group& tg) {
     if (stopping()) return;  // left pending for a later run
     Slot& s = slots_[j];
     if (s.input_failed) {
-        writer_.push(record(j, "skipped", "an input failed", db::now_seconds(), 0));
+        writer_.push(record(j, db::JobStatus::Skipped, "an input failed", db::now_seconds(), 0));
         ++counters_.skipped;
         finish_job(j, false, tg);
         return;
     }
     const double t0 = db::now_seconds(), s0 = steady_now();
-    bool ok = true;
+    std::string error;
     try {
         Value v = compute(j);
         const double secs = steady_now() - s0;
@@ -260,15 +261,21 @@ void Execution::execute(std::uint32_t j, tbb::task_group& tg) {
         writer_.push(std::move(f));
         ++counters_.executed;
     } catch (const std::exception& e) {
-        ok = false;
-        note_failure(j, e.what());
-        db::FinishedJob f = record(j, "failed", reason_text(dec_[j].reason), t0, steady_now() - s0);
-        f.error = e.what();
+        error = e.what();
+        if (error.empty()) error = "the stage threw an exception with no message";
+    } catch (...) {
+        // Whatever a stage throws fails its job, never the run.
+        error = "the stage threw something that is not a std::exception";
+    }
+    if (!error.empty()) {
+        note_failure(j, error);
+        db::FinishedJob f = record(j, db::JobStatus::Failed, reason_text(dec_[j].reason), t0, steady_now() - s0);
+        f.error = error;
         writer_.push(std::move(f));
         ++counters_.failed;
         if (opt_.fail_fast) stop_all_ = true;
     }
-    finish_job(j, ok, tg);
+    finish_job(j, error.empty(), tg);
 }
 
 void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
@@ -331,10 +338,11 @@ void Execution::run(RunSummary& summary) {
     summary.not_run = to_run - (counters_.executed + counters_.failed + counters_.skipped);
     summary.failures = failures_;
     if (!db_error.empty()) summary.failures.insert(summary.failures.begin(), "database: " + db_error);
-    if (!db_error.empty()) summary.status = "failed";
-    else if (summary.not_run > 0) summary.status = stop_all_ ? "failed" : "interrupted";  // fail-fast, or a stop request
-    else if (summary.counts.failed > 0 || summary.counts.skipped > 0) summary.status = "failed";
-    else summary.status = "complete";
+    using db::RunStatus;
+    if (!db_error.empty()) summary.status = RunStatus::Failed;
+    else if (summary.not_run > 0) summary.status = stop_all_ ? RunStatus::Failed : RunStatus::Interrupted;  // fail-fast, or a stop request
+    else if (summary.counts.failed > 0 || summary.counts.skipped > 0) summary.status = RunStatus::Failed;
+    else summary.status = RunStatus::Complete;
 }
 
 }  // namespace
@@ -355,7 +363,7 @@ const char* reason_text(Reason r) {
 std::string RunSummary::line() const {
     std::string s = "executed " + std::to_string(counts.executed) + ", cached " + std::to_string(counts.cached) + ", failed " +
                     std::to_string(counts.failed) + ", skipped " + std::to_string(counts.skipped);
-    if (not_run > 0) s += ", not run " + std::to_string(not_run) + " (" + status + ")";
+    if (not_run > 0) s += ", not run " + std::to_string(not_run) + " (" + db::text(status) + ")";
     return s;
 }
 
@@ -379,9 +387,9 @@ std::vector<JobDecision> decide(const Plan& plan, const std::unordered_map<std::
         const auto it = states.find(key);
         if (it != states.end()) {
             const db::JobState& s = it->second;
-            if (s.status == "done" && (s.has_artifact || !st.persist)) continue;  // cached
+            if (s.status == db::JobStatus::Done && (s.has_artifact || !st.persist)) continue;  // cached
             d[j].run = true;
-            d[j].reason = s.status == "done" ? Reason::ArtifactCorrupt : Reason::FailedBefore;
+            d[j].reason = s.status == db::JobStatus::Done ? Reason::ArtifactCorrupt : Reason::FailedBefore;
             continue;
         }
         d[j].run = true;
@@ -406,13 +414,10 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
     RunSummary summary;
     summary.planned = static_cast<std::int64_t>(plan.jobs.size());
 
-    // Result tables exist before any row is written.
+    // Result tables exist, as declared, before any row is written.
+    std::set<const StageDef*> tables;
     for (const NodeSpec& node : plan.manifest->nodes)
-        if (node.stage->results) {
-            store.ensure_result_table(node.stage->results->name, node.stage->results->columns);
-            store.ensure_result_view(node.stage->results->name);
-            for (const auto& [view, select] : node.stage->results->views) store.ensure_view(view, select);
-        }
+        if (node.stage->results && tables.insert(node.stage).second) store.ensure_result_table(node.stage->results->spec);
     store.ensure_overview_view();
 
     const auto states = store.job_states();
@@ -430,7 +435,7 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
         }
     }
     if (!same) store.replace_membership(experiment_id, rows);  // unchanged on a plain rerun: no rewrite
-    store.set_experiment_status(experiment_id, "running");
+    store.set_experiment_status(experiment_id, db::RunStatus::Running);
     const std::int64_t run_id = store.begin_run(experiment_id, opt.jobs, summary.planned);
 
     ProgressCounters counters;

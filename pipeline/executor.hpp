@@ -35,7 +35,7 @@ struct RunSummary {
     db::RunCounts counts;
     std::int64_t planned = 0;
     std::int64_t not_run = 0;      // left pending by a stop
-    std::string status;            // complete | failed | interrupted
+    db::RunStatus status = db::RunStatus::Running;  // Complete, Failed or Interrupted once run
     double seconds = 0;
     std::vector<std::string> failures;  // "node [coords]: message", the first few
     std::string line() const;      // "executed N, cached M, failed F, skipped S"

@@ -98,16 +98,18 @@ Plan make_plan(const Manifest& m) {
             for (const auto& spec : st.params)
                 if (spec.type == ParamType::Path)
                     if (auto c = content(v.params[spec.name].get<std::string>(), at + "/params/" + spec.name, "")) v.key_params[spec.name] = *c;
-            if (st.key_files) {
-                Json contents = Json::array();
-                for (const std::string& path : st.key_files(v.params))
-                    if (auto c = content(path, at, " (read by the job with " + v.params.dump() + ")")) contents.push_back(*c);
-                v.key_params["$files"] = std::move(contents);
-            }
+            bool parsed = true;
             try {
                 v.typed = st.parse(v.params);
             } catch (const ParamError& e) {
+                parsed = false;
                 issues.push_back({at + "/params/" + e.param, std::string(e.what()) + " (with " + v.params.dump() + ")"});
+            }
+            if (st.key_files && parsed) {
+                Json contents = Json::array();
+                for (const std::string& path : st.key_files(v.typed))
+                    if (auto c = content(path, at, " (read by the job with " + v.params.dump() + ")")) contents.push_back(*c);
+                v.key_params["$files"] = std::move(contents);
             }
             p.variants.push_back(std::move(v));
             std::size_t d = 0;

@@ -3,7 +3,9 @@
 //
 // The engine never sees a stage's C++ types: values travel type-erased
 // (Value), each with a DataType that can encode it to bytes for the cache.
-// pipeline/cli/stage_table.cpp is the one recipe that registers every stage.
+// Stages are declared with the typed builder of pipeline/declare.hpp, one
+// file a stage in pipeline/registry/, and registered in
+// pipeline/registry/registry.cpp.
 // Thread-safety: a StageRegistry is filled once, then read from any thread.
 #pragma once
 
@@ -16,10 +18,13 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "db/store.hpp"
 
 namespace chromasweep::pipeline {
 
@@ -66,17 +71,16 @@ struct ParamError : std::runtime_error {
     std::string param;
 };
 
-// A cell of a result row, for the SQL tables behind the views.
-using Cell = std::variant<std::int64_t, double, std::string>;
+using Cell = db::Cell;
+using Row = db::Row;
 
-// Rows a stage's result contributes to a SQL table (one table per stage).
+// Rows a stage's result contributes to its SQL table (one table a stage).
 struct ResultTable {
-    std::string name;
-    std::vector<std::pair<std::string, std::string>> columns;  // name, SQL type
-    std::function<std::vector<std::vector<Cell>>(const Value&)> rows;
-    // Views over <name>_by_experiment (and each other, in order) created with
-    // the table: (view name, SELECT).
-    std::vector<std::pair<std::string, std::string>> views;
+    // The table, its columns and views; StageRegistry::add fills in its
+    // stage and how to rebuild its rows from a stored artifact.
+    db::ResultTableSpec spec;
+    // One job's rows, each with a cell for every column, in order.
+    std::function<std::vector<Row>(const Value&)> rows;
 };
 
 // What a running job can see of its context (for error messages and logs).
@@ -99,19 +103,28 @@ struct StageDef {
     // Canonical params (defaults filled, validated) to the stage's typed
     // params, once per job. Throws ParamError.
     std::function<std::any(const Json&)> parse;
+    // The stage's function. Whatever it throws fails its job, not the run.
     std::function<Value(const std::any& params, std::span<const Value> inputs, const JobContext&)> run;
     std::optional<ResultTable> results;
-    // Files a job reads besides its Path parameters, derived from them (a
-    // photo's label mask beside it): their contents join the job's key, as
-    // Path parameters' do, so editing one reruns exactly its jobs. Empty: none.
-    std::function<std::vector<std::string>(const Json& params)> key_files;
+    // Files a job reads besides its Path parameters, derived from its typed
+    // params (a photo's label mask beside it): their contents join the job's
+    // key, as Path parameters' do, so editing one reruns exactly its jobs.
+    // Empty: none.
+    std::function<std::vector<std::string>(const std::any& params)> key_files;
+
+    // The parameter of this name, or nullptr.
+    const ParamSpec* param(std::string_view name) const;
 };
 
 class StageRegistry {
 public:
-    void add(StageDef def);  // throws std::logic_error on a duplicate name
+    // Throws std::logic_error on a duplicate name, a stage without output,
+    // parse or run, or a result table whose name another stage uses.
+    void add(StageDef def);
     const StageDef* find(const std::string& name) const;
     std::vector<std::string> names() const;
+    // Every stage's result table, in name order of the stages.
+    std::vector<const db::ResultTableSpec*> result_tables() const;
 
 private:
     std::map<std::string, std::unique_ptr<StageDef>> stages_;

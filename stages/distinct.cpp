@@ -63,4 +63,9 @@ std::shared_ptr<const DistinctColours> shared_distinct_colours(const std::shared
     return entry->table;
 }
 
+NormalisedImage normalise(std::shared_ptr<const LabelledImage> image, const NormaliseParams& p) {
+    auto colours = shared_distinct_colours(image);
+    return NormalisedImage{std::move(image), p.pixelwise, std::move(colours)};
+}
+
 }  // namespace chromasweep

@@ -36,4 +36,12 @@ DistinctColours distinct_colours(const LabelledImage& img);
 // jobs of a render share their input image, so they share this. Thread-safe.
 std::shared_ptr<const DistinctColours> shared_distinct_colours(const std::shared_ptr<const LabelledImage>& img);
 
+// The normalise stage: the image as the convert stage reads it, original or
+// pixel-wise normalised, its distinct colours sorted once for every
+// conversion of it, original and normalised.
+struct NormaliseParams {
+    bool pixelwise = false;  // (R,G,B)/(R+G+B): the primed spaces
+};
+NormalisedImage normalise(std::shared_ptr<const LabelledImage> image, const NormaliseParams& p);
+
 }  // namespace chromasweep

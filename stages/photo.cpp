@@ -21,12 +21,6 @@ cv::Mat read_rgb(const std::filesystem::path& image) {
     return rgb;
 }
 
-int group_label(const std::string& code) {
-    for (std::size_t i = 0; i < kGroups.size(); ++i)
-        if (code == kGroups[i].code) return static_cast<int>(i) + 1;
-    return 0;
-}
-
 }  // namespace
 
 std::filesystem::path label_path_for(const std::filesystem::path& image) {
@@ -73,11 +67,8 @@ std::vector<ChartPatch> parse_chart_patches(const std::string& text) {
         if (!(one >> p.x >> p.y >> p.w >> p.h) || (one >> extra))
             throw std::invalid_argument("patch " + std::to_string(index) + " '" + item + "': expected a group code and x y w h");
         p.label = group_label(code);
-        if (p.label == 0) {
-            std::string codes;
-            for (const auto& g : kGroups) codes += (codes.empty() ? "" : ", ") + std::string(g.code);
-            throw std::invalid_argument("patch " + std::to_string(index) + ": unknown colour group '" + code + "' (known: " + codes + ")");
-        }
+        if (p.label == 0)
+            throw std::invalid_argument("patch " + std::to_string(index) + ": unknown colour group '" + code + "' (known: " + group_codes() + ")");
         if (p.x < 0 || p.y < 0 || p.w < 1 || p.h < 1)
             throw std::invalid_argument("patch " + std::to_string(index) + ": x, y >= 0 and w, h >= 1");
         out.push_back(p);

@@ -20,6 +20,11 @@
 
 namespace chromasweep {
 
+// The photo stage's parameter: the photo; its mask is found by label_path_for.
+struct PhotoParams {
+    std::filesystem::path image;
+};
+
 // <dataset>/labels/<stem>.png for <dataset>/images/<stem>.<ext>.
 std::filesystem::path label_path_for(const std::filesystem::path& image);
 
@@ -44,6 +49,12 @@ std::vector<ChartPatch> parse_chart_patches(const std::string& text);
 // falls outside it, or two patches overlap.
 LabelledImage read_chart_patches(const std::filesystem::path& image, const std::vector<ChartPatch>& patches);
 
+// The chart_patches stage's parameters.
+struct ChartPatchesParams {
+    std::filesystem::path image;
+    std::vector<ChartPatch> patches;
+};
+
 // The 18 chromatic patches of the X-Rite (GretagMacbeth) ColorChecker
 // Classic at their published sRGB values, each `size` pixels square,
 // labelled by the group whose CIELAB hue is nearest its own
@@ -55,5 +66,10 @@ struct ReferencePatch {
 };
 const std::vector<ReferencePatch>& colorchecker_reference();
 LabelledImage colorchecker_image(int size);
+
+// The chart_reference stage's parameter.
+struct ChartReferenceParams {
+    int size = 32;  // pixels a side of each patch
+};
 
 }  // namespace chromasweep

@@ -13,28 +13,29 @@
 #include <sstream>
 #include <unistd.h>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "db/lock.hpp"
 #include "db/store.hpp"
-#include "pipeline/cli/colour_command.hpp"
-#include "pipeline/cli/report_command.hpp"
 #include "pipeline/cli/cluster_command.hpp"
-#include "pipeline/cli/office_command.hpp"
-#include "pipeline/cli/silhouette_command.hpp"
+#include "pipeline/cli/colour_command.hpp"
 #include "pipeline/cli/export_command.hpp"
+#include "pipeline/cli/office_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
-#include "pipeline/report/html_report.hpp"
-#include "pipeline/cli/table_output.hpp"
+#include "pipeline/cli/silhouette_command.hpp"
+#include "pipeline/cli/stage_options.hpp"
 #include "pipeline/cli/stages_command.hpp"
+#include "pipeline/cli/table_output.hpp"
+#include "pipeline/executor.hpp"
+#include "pipeline/manifest.hpp"
+#include "pipeline/plan.hpp"
+#include "pipeline/report/html_report.hpp"
+#include "pipeline/report/text_report.hpp"
 #include "stages/backproject.hpp"
 #include "stages/colour/space.hpp"
 #include "stages/render/renderer.hpp"
 #include "stages/render/study_scene.hpp"
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include "pipeline/executor.hpp"
-#include "pipeline/manifest.hpp"
-#include "pipeline/plan.hpp"
 
 namespace chromasweep::cli {
 namespace {
@@ -107,8 +108,30 @@ int stopped_before_start() {
 }
 
 int exit_status(const pipeline::RunSummary& s) {
-    if (s.status == "interrupted") return kInterrupted;
-    return s.status == "complete" ? 0 : 1;
+    if (s.status == db::RunStatus::Interrupted) return kInterrupted;
+    return s.status == db::RunStatus::Complete ? 0 : 1;
+}
+
+// A database opened to write: its result tables brought in line with this
+// build's declarations first (rebuilt from the stored artifacts where they
+// differ, no job recomputed), what was rebuilt said on stderr.
+db::Store open_for_writing(const std::string& path, const pipeline::StageRegistry& reg, bool quiet = false) {
+    db::Store store(path);
+    for (const db::TableSync& t : store.sync_result_tables(reg.result_tables())) {
+        if (quiet) continue;
+        std::cerr << "chromasweep: result table " << t.table << " rebuilt from " << t.jobs << " stored artifacts (" << t.rows << " rows): " << t.change
+                  << '\n';
+        for (const auto& u : t.unreadable) std::cerr << "chromasweep:   job " << u << "; it runs again at the next submit or resume\n";
+    }
+    return store;
+}
+
+// A database opened to read results: refused, naming the table, if a result
+// table differs from this build's declarations (`migrate` rebuilds it).
+db::Store open_for_reading(const std::string& path, const pipeline::StageRegistry& reg) {
+    db::Store store(path, db::Store::Mode::ReadOnly);
+    store.check_result_tables(reg.result_tables());
+    return store;
 }
 
 // Plans and runs one experiment whose row exists; prints the outcome.
@@ -122,7 +145,7 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
     std::cout << m.experiment << ": " << s.line() << " in " << std::fixed << std::setprecision(1) << s.seconds << " s\n";
     std::cout.unsetf(std::ios::floatfield);
     for (const auto& f : s.failures) std::cerr << "chromasweep: failed: " << f << '\n';
-    if (s.status == "interrupted")
+    if (s.status == db::RunStatus::Interrupted)
         std::cerr << "chromasweep: interrupted; finished work is kept. Continue with: chromasweep resume --db " << store.path() << '\n';
     return exit_status(s);
 }
@@ -154,9 +177,9 @@ int cmd_submit(const std::string& path, bool queue, const Common& c, const pipel
     if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
     auto lock = lock_db(dbp, std::string(queue ? "submit --queue " : "submit ") + m.experiment, c.wait);
     if (!lock) return kBusy;
-    db::Store store(dbp);
+    db::Store store = open_for_writing(dbp, reg, c.quiet);
     const auto row = store.upsert_experiment(m.experiment, m.text, fs::absolute(path).string(), fs::absolute(m.base_dir).string(),
-                                             queue ? "queued" : "running");
+                                             queue ? db::RunStatus::Queued : db::RunStatus::Running);
     if (queue) {
         std::cout << "queued experiment " << m.experiment << " in " << dbp << "; run it with: chromasweep worker --db " << dbp << '\n';
         return 0;
@@ -213,10 +236,10 @@ int cmd_resume(const std::string& experiment, const Common& c, const pipeline::S
     install_signal_handlers();
     auto lock = lock_db(c.db, "resume", c.wait);
     if (!lock) return kBusy;
-    db::Store store(c.db);
+    db::Store store = open_for_writing(c.db, reg, c.quiet);
     int status = 0, ran = 0;
     for (const auto& row : store.experiments()) {
-        const bool unfinished = row.status == "running" || row.status == "interrupted";
+        const bool unfinished = row.status == db::RunStatus::Running || row.status == db::RunStatus::Interrupted;
         if (experiment.empty() ? !unfinished : row.name != experiment) continue;
         ++ran;
         const Manifest m = manifest_from_row(row, reg);
@@ -238,12 +261,12 @@ int cmd_worker(const Common& c, const pipeline::StageRegistry& reg) {
     install_signal_handlers();
     auto lock = lock_db(c.db, "worker", c.wait);
     if (!lock) return kBusy;
-    db::Store store(c.db);
+    db::Store store = open_for_writing(c.db, reg, c.quiet);
     int status = 0, ran = 0;
     while (!g_stop) {
         std::optional<db::ExperimentRow> next;
         for (const auto& row : store.experiments())
-            if (row.status == "queued") {
+            if (row.status == db::RunStatus::Queued) {
                 next = row;
                 break;
             }
@@ -263,7 +286,7 @@ int cmd_status(const Common& c) {
     const auto exps = store.experiments();
     if (exps.empty()) std::cout << "no experiments in " << c.db << '\n';
     for (const auto& e : exps) {
-        std::cout << "experiment " << e.name << ": " << e.status << " (submitted " << e.submitted_at << ")\n";
+        std::cout << "experiment " << e.name << ": " << db::text(e.status) << " (submitted " << e.submitted_at << ")\n";
         db::Statement last(store.db(),
                            "SELECT started_at, finished_at, status, executed, cached, failed, skipped FROM runs WHERE experiment_id=? ORDER BY id "
                            "DESC LIMIT 1");
@@ -305,11 +328,11 @@ int cmd_query(const std::string& sql, const std::string& format, const Common& c
 
 // ---- gc -------------------------------------------------------------------
 
-int cmd_gc(bool vacuum, const Common& c) {
+int cmd_gc(bool vacuum, const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
     auto lock = lock_db(c.db, "gc", c.wait);
     if (!lock) return kBusy;
-    db::Store store(c.db);
+    db::Store store = open_for_writing(c.db, reg);
     const auto before = fs::file_size(c.db);
     const std::int64_t removed = store.gc();
     if (vacuum) store.db().exec("VACUUM");
@@ -319,35 +342,41 @@ int cmd_gc(bool vacuum, const Common& c) {
     return 0;
 }
 
-// ---- render ---------------------------------------------------------------
+// ---- migrate --------------------------------------------------------------
 
-struct StudyArgs {
-    std::string shape;
-    int camera = 0, lighting = 0, width = 1280, height = 1024;
-};
-
-render::Scene study_from_args(const StudyArgs& a) {
-    render::StudySceneParams p;
-    const auto shape = render::study_shape_from_name(a.shape);
-    if (!shape) throw std::runtime_error("--study takes sphere, cylinder or cube, got '" + a.shape + "'");
-    p.shape = *shape;
-    p.camera = a.camera;
-    p.lighting = a.lighting;
-    p.width = a.width;
-    p.height = a.height;
-    return render::study_scene(p);
+int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
+    if (!database_exists(c.db)) return kBadInput;
+    auto lock = lock_db(c.db, "migrate", c.wait);
+    if (!lock) return kBusy;
+    db::Store store(c.db);  // brings the schema to this build's
+    const auto rebuilt = store.sync_result_tables(reg.result_tables());
+    for (const db::TableSync& t : rebuilt) {
+        std::cout << "rebuilt " << t.table << " from " << t.jobs << " stored artifacts (" << t.rows << " rows): " << t.change << '\n';
+        for (const auto& u : t.unreadable) std::cout << "  job " << u << "; it runs again at the next submit or resume\n";
+    }
+    if (rebuilt.empty()) std::cout << c.db << ": every result table is as this chromasweep declares it; nothing to do\n";
+    return 0;
 }
 
+// ---- render ---------------------------------------------------------------
+
 struct RenderArgs {
-    std::string scene, out, labels, depth, save_scene;
-    int supersample = 1, threads = 1;
+    std::string scene, study, out, labels, depth, save_scene;
+    int threads = 1;
     bool no_shadows = false;
 };
 
-int cmd_render(const RenderArgs& a, const StudyArgs& study) {
-    if (a.scene.empty() == study.shape.empty()) throw std::runtime_error("render takes either --scene FILE or --study SHAPE");
+// The study's scene or a scene file, with the render stage's options.
+int cmd_render(const RenderArgs& a, const StageOptions& stage) {
+    if (a.scene.empty() == a.study.empty()) throw std::runtime_error("render takes either --scene FILE or --study SHAPE");
     if (a.out.empty() && a.save_scene.empty()) throw std::runtime_error("render needs --out IMAGE (or --save-scene FILE alone)");
-    const render::Scene scene = study.shape.empty() ? load_scene(a.scene) : study_from_args(study);
+    render::Scene scene;
+    if (a.study.empty()) scene = load_scene(a.scene);
+    else {
+        StageOptions study = stage;
+        study.set("shape", a.study, "--study");
+        scene = render::study_scene(study.parse<render::StudyRenderParams>().scene);
+    }
     if (!a.save_scene.empty()) {
         save_scene(scene, a.save_scene);
         std::cout << "scene -> " << a.save_scene << '\n';
@@ -355,7 +384,7 @@ int cmd_render(const RenderArgs& a, const StudyArgs& study) {
     }
     const std::string &out = a.out, &labels = a.labels, &depth = a.depth;
     render::RenderOptions o;
-    o.supersample = a.supersample;
+    o.supersample = static_cast<int>(stage.value("supersample").get<std::int64_t>());
     o.shadows = !a.no_shadows;
     o.depth = !depth.empty();
     o.threads = a.threads;
@@ -378,7 +407,6 @@ int cmd_render(const RenderArgs& a, const StudyArgs& study) {
 struct BackprojectArgs {
     std::string image, tpl, tpl_mask, space, out;
     bool normalised = false, zero_black = false;
-    int bins = 32;
 };
 
 cv::Mat read_rgb(const std::string& path, const char* what) {
@@ -389,7 +417,8 @@ cv::Mat read_rgb(const std::string& path, const char* what) {
     return rgb;
 }
 
-int cmd_backproject(const BackprojectArgs& a) {
+int cmd_backproject(const BackprojectArgs& a, const StageOptions& stage) {
+    const int bins = static_cast<int>(stage.value("bins").get<std::int64_t>());
     const auto spec = parse_space_spec(a.space);
     if (!spec) throw std::runtime_error("--space: unknown colour space '" + a.space + "' (known: " + known_space_names() + ")");
     const bool normalised = a.normalised || spec->normalised;
@@ -410,9 +439,9 @@ int cmd_backproject(const BackprojectArgs& a) {
     const int pixels = cv::countNonZero(mask);
     if (pixels == 0) throw std::runtime_error("the template has no pixels (all black, or an empty mask)");
     const cv::Mat map = backproject_map(image, tpl, mask, spec->space, normalised, a.zero_black ? BlackConvention::Zero : BlackConvention::Grey,
-                                        a.bins);
+                                        bins);
     if (!cv::imwrite(a.out, map)) throw std::runtime_error("cannot write '" + a.out + "'");
-    std::cout << "backprojected a " << pixels << "-pixel template in " << display_name(spec->space, normalised) << " at " << a.bins
+    std::cout << "backprojected a " << pixels << "-pixel template in " << display_name(spec->space, normalised) << " at " << bins
               << " bins over " << image.cols << "x" << image.rows << ": " << cv::countNonZero(map) << " pixels non-zero -> " << a.out << '\n';
     return 0;
 }
@@ -433,7 +462,13 @@ void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db) {
 
 }  // namespace
 
-int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
+int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
+    const pipeline::StageRegistry& registry = catalogue.stages;
+    auto stage = [&](const char* name) -> const pipeline::StageDef& {
+        const pipeline::StageDef* st = registry.find(name);
+        if (!st) throw std::logic_error(std::string("the command line needs stage ") + name);
+        return *st;
+    };
     CLI::App app{"chromasweep: which colour space finds my object best?"};
     app.set_version_flag("--version", CHROMASWEEP_VERSION);
     app.require_subcommand(1);
@@ -476,17 +511,14 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
 
     RenderArgs ra;
     auto* rend = app.add_subcommand("render", "Render one scene (JSON, docs/scenes.md) to an sRGB image and a label mask");
-    StudyArgs study;
     rend->add_option("--scene", ra.scene, "Scene file (JSON)");
-    rend->add_option("--study", study.shape, "Or the study's scene: sphere | cylinder | cube");
-    rend->add_option("--camera", study.camera, "Study camera pose 0-11")->check(CLI::Range(0, 11));
-    rend->add_option("--lighting", study.lighting, "Study lighting 0-131")->check(CLI::Range(0, 131));
-    rend->add_option("--width", study.width, "Study image width")->check(CLI::Range(8, 8192));
-    rend->add_option("--height", study.height, "Study image height")->check(CLI::Range(8, 8192));
+    rend->add_option("--study", ra.study, "Or the study's scene: sphere | cylinder | cube");
+    StageOptions render_options(rend, stage("render"));
+    // The study's camera and lighting default to the first of each; the rest as the render stage's.
+    render_options.add("camera", "", 0).add("lighting", "", 0).add("width").add("height").add("supersample");
     rend->add_option("--out", ra.out, "Image (PNG)");
     rend->add_option("--labels", ra.labels, "Label mask (8-bit PNG: 0 background, 1..12 colour groups)");
     rend->add_option("--depth", ra.depth, "Depth along the centre ray, metres (32-bit float; .exr or .tiff)");
-    rend->add_option("--supersample", ra.supersample, "n x n colour samples a pixel")->check(CLI::Range(1, 16))->capture_default_str();
     rend->add_option("--threads", ra.threads, "Threads for this image")->check(CLI::Range(1, 256))->capture_default_str();
     rend->add_flag("--no-shadows", ra.no_shadows, "Skip shadow rays");
     rend->add_option("--save-scene", ra.save_scene, "Also write the scene as JSON (docs/scenes.md), e.g. a --study scene");
@@ -496,12 +528,10 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
 
     OfficeArgs oa;
     auto* office = app.add_subcommand("office", "The visual-search office of a seed and configuration: a summary, its map, a view, its scene");
-    office->add_option("--seed", oa.seed, "Office seed")->capture_default_str();
-    office->add_option("--configuration", oa.configuration, "Target placement (target t in slot t + configuration mod 6)")
-        ->check(CLI::Range(0, 1000000))
-        ->capture_default_str();
+    StageOptions office_options(office, stage("search"));
+    office_options.add("seed").add("configuration");
     office->add_option("--map", oa.map, "Write the floor plan (PNG): walls and furniture, targets, start poses");
-    office->add_option("--view", oa.view, "Render the robot's view from this start pose")->check(CLI::Range(0, 3));
+    office->add_option("--view", oa.view, "Render the robot's view from this start pose")->check(CLI::Range(0, search::kStarts - 1));
     office->add_option("--pan", oa.pan, "Camera pan from the heading, degrees")->check(CLI::Range(-180.0, 180.0));
     office->add_option("--tilt", oa.tilt, "Camera tilt, degrees")->check(CLI::Range(-60.0, 60.0));
     office->add_option("--width", oa.width, "View width")->check(CLI::Range(8, 8192))->capture_default_str();
@@ -511,38 +541,20 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     office->add_option("--save-scene", oa.save_scene, "The scene as JSON (docs/scenes.md)");
 
     SearchArgs sa;
-    auto* trial = app.add_subcommand("search", "One trial of the colour-guided visual search in an office (issue 8: the simulator alone)");
-    trial->add_option("--seed", sa.seed, "Office seed")->capture_default_str();
-    trial->add_option("--configuration", sa.configuration, "Target placement")->check(CLI::Range(0, 1000000))->capture_default_str();
-    trial->add_option("--start", sa.start, "Start pose 0-3")->check(CLI::Range(0, 3))->capture_default_str();
-    trial->add_option("--target", sa.target, "blue cup | yellow cup | green cup | violet book | red can | orange can")->capture_default_str();
+    sa.space = "C1C2C3";
+    auto* trial = app.add_subcommand("search", "One trial of the colour-guided visual search in an office, as a search job runs it, drawn if asked");
+    StageOptions search_options(trial, stage("search"));
+    search_options.add("seed").add("configuration").add("start").add("target", "", "blue cup").add("bins").add("width").add("height");
+    search_options.add("time_cap").add("bias").add("cue_range");
     trial->add_option("--space", sa.space, "Colour space guiding the search (a trailing ' = normalised), or none")->capture_default_str();
-    trial->add_option("--bins", sa.bins, "Template bins a channel")->check(CLI::Range(1, 256))->capture_default_str();
-    trial->add_option("--width", sa.width, "Robot camera width")->check(CLI::Range(8, 4096))->capture_default_str();
-    trial->add_option("--height", sa.height, "Robot camera height")->check(CLI::Range(8, 4096))->capture_default_str();
-    trial->add_option("--time-cap", sa.time_cap, "Give up after this many seconds")->check(CLI::Range(1.0, 1e6))->capture_default_str();
-    trial->add_option("--bias", sa.bias, "Probability a voxel fully covered by the target's colour gains")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-    trial->add_option("--cue-range", sa.cue_range, "Surfaces up to this far (m) beyond recognition range are colour cues")->check(CLI::Range(3.0, 100.0))->capture_default_str();
     trial->add_option("--png", sa.png, "Draw the trial: floor plan, path, looks, final probability");
 
     ClusterArgs ca;
     auto* cluster = app.add_subcommand("cluster",
                                        "EM clustering of CSV rows f1,...,fd,label on standard input, as the cluster stage does: "
                                        "silhouettes, ARI, NMI and the mixture as JSON");
-    cluster->add_option("--clusters", ca.params.clusters, "Mixture components; 0: one per label present")
-        ->check(CLI::Range(0, 255))
-        ->capture_default_str();
-    cluster->add_option("--seed", ca.params.seed, "k-means++ seeding")->capture_default_str();
-    cluster->add_option("--restarts", ca.params.restarts, "Fits from seeds seed, seed + 1, ...; the most likely is kept")
-        ->check(CLI::Range(1, 1000))
-        ->capture_default_str();
-    cluster->add_option("--max-iter", ca.params.max_iter, "EM iterations at most")->check(CLI::Range(1, 100000))->capture_default_str();
-    cluster->add_option("--tol", ca.params.tol, "Stop when the mean log-likelihood changes by less")
-        ->check(CLI::Range(0.0, 1e9))
-        ->capture_default_str();
-    cluster->add_option("--reg-covar", ca.params.reg_covar, "Added to each covariance's diagonal")
-        ->check(CLI::Range(0.0, 1e9))
-        ->capture_default_str();
+    StageOptions cluster_options(cluster, stage("cluster"));
+    cluster_options.add("clusters").add("seed").add("restarts").add("max_iter").add("tol").add("reg_covar");
     cluster->add_option("--labels", ca.labels_out, "Write each row's cluster to this file, one a line");
 
     BackprojectArgs bp;
@@ -553,18 +565,23 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     backproj->add_option("--space", bp.space, "Colour space (a trailing ' = normalised, as in XYZ')")->required();
     backproj->add_flag("--normalised", bp.normalised, "Pixel-wise normalise both images first");
     backproj->add_flag("--zero-black", bp.zero_black, "Black convention: zero instead of the grey-axis limit");
-    backproj->add_option("--bins", bp.bins, "Bins per channel")->check(CLI::Range(1, 256))->capture_default_str();
+    StageOptions backproject_options(backproj, stage("backproject"));
+    backproject_options.add("bins", "", 32);
     backproj->add_option("--out", bp.out, "The map: PNG, round(255 h / max h)")->required();
 
-    ReportArgs report_args;
-    std::string report_out;
-    auto* report = app.add_subcommand("report",
-                                      "Print the study's tables from a results database (detectability: Table 2 and the rankings; "
-                                      "discriminability: the silhouette ranking; search: Table 4), or with --out write the HTML report "
-                                      "of every section, figures included");
-    report->add_option("WHAT", report_args.what, "detectability | discriminability | search")
-        ->check(CLI::IsMember({"detectability", "discriminability", "search"}))
-        ->capture_default_str();
+    report::ReportArgs report_args;
+    std::string report_out, report_help = "Print one section of the study's tables from a results database (";
+    std::vector<std::string> sections;
+    for (const auto& s : catalogue.reports) {
+        report_help += (sections.empty() ? "" : "; ") + s.name + ": " + s.doc;
+        sections.push_back(s.name);
+    }
+    report_help += "), or with --out write the HTML report of every section, figures included";
+    report_args.what = sections.empty() ? std::string() : sections.front();
+    auto* report = app.add_subcommand("report", report_help);
+    std::string what_help;
+    for (const auto& n : sections) what_help += (what_help.empty() ? "" : " | ") + n;
+    report->add_option("WHAT", report_args.what, what_help)->check(CLI::IsMember(sections))->capture_default_str();
     report->add_option("--experiment", report_args.experiment, "Experiment (default: the only one with such results)");
     report->add_option("--node", report_args.node, "Only this node of the experiment (default: every node)");
     report->add_option("--top", report_args.top, "Spaces listed per colour and measure")->check(CLI::Range(1, 42))->capture_default_str();
@@ -584,6 +601,11 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
     auto* gc = app.add_subcommand("gc", "Remove jobs and artifacts no experiment references");
     gc->add_flag("--vacuum", vacuum, "Also compact the database file");
     add_common(gc, common, false, true);
+
+    auto* migrate = app.add_subcommand("migrate",
+                                       "Bring a database's result tables in line with this chromasweep's stage declarations, rebuilding them from "
+                                       "the stored artifacts (no job is recomputed; submit, resume and worker do it too)");
+    add_common(migrate, common, false, true);
 
     try {
         app.parse(argc, argv);
@@ -612,25 +634,46 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         if (worker->parsed()) return cmd_worker(common, registry);
         if (status->parsed()) return cmd_status(common);
         if (query->parsed()) return cmd_query(sql, format, common);
-        if (gc->parsed()) return cmd_gc(vacuum, common);
-        if (rend->parsed()) return cmd_render(ra, study);
-        if (backproj->parsed()) return cmd_backproject(bp);
+        if (gc->parsed()) return cmd_gc(vacuum, common, registry);
+        if (migrate->parsed()) return cmd_migrate(common, registry);
+        if (rend->parsed()) return cmd_render(ra, render_options);
+        if (backproj->parsed()) return cmd_backproject(bp, backproject_options);
         if (silhouette->parsed()) return run_silhouette(std::cin, std::cout, std::cerr);
-        if (cluster->parsed()) return run_cluster(ca, std::cin, std::cout, std::cerr);
-        if (office->parsed()) return run_office(oa, std::cout);
-        if (trial->parsed()) return run_search_trial(sa, std::cout);
+        if (cluster->parsed()) {
+            ca.params = cluster_options.parse<ClusterParams>();
+            return run_cluster(ca, std::cin, std::cout, std::cerr);
+        }
+        if (office->parsed()) {
+            oa.seed = office_options.value("seed").get<std::uint64_t>();
+            oa.configuration = office_options.value("configuration").get<int>();
+            return run_office(oa, std::cout);
+        }
+        if (trial->parsed()) {
+            if (sa.space == "none") {
+                search_options.set("space", "none");
+                search_options.set("normalised", false);
+            } else {
+                const auto spec = parse_space_spec(sa.space);
+                if (!spec) throw std::runtime_error("--space: unknown colour space '" + sa.space + "' (known: " + known_space_names() + ", none)");
+                search_options.set("space", std::string(name(spec->space)));
+                search_options.set("normalised", spec->normalised);
+            }
+            sa.trial = search_options.parse<search::TrialParams>();
+            return run_search_trial(sa, std::cout);
+        }
         if (report->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
+            open_for_reading(common.db, registry);
             report_args.db = common.db;
             if (report_out_opt->count() == 0) {
-                run_report(report_args, std::cout);
+                report::run_report(report_args, catalogue.reports, std::cout);
                 return 0;
             }
             if (report->get_option("WHAT")->count() > 0) {
                 std::cerr << "chromasweep: report --out writes every section; leave out WHAT ('" << report_args.what << "')\n";
                 return kBadInput;
             }
-            const report::HtmlReportResult r = report::write_html_report({common.db, report_out, report_args.experiment});
+            const report::HtmlReportResult r = report::write_html_report({common.db, report_out, report_args.experiment}, catalogue.reports);
             std::cout << "report: " << r.index << " (" << r.figures.size() << " figures; sections: ";
             for (std::size_t i = 0; i < r.sections.size(); ++i) std::cout << (i ? ", " : "") << r.sections[i];
             std::cout << (r.sections.empty() ? "none with results yet" : "") << ")\n";
@@ -638,6 +681,7 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         }
         if (exp->parsed()) {
             if (!database_exists(common.db)) return kBadInput;
+            open_for_reading(common.db, registry);
             export_args.db = common.db;
             const std::vector<std::string> files = run_export(export_args);
             std::cout << "exported " << files.size() << " views to " << export_args.out << " as " << export_args.format << '\n';
@@ -650,9 +694,6 @@ int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry) {
         }
     } catch (const ManifestError& e) {
         print_manifest_error(e);
-        return kBadInput;
-    } catch (const db::DbError& e) {
-        std::cerr << "chromasweep: " << e.what() << '\n';
         return kBadInput;
     } catch (const std::exception& e) {
         std::cerr << "chromasweep: " << e.what() << '\n';

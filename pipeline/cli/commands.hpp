@@ -5,10 +5,12 @@
 // in use by another writer (use --wait); 130 stopped by SIGINT or SIGTERM.
 #pragma once
 
-#include "pipeline/stage.hpp"
+#include "pipeline/registry/catalogue.hpp"
 
 namespace chromasweep::cli {
 
-int run_cli(int argc, char** argv, const pipeline::StageRegistry& registry);
+// The stages and report sections come from `catalogue`
+// (registry::register_stages; tests add toy stages to it).
+int run_cli(int argc, char** argv, const registry::Catalogue& catalogue);
 
 }  // namespace chromasweep::cli

@@ -1,9 +1,9 @@
 // build/chromasweep: registers the stages and hands over to the command line.
 #include "pipeline/cli/commands.hpp"
-#include "pipeline/cli/stage_table.hpp"
+#include "pipeline/registry/registry.hpp"
 
 int main(int argc, char** argv) {
-    chromasweep::pipeline::StageRegistry registry;
-    chromasweep::cli::register_stages(registry);
-    return chromasweep::cli::run_cli(argc, argv, registry);
+    chromasweep::registry::Catalogue catalogue;
+    chromasweep::registry::register_stages(catalogue);
+    return chromasweep::cli::run_cli(argc, argv, catalogue);
 }

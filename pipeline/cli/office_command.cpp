@@ -90,35 +90,10 @@ cv::Mat draw_trial(const search::Office& o, const search::SearchResult& r, std::
 }  // namespace
 
 int run_search_trial(const SearchArgs& a, std::ostream& out) {
-    search::OfficeParams op;
-    op.seed = a.seed;
-    op.configuration = a.configuration;
-    const search::Office o = search::make_office(op);
-    search::SearchParams p;
-    p.target = -1;
-    for (std::size_t t = 0; t < search::kTargets; ++t)
-        if (a.target == search::target_infos()[t].name) p.target = static_cast<int>(t);
-    if (p.target < 0) {
-        std::string names;
-        for (const auto& t : search::target_infos()) names += (names.empty() ? "" : ", ") + std::string(t.name);
-        throw std::runtime_error("--target: unknown target '" + a.target + "' (known: " + names + ")");
-    }
-    if (a.space != "none") {
-        std::string name = a.space;
-        p.normalised = !name.empty() && name.back() == '\'';
-        if (p.normalised) name.pop_back();
-        const auto sp = find_space(name);
-        if (!sp) throw std::runtime_error("--space: unknown colour space '" + a.space + "'");
-        p.space = *sp;
-    }
-    p.bins = a.bins;
-    p.width = a.width;
-    p.height = a.height;
-    p.time_cap = a.time_cap;
-    p.bias = a.bias;
-    p.cue_range = a.cue_range;
-    const search::SearchResult r = search::run_search(o, a.start, p);
-    out << std::fixed << std::setprecision(1) << search::target_infos()[static_cast<std::size_t>(p.target)].name << " from start " << a.start
+    const search::Office o = search::make_office(a.trial.office);
+    const search::SearchParams& p = a.trial.search;
+    const search::SearchResult r = search::run_search(o, a.trial.start, p);
+    out << std::fixed << std::setprecision(1) << search::target_infos()[static_cast<std::size_t>(p.target)].name << " from start " << a.trial.start
         << " in " << a.space << ": " << (r.found ? "found" : "not found") << " after " << r.time << " s, " << r.looks << " looks, "
         << r.path_length << " m\n";
     int in_view = 0;

@@ -27,20 +27,15 @@ int run_office(const OfficeArgs& a, std::ostream& out);
 
 // `chromasweep search`: one trial of the visual search in an office, printed
 // (and drawn: the floor plan, the path, the looks, the final probability).
+// Its parameters are the search stage's (the command line's options mirror
+// them, pipeline/cli/stage_options.hpp).
 struct SearchArgs {
-    std::uint64_t seed = 1;
-    int configuration = 0, start = 0;
-    std::string target = "blue cup";
-    std::string space = "C1C2C3";   // "none": the no-colour baseline; a trailing ' = normalised
-    int bins = 64;
-    int width = search::SearchParams{}.width, height = search::SearchParams{}.height;
-    double time_cap = 1200;
-    double bias = search::SearchParams{}.bias, cue_range = search::SearchParams{}.cue_range;
+    search::TrialParams trial;
+    std::string space;  // as given ("XYZ'", "none"), for the summary line
     std::string png;
 };
 
-// Throws std::runtime_error on an unknown target or space, or a file that
-// cannot be written.
+// Throws std::runtime_error on a file that cannot be written.
 int run_search_trial(const SearchArgs& a, std::ostream& out);
 
 }  // namespace chromasweep::cli

@@ -43,9 +43,8 @@ public:
         if (!j.contains(key)) return def;
         const json& v = j[key];
         if (v.is_string()) {
-            for (const auto& g : kGroups)
-                if (g.code == v.get<std::string>()) return g.srgb;
-            fail(ptr + "/" + key, "unknown colour group '" + v.get<std::string>() + "' (bg, b, g, gy, o, or, r, rv, vb, v, yo, y)");
+            if (const ColourGroup* g = group_of(v.get<std::string>())) return g->srgb;
+            fail(ptr + "/" + key, "unknown colour group '" + v.get<std::string>() + "' (" + group_codes() + ")");
         }
         if (!v.is_array() || v.size() != 3) fail(ptr + "/" + key, "expected [R, G, B] (0-255) or a colour group code");
         std::array<std::uint8_t, 3> out{};

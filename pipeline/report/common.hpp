@@ -1,9 +1,12 @@
-// Small pieces both reports use: the text one (pipeline/cli/report_command)
-// and the HTML page (pipeline/report/html_report).
+// Small pieces every report section uses: number formats, the labels of
+// spaces, text columns, whether a view exists.
 #pragma once
 
 #include <cstdio>
+#include <ostream>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "db/sqlite.hpp"
 
@@ -16,11 +19,22 @@ inline std::string fixed(double v, int digits = 3) {
     return buf;
 }
 
+// The same, or "-" for an undefined value (NaN: SQL's NULL).
+inline std::string fixed_or_dash(double v, int digits = 3) { return v != v ? std::string("-") : fixed(v, digits); }
+
 // Whether the database has this view (an experiment's results create it).
-inline bool has_view(db::Database& d, const std::string& name) {
-    db::Statement st(d, "SELECT 1 FROM sqlite_master WHERE type='view' AND name=?");
-    st.bind(1, name);
-    return st.step();
-}
+bool has_view(db::Database& d, const std::string& name);
+
+// How a configuration is named in every table, figure and view: "XYZ",
+// "XYZ'" for the normalised space, "no colour" for the search's baseline.
+std::string space_label(std::string_view space, bool normalised);
+
+// The same rule in SQL, over the columns `space` and `normalised`, for the
+// views (tests/report/test_measures.cpp holds the two to each other).
+inline constexpr const char* kSpaceLabelSql =
+    "CASE WHEN space = 'none' THEN 'no colour' ELSE space || CASE normalised WHEN 1 THEN '''' ELSE '' END END";
+
+// Rows of cells in columns, left-aligned, two spaces apart, no trailing blanks.
+void print_columns(const std::vector<std::vector<std::string>>& table, std::ostream& out);
 
 }  // namespace chromasweep::report

@@ -9,7 +9,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "db/store.hpp"
+#include "pipeline/report/common.hpp"
 #include "stages/backproject.hpp"
+#include "stages/convert.hpp"
 #include "stages/colour/groups.hpp"
 #include "stages/colour/space.hpp"
 #include "stages/image.hpp"
@@ -19,16 +21,15 @@ namespace {
 
 struct Job {
     std::string stage;
-    nlohmann::json params;
     std::vector<std::string> inputs;
 };
 
 std::optional<Job> job(db::Database& d, const std::string& key) {
-    db::Statement st(d, "SELECT stage, params, inputs FROM jobs WHERE key=?");
+    db::Statement st(d, "SELECT stage, inputs FROM jobs WHERE key=?");
     st.bind(1, key);
     if (!st.step()) return std::nullopt;
-    Job j{st.column_text(0), nlohmann::json::parse(st.column_text(1), nullptr, false), {}};
-    const nlohmann::json in = nlohmann::json::parse(st.column_text(2), nullptr, false);
+    Job j{st.column_text(0), {}};
+    const nlohmann::json in = nlohmann::json::parse(st.column_text(1), nullptr, false);
     if (in.is_array())
         for (const auto& k : in)
             if (k.is_string()) j.inputs.push_back(k.get<std::string>());
@@ -36,24 +37,33 @@ std::optional<Job> job(db::Database& d, const std::string& key) {
 }
 
 // What a convert job converted: the image job behind it (past a normalise
-// view), whether it was normalised and the black convention.
+// view), whether it was normalised and the black convention (from its
+// stored cell counts, which say so).
 struct Source {
     std::string image_key;
     bool normalised = false;
     BlackConvention black = BlackConvention::Grey;
 };
 
-std::optional<Source> source_of_convert(db::Database& d, const std::string& convert_key) {
+std::optional<Source> source_of_convert(db::Store& store, const std::string& convert_key) {
+    db::Database& d = store.db();
     const auto c = job(d, convert_key);
     if (!c || c->stage != "convert" || c->inputs.empty()) return std::nullopt;
     Source s;
-    if (c->params.is_object() && c->params.value("black", std::string("grey")) == "zero") s.black = BlackConvention::Zero;
+    try {
+        const auto bytes = store.read_artifact(convert_key);
+        if (!bytes) return std::nullopt;
+        const CellCounts counts = decode_cell_counts(*bytes);
+        s.normalised = counts.normalised;
+        s.black = counts.black;
+    } catch (const std::exception&) {
+        return std::nullopt;  // unreadable: no sample from it
+    }
     std::string key = c->inputs[0];
     const auto n = job(d, key);
     if (!n) return std::nullopt;
     if (n->stage == "normalise") {
         if (n->inputs.empty()) return std::nullopt;
-        s.normalised = n->params.is_object() && n->params.value("mode", std::string("none")) == "pixelwise";
         key = n->inputs[0];
     }
     s.image_key = key;
@@ -68,12 +78,6 @@ std::optional<LabelledImage> image_of(db::Store& store, const std::string& key) 
     } catch (const std::exception&) {
         return std::nullopt;  // not an image (or unreadable): no sample from it
     }
-}
-
-int label_of(const std::string& code) {
-    for (std::size_t i = 0; i < kGroups.size(); ++i)
-        if (kGroups[i].code == code) return static_cast<int>(i) + 1;
-    return 0;
 }
 
 }  // namespace
@@ -112,21 +116,21 @@ std::vector<SampleRow> sample_maps(db::Store& store, const std::string& experime
         const int bins = chosen.bins;
         const auto bp = job(d, bp_key);
         if (!bp || bp->inputs.size() < 2) continue;
-        const auto image_source = source_of_convert(d, bp->inputs[0]);
+        const auto image_source = source_of_convert(store, bp->inputs[0]);
         const auto tpl = job(d, bp->inputs[1]);
         if (!image_source || !tpl || tpl->inputs.empty()) continue;
-        const auto tpl_source = source_of_convert(d, tpl->inputs[0]);
+        const auto tpl_source = source_of_convert(store, tpl->inputs[0]);
         if (!tpl_source) continue;
         const auto image = image_of(store, image_source->image_key), reference = image_of(store, tpl_source->image_key);
         if (!image || !reference) continue;
         const auto best = find_space(pick.best_space), worst = find_space(pick.worst_space);
         if (!best || !worst) continue;
-        const cv::Mat mask = reference->labels == label_of(pick.colour);
+        const cv::Mat mask = reference->labels == group_label(pick.colour);
         SampleRow row;
         static_cast<ColourPick&>(row) = pick;
         row.bins = bins;
         row.image = image->rgb;
-        row.truth = image->labels == label_of(pick.colour);
+        row.truth = image->labels == group_label(pick.colour);
         row.best_map = backproject_map(image->rgb, reference->rgb, mask, *best, pick.best_normalised, image_source->black, bins);
         row.worst_map = backproject_map(image->rgb, reference->rgb, mask, *worst, pick.worst_normalised, image_source->black, bins);
         db::Statement name(d, "SELECT node, coords FROM experiment_jobs WHERE job_key=? ORDER BY node LIMIT 1");
@@ -147,7 +151,7 @@ void write_sample_png(const std::string& path, const SampleRow& row) {
         cv::resize(rgb, out, cv::Size(std::max(1, m.cols * kHeight / std::max(1, m.rows)), kHeight), 0, 0, cv::INTER_AREA);
         return out;
     };
-    const std::string best = row.best_space + (row.best_normalised ? "'" : ""), worst = row.worst_space + (row.worst_normalised ? "'" : "");
+    const std::string best = space_label(row.best_space, row.best_normalised), worst = space_label(row.worst_space, row.worst_normalised);
     std::vector<std::pair<cv::Mat, std::string>> tiles{
         {fit(row.image), "image"}, {fit(row.truth), "ground truth"}, {fit(row.best_map), "best: " + best}, {fit(row.worst_map), "worst: " + worst}};
     int width = 0;

@@ -90,10 +90,12 @@ std::string known_space_names() {
     return out;
 }
 
-std::string display_name(Space s, bool normalised) {
-    std::string out(name(s));
+std::string display_name(std::string_view space_name, bool normalised) {
+    std::string out(space_name);
     if (normalised) out += '\'';
     return out;
 }
+
+std::string display_name(Space s, bool normalised) { return display_name(name(s), normalised); }
 
 }  // namespace chromasweep

@@ -97,7 +97,8 @@ std::optional<SpaceSpec> parse_space_spec(std::string_view text);
 // "RGB, XYZ, I1I2I3, ..." for error messages.
 std::string known_space_names();
 
-// "XYZ" or "XYZ'".
+// "XYZ" or "XYZ'": the one rule naming a space and its normalisation.
 std::string display_name(Space s, bool normalised);
+std::string display_name(std::string_view space_name, bool normalised);
 
 }  // namespace chromasweep

@@ -5,41 +5,33 @@
 #include <string>
 
 #include "stages/colour/groups.hpp"
+#include "stages/render/renderer.hpp"
 
 namespace chromasweep::render {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Around the circle in wheel order, so neighbours are neighbouring hues.
-constexpr const char* kWheelOrder[12] = {"r", "or", "o", "yo", "y", "gy", "g", "bg", "b", "vb", "v", "rv"};
-
 constexpr double kDirectionalIntensity = 1.6;
 // Irradiance at 10 m of 0.4, 0.8, 1.6 and 3.2: from dim to overexposed, like
 // the study's low- and high-intensity samples.
 constexpr double kPointIntensity[4] = {40, 80, 160, 320};
 
-int label_of(const char* code) {
-    for (int i = 0; i < kGroupCount; ++i)
-        if (kGroups[static_cast<std::size_t>(i)].code == code) return i + 1;
-    throw std::logic_error(std::string("no colour group ") + code);
-}
-
 }  // namespace
 
 std::optional<StudyShape> study_shape_from_name(std::string_view name) {
-    if (name == "sphere") return StudyShape::Sphere;
-    if (name == "cylinder") return StudyShape::Cylinder;
-    if (name == "cube") return StudyShape::Cube;
+    for (const auto& [n, s] : kStudyShapes)
+        if (n == name) return s;
     return std::nullopt;
 }
 
 std::optional<StudyMaterial> study_material_from_name(std::string_view name) {
-    if (name == "mixed") return StudyMaterial::Mixed;
-    if (name == "matte") return StudyMaterial::Matte;
-    if (name == "glossy") return StudyMaterial::Glossy;
+    for (const auto& [n, m] : kStudyMaterials)
+        if (n == name) return m;
     return std::nullopt;
 }
+
+LabelledImage render_study(const StudyRenderParams& p) { return render_scene(study_scene(p.scene), p.options).image; }
 
 Light study_lighting(int index) {
     if (index < 0 || index >= kStudyLightings) throw std::out_of_range("lighting index " + std::to_string(index) + " is outside 0..131");
@@ -86,8 +78,10 @@ Scene study_scene(const StudySceneParams& p) {
                 o.yaw_deg = -a * 180 / kPi;  // a face towards the centre
                 break;
         }
-        const int label = label_of(kWheelOrder[i]);
-        o.material.srgb = kGroups[static_cast<std::size_t>(label - 1)].srgb;
+        // Around the circle in wheel order, so neighbours are neighbouring hues.
+        const ColourGroup& group = *group_of(kWheelOrder[static_cast<std::size_t>(i)]);
+        const int label = label_of(group);
+        o.material.srgb = group.srgb;
         const bool glossy = p.material == StudyMaterial::Glossy || (p.material == StudyMaterial::Mixed && i % 2 == 1);
         o.material.specular = glossy ? 0.5 : 0.0;
         o.label = static_cast<std::uint8_t>(label);

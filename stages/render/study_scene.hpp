@@ -12,9 +12,12 @@
 //            index 12 + 30 * level + 6 * position + rotation.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string_view>
+#include <utility>
 
+#include "stages/image.hpp"
 #include "stages/render/scene.hpp"
 
 namespace chromasweep::render {
@@ -30,7 +33,13 @@ struct StudySceneParams {
     int width = 1280, height = 1024;
 };
 
-// "sphere" | "cylinder" | "cube" and "mixed" | "matte" | "glossy"; nullopt otherwise.
+// The shapes and materials by name, in the order manifests list them.
+inline constexpr std::array<std::pair<std::string_view, StudyShape>, 3> kStudyShapes{
+    {{"sphere", StudyShape::Sphere}, {"cylinder", StudyShape::Cylinder}, {"cube", StudyShape::Cube}}};
+inline constexpr std::array<std::pair<std::string_view, StudyMaterial>, 3> kStudyMaterials{
+    {{"mixed", StudyMaterial::Mixed}, {"matte", StudyMaterial::Matte}, {"glossy", StudyMaterial::Glossy}}};
+
+// A name of kStudyShapes or kStudyMaterials; nullopt otherwise.
 std::optional<StudyShape> study_shape_from_name(std::string_view name);
 std::optional<StudyMaterial> study_material_from_name(std::string_view name);
 
@@ -41,5 +50,12 @@ inline constexpr int kStudyLightings = 132;
 Light study_lighting(int index);
 
 Scene study_scene(const StudySceneParams& p);
+
+// The render stage: the study's scene rendered.
+struct StudyRenderParams {
+    StudySceneParams scene;
+    RenderOptions options;
+};
+LabelledImage render_study(const StudyRenderParams& p);
 
 }  // namespace chromasweep::render

@@ -54,9 +54,9 @@ Primitive box(Vec3 centre, Vec3 half, std::array<std::uint8_t, 3> srgb, double s
 }
 
 std::array<std::uint8_t, 3> group_colour(const char* code) {
-    for (const auto& g : kGroups)
-        if (std::string_view(g.code) == code) return {g.srgb[0], g.srgb[1], g.srgb[2]};
-    throw std::logic_error("unknown group code");
+    const ColourGroup* g = group_of(code);
+    if (!g) throw std::logic_error(std::string("unknown group code ") + code);
+    return g->srgb;
 }
 
 double delta_e(const std::array<std::uint8_t, 3>& a, const std::array<std::uint8_t, 3>& b) {

@@ -328,6 +328,11 @@ SearchResult run_search(const Office& office, int start, const SearchParams& p) 
     return out;
 }
 
+TrialRecord run_trial(const TrialParams& p) {
+    const Office office = make_office(p.office);
+    return record_of(run_search(office, p.start, p.search), p.search.target, p.office.configuration, p.start, p.search);
+}
+
 TrialRecord record_of(const SearchResult& r, int target, int configuration, int start, const SearchParams& p) {
     TrialRecord t;
     t.target = target;

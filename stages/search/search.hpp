@@ -115,6 +115,14 @@ struct TrialRecord {
     double cue = 0, cue_on_target = 0;  // the colour cue over the trial (Look::cue), and on the target
 };
 TrialRecord record_of(const SearchResult& r, int target, int configuration, int start, const SearchParams& p);
+
+// The search stage: one trial, from the office to its record.
+struct TrialParams {
+    OfficeParams office;
+    int start = 0;
+    SearchParams search;
+};
+TrialRecord run_trial(const TrialParams& p);
 std::vector<std::uint8_t> encode_trial(const TrialRecord& t);
 TrialRecord decode_trial(std::span<const std::uint8_t> bytes);
 

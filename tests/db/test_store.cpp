@@ -27,7 +27,7 @@ TEST(Store, MigratesForwardKeepingData) {
     const auto p = temp_db("migrate.sqlite");
     {
         Store s(p.string());
-        s.upsert_experiment("old", "{}", "m.json", "/", "complete");
+        s.upsert_experiment("old", "{}", "m.json", "/", RunStatus::Complete);
     }
     const std::vector<Migration> v2 = {{1, "ALTER TABLE experiments ADD COLUMN owner TEXT NOT NULL DEFAULT 'nobody';"}};
     Store s(p.string(), Store::Mode::ReadWrite, v2);
@@ -77,7 +77,7 @@ TEST(Store, ArtifactsRoundTripAndCorruptionIsDetected) {
     f.version = "1";
     f.params = "{}";
     f.inputs = "[]";
-    f.status = "done";
+    f.status = JobStatus::Done;
     f.reason = "new";
     f.artifact = {1, 2, 3, 4, 5};
     f.artifact_type = "T";
@@ -93,12 +93,12 @@ TEST(Store, ArtifactsRoundTripAndCorruptionIsDetected) {
 TEST(Store, GcKeepsReferencedJobs) {
     const auto p = temp_db("gc.sqlite");
     Store s(p.string());
-    const auto e = s.upsert_experiment("e", "{}", "m.json", "/", "complete");
+    const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
     std::vector<FinishedJob> batch(2);
     for (int i = 0; i < 2; ++i) {
         batch[i].key = std::string(31, '0') + std::to_string(i);
         batch[i].stage = "x", batch[i].version = "1", batch[i].params = "{}", batch[i].inputs = "[]";
-        batch[i].status = "done", batch[i].reason = "new";
+        batch[i].status = JobStatus::Done, batch[i].reason = "new";
     }
     s.write_batch(batch, 1);
     s.replace_membership(e.id, {{"n", "{}", batch[0].key, "x"}});

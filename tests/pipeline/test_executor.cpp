@@ -31,7 +31,7 @@ protected:
         manifests_.push_back(std::make_unique<Manifest>(parse_manifest(text, "m.json", dir_, reg ? *reg : reg_)));
         const Plan plan = make_plan(*manifests_.back());
         db::Store store(db_path());
-        const auto row = store.upsert_experiment(manifests_.back()->experiment, text, "m.json", dir_.string(), "running");
+        const auto row = store.upsert_experiment(manifests_.back()->experiment, text, "m.json", dir_.string(), db::RunStatus::Running);
         RunOptions o;
         o.jobs = jobs;
         o.fail_fast = fail_fast;
@@ -76,7 +76,7 @@ std::string with(std::string text, const std::string& from, const std::string& t
 TEST_F(Executor, FirstRunExecutesEverythingAndARerunNothing) {
     const RunSummary first = run(kChain);
     EXPECT_EQ(first.counts.executed, 12);
-    EXPECT_EQ(first.status, "complete");
+    EXPECT_EQ(first.status, db::RunStatus::Complete);
     EXPECT_EQ(sorted_results(), (std::vector<std::int64_t>{11, 12, 13, 14}));
     testing::toy_counters().reset();
     const RunSummary again = run(kChain);
@@ -122,7 +122,7 @@ TEST_F(Executor, FailureIsRecordedDownstreamSkippedAndIndependentJobsGoOn) {
     EXPECT_EQ(s.counts.failed, 1);
     EXPECT_EQ(s.counts.skipped, 1);
     EXPECT_EQ(s.counts.executed, 10);
-    EXPECT_EQ(s.status, "failed");
+    EXPECT_EQ(s.status, db::RunStatus::Failed);
     ASSERT_EQ(s.failures.size(), 1u);
     EXPECT_NE(s.failures[0].find("toy.sum reached 12"), std::string::npos) << s.failures[0];
     EXPECT_NE(s.failures[0].find("b [value=2]"), std::string::npos) << s.failures[0];
@@ -130,7 +130,7 @@ TEST_F(Executor, FailureIsRecordedDownstreamSkippedAndIndependentJobsGoOn) {
     EXPECT_EQ(one("SELECT reason FROM jobs WHERE status='skipped'"), "an input failed");
     // Fixed, the failed job and the one it held back run again; nothing else.
     const RunSummary fixed = run(with(m, "\"fail_if\": 12", "\"fail_if\": 99"));
-    EXPECT_EQ(fixed.status, "complete");
+    EXPECT_EQ(fixed.status, db::RunStatus::Complete);
     EXPECT_EQ(fixed.counts.executed, 8);  // the sums' params changed, so all 4 sums and 4 spins
 }
 
@@ -148,7 +148,7 @@ TEST_F(Executor, FailFastStopsSchedulingAtTheFirstFailure) {
     const RunSummary s = run(m, 1, true);
     EXPECT_EQ(s.counts.failed, 1);
     EXPECT_GT(s.not_run, 0);
-    EXPECT_EQ(s.status, "failed");
+    EXPECT_EQ(s.status, db::RunStatus::Failed);
 }
 
 TEST_F(Executor, StageExceptionsNeverEscapeOnOneTwoOrFourThreads) {
@@ -178,7 +178,7 @@ TEST_F(Executor, CorruptArtifactIsReportedAndRecomputed) {
     }
     // The spins need the sums again: each stored sum fails its checksum.
     const RunSummary s = run(with(kChain, "\"iterations\": 100", "\"iterations\": 200"));
-    EXPECT_EQ(s.status, "complete");
+    EXPECT_EQ(s.status, db::RunStatus::Complete);
     EXPECT_EQ(s.counts.executed, 8);  // 4 spins + 4 repaired sums
     EXPECT_NE(log_.str().find("does not match its checksum; recomputing it"), std::string::npos) << log_.str();
     EXPECT_EQ(one("SELECT count(*) FROM jobs WHERE reason='stored artifact missing or corrupt'"), "4");
@@ -218,13 +218,13 @@ TEST_F(Executor, StopRequestKeepsFinishedWorkAndTheNextRunFinishesTheRest) {
     });
     const RunSummary s = run(m, 2, false, nullptr, &stop);
     stopper.join();
-    EXPECT_EQ(s.status, "interrupted");
+    EXPECT_EQ(s.status, db::RunStatus::Interrupted);
     EXPECT_GT(s.not_run, 0);
     const std::int64_t done = s.counts.executed;
     EXPECT_GT(done, 0);
     testing::toy_counters().reset();
     const RunSummary rest = run(m);
-    EXPECT_EQ(rest.status, "complete");
+    EXPECT_EQ(rest.status, db::RunStatus::Complete);
     EXPECT_EQ(rest.counts.executed, 32 - done);
     EXPECT_EQ(rest.counts.cached, done);
     EXPECT_GT(std::stoi(one("SELECT count(*) FROM jobs WHERE reason='earlier attempt interrupted'")), 0);

@@ -1,5 +1,7 @@
 #include "toy_stages.hpp"
 
+#include "pipeline/declare.hpp"
+
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -37,36 +39,46 @@ ToyCounters& toy_counters() {
 namespace {
 
 struct ConstantParams {
-    std::int64_t value;
-    bool fail;
-    int sleep_ms;
+    std::int64_t value = 0;
+    bool fail = false;
+    int sleep_ms = 0;
 };
 struct SumParams {
     std::int64_t add, fail_if;
 };
+struct Add {
+    std::int64_t add = 0;
+};
 
 }  // namespace
 
-void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_version) {
-    StageDef c;
-    c.name = "toy.constant";
-    c.version = "1";
-    c.params = {{"value", ParamType::Int, Json(), -1e15, 1e15, {}, false, "the value"},
-                {"fail", ParamType::Bool, false, 0, 0, {}, false, "throw instead"},
-                {"sleep_ms", ParamType::Int, 0, 0, 60000, {}, false, "sleep before returning"}};
-    c.output = &int_type();
-    c.parse = [](const Json& j) -> std::any {
-        return ConstantParams{j.at("value").get<std::int64_t>(), j.at("fail").get<bool>(), j.at("sleep_ms").get<int>()};
-    };
-    c.run = [](const std::any& a, std::span<const Value>, const pipeline::JobContext&) {
-        const auto& p = std::any_cast<const ConstantParams&>(a);
-        ++toy_counters().constant;
-        if (p.sleep_ms) std::this_thread::sleep_for(std::chrono::milliseconds(p.sleep_ms));
-        if (p.fail) throw std::runtime_error("toy.constant asked to fail");
-        return pipeline::make_value(p.value, int_type());
-    };
-    reg.add(std::move(c));
+}  // namespace chromasweep::testing
 
+namespace chromasweep::pipeline {
+template <>
+const DataType& data_type<std::int64_t>() {
+    return testing::int_type();
+}
+}  // namespace chromasweep::pipeline
+
+namespace chromasweep::testing {
+
+void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_version) {
+    {
+        pipeline::Declaration<ConstantParams, std::int64_t> c("toy.constant", "1", "");
+        c.param("value", &ConstantParams::value, pipeline::required, {-1e15, 1e15}, "the value");
+        c.flag("fail", &ConstantParams::fail, false, "throw instead");
+        c.param("sleep_ms", &ConstantParams::sleep_ms, 0, {0, 60000}, "sleep before returning");
+        c.run([](const ConstantParams& p) {
+            ++toy_counters().constant;
+            if (p.sleep_ms) std::this_thread::sleep_for(std::chrono::milliseconds(p.sleep_ms));
+            if (p.fail) throw std::runtime_error("toy.constant asked to fail");
+            return p.value;
+        });
+        reg.add(c.build());
+    }
+
+    // Variadic inputs: declared by hand, as the engine sees every stage.
     StageDef s;
     s.name = "toy.sum";
     s.version = sum_version;
@@ -84,53 +96,46 @@ void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_ve
         if (total == p.fail_if) throw std::runtime_error("toy.sum reached " + std::to_string(total));
         return pipeline::make_value(total, int_type());
     };
-    s.results = pipeline::ResultTable{"toy_results", {{"value", "INTEGER"}}, [](const Value& v) {
-                                          return std::vector<std::vector<pipeline::Cell>>{{v.as<std::int64_t>()}};
-                                      },
-                                      {}};
+    pipeline::ResultTable results;
+    results.spec.name = "toy_results";
+    results.spec.columns = {{"value", "INTEGER"}};
+    results.rows = [](const Value& v) { return std::vector<pipeline::Row>{{v.as<std::int64_t>()}}; };
+    s.results = std::move(results);
     reg.add(std::move(s));
 
-    StageDef spin;
-    spin.name = "toy.spin";
-    spin.version = "1";
-    spin.params = {{"iterations", ParamType::Int, 1000000, 0, 1e12, {}, false, "busy-loop length"}};
-    spin.inputs = {&int_type()};
-    spin.output = &int_type();
-    spin.parse = [](const Json& j) -> std::any { return j.at("iterations").get<std::int64_t>(); };
-    spin.run = [](const std::any& a, std::span<const Value> in, const pipeline::JobContext&) {
-        ++toy_counters().spin;
-        std::uint64_t x = static_cast<std::uint64_t>(in[0].as<std::int64_t>()) | 1;
-        for (std::int64_t i = 0, n = std::any_cast<std::int64_t>(a); i < n; ++i) x = x * 6364136223846793005ull + 1442695040888963407ull;
-        return pipeline::make_value(static_cast<std::int64_t>(x >> 40), int_type());
-    };
-    reg.add(std::move(spin));
+    {
+        struct Spin {
+            std::int64_t iterations = 0;
+        };
+        pipeline::Declaration<Spin, std::int64_t, std::int64_t> spin("toy.spin", "1", "");
+        spin.param("iterations", &Spin::iterations, 1000000, {0, 1e12}, "busy-loop length");
+        spin.run([](const Spin& p, const std::int64_t& in) {
+            ++toy_counters().spin;
+            std::uint64_t x = static_cast<std::uint64_t>(in) | 1;
+            for (std::int64_t i = 0; i < p.iterations; ++i) x = x * 6364136223846793005ull + 1442695040888963407ull;
+            return static_cast<std::int64_t>(x >> 40);
+        });
+        reg.add(spin.build());
+    }
 
-    StageDef view;
-    view.name = "toy.view";
-    view.version = "1";
-    view.params = {{"add", ParamType::Int, 0, -1e15, 1e15, {}, false, "added"}};
-    view.inputs = {&int_type()};
-    view.output = &int_type();
-    view.persist = false;
-    view.parse = [](const Json& j) -> std::any { return j.at("add").get<std::int64_t>(); };
-    view.run = [](const std::any& a, std::span<const Value> in, const pipeline::JobContext&) {
+    pipeline::Declaration<Add, std::int64_t, std::int64_t> view("toy.view", "1", "");
+    view.param("add", &Add::add, 0, {-1e15, 1e15}, "added");
+    view.not_stored();
+    view.run([](const Add& p, const std::int64_t& in) {
         ++toy_counters().view;
-        return pipeline::make_value(in[0].as<std::int64_t>() + std::any_cast<std::int64_t>(a), int_type());
-    };
-    reg.add(std::move(view));
+        return in + p.add;
+    });
+    reg.add(view.build());
 }
 
 pipeline::StageDef path_reader_stage() {
-    StageDef d;
-    d.name = "toy.reader";
-    d.version = "1";
-    d.params = {{"path", ParamType::Path, Json(), 0, 0, {}, false, "a file"}};
-    d.output = &int_type();
-    d.parse = [](const Json&) -> std::any { return 0; };
-    d.run = [](const std::any&, std::span<const Value>, const pipeline::JobContext&) {
-        return pipeline::make_value<std::int64_t>(0, int_type());
+    struct Reader {
+        std::string path;
     };
-    return d;
+    pipeline::Declaration<Reader, std::int64_t> d("toy.reader", "1", "");
+    d.path("path", &Reader::path, "a file");
+    d.run([](const Reader&) { return std::int64_t{0}; });
+    return d.build();
 }
 
 }  // namespace chromasweep::testing

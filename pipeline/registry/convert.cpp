@@ -1,0 +1,33 @@
+// The convert stage: an image in one space as joint counts of (cell, label) (stages/convert.hpp).
+#include "pipeline/registry/common.hpp"
+#include "pipeline/registry/registry.hpp"
+#include "pipeline/registry/types.hpp"
+
+namespace chromasweep::registry {
+
+void declare_convert(Catalogue& c) {
+    using P = ConvertParams;
+    pipeline::Declaration<P, CellCounts, NormalisedImage> d("convert", "2",  // 2: compact cell-table encoding
+                                                            "Joint counts of (colour cell, label) in one space at the finest bin count");
+    d.choice("space", &P::space, space_choices(), pipeline::required, "colour space (case-insensitive)", true);
+    d.choice("black", &P::black, {{"grey", BlackConvention::Grey}, {"zero", BlackConvention::Zero}}, "grey",
+             "black convention: grey-axis limit or zero");
+    d.param("bins", &P::bins, 128, {1, 256}, "finest bins per channel; coarser counts that divide it merge exactly");
+    d.run([](const P& p, const NormalisedImage& image) { return convert_counts(image, p); });
+    d.results("convert_summary")
+        .column("space", [](const CellCounts& c) { return name(c.space); })
+        .column("normalised", &CellCounts::normalised)
+        .column("bins", &CellCounts::bins)
+        .column("pixels", &CellCounts::pixels)
+        .column("distinct_colours", &CellCounts::distinct_colours)
+        .column("cells",
+                [](const CellCounts& c) {  // distinct cells (the table holds a (cell, label) pair each)
+                    std::int64_t n = 0;
+                    for (std::size_t i = 0; i < c.cells.size(); ++i) n += (i == 0 || c.cells[i] != c.cells[i - 1]) ? 1 : 0;
+                    return n;
+                })
+        .column("singular_pixels", &CellCounts::singular_pixels);
+    c.add(d.build());
+}
+
+}  // namespace chromasweep::registry

@@ -1,0 +1,62 @@
+#include "pipeline/registry/types.hpp"
+
+#include <stdexcept>
+
+namespace chromasweep::pipeline {
+namespace {
+
+// A stored type from its codec pair: bytes encode(const T&), T decode(bytes).
+template <class T, std::vector<std::uint8_t> (*Encode)(const T&), T (*Decode)(std::span<const std::uint8_t>)>
+DataType stored_type(const char* name) {
+    return {name, [](const void* p) { return Encode(*static_cast<const T*>(p)); },
+            [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const T>(Decode(b)); }};
+}
+
+}  // namespace
+
+template <>
+const DataType& data_type<LabelledImage>() {
+    static const DataType t = stored_type<LabelledImage, encode_labelled_image, decode_labelled_image>("LabelledImage");
+    return t;
+}
+
+template <>
+const DataType& data_type<NormalisedImage>() {
+    static const DataType t{
+        "NormalisedImage",
+        [](const void*) -> std::vector<std::uint8_t> { throw std::logic_error("a NormalisedImage is a view and is never stored"); },
+        [](std::span<const std::uint8_t>) -> std::shared_ptr<const void> { throw std::logic_error("a NormalisedImage is a view and is never stored"); }};
+    return t;
+}
+
+template <>
+const DataType& data_type<CellCounts>() {
+    static const DataType t = stored_type<CellCounts, encode_cell_counts, decode_cell_counts>("CellCounts");
+    return t;
+}
+
+template <>
+const DataType& data_type<Templates>() {
+    static const DataType t = stored_type<Templates, encode_templates, decode_templates>("Templates");
+    return t;
+}
+
+template <>
+const DataType& data_type<Detections>() {
+    static const DataType t = stored_type<Detections, encode_detections, decode_detections>("Detections");
+    return t;
+}
+
+template <>
+const DataType& data_type<Discriminability>() {
+    static const DataType t = stored_type<Discriminability, encode_discriminability, decode_discriminability>("Discriminability");
+    return t;
+}
+
+template <>
+const DataType& data_type<search::TrialRecord>() {
+    static const DataType t = stored_type<search::TrialRecord, search::encode_trial, search::decode_trial>("SearchTrial");
+    return t;
+}
+
+}  // namespace chromasweep::pipeline
