@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "stages/detail/text.hpp"  // header-only, no colour in it
+
 namespace chromasweep::pipeline {
 namespace {
 
@@ -65,12 +67,6 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
         out += s;
     }
     return out;
-}
-
-bool iequal(const std::string& a, const std::string& b) {
-    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-               return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
-           });
 }
 
 // Shell-style wildcard match of a file name: '*' any run, '?' one character.
@@ -580,7 +576,7 @@ Json validate_param_value(const ParamSpec& spec, const Json& v, const std::files
             if (spec.choices_case_insensitive) {
                 std::vector<std::string> hits;
                 for (const auto& c : spec.choices)
-                    if (iequal(c, s)) hits.push_back(c);
+                    if (detail::iequal(c, s)) hits.push_back(c);
                 if (hits.size() == 1) return hits[0];
                 if (hits.size() > 1) {
                     error = "'" + s + "' is ambiguous: " + join(hits) + " (spell the case exactly)";

@@ -68,9 +68,10 @@ Manifest load_manifest(const std::filesystem::path& path, const StageRegistry& r
 Manifest parse_manifest(const std::string& text, const std::string& file,
                         const std::filesystem::path& base_dir, const StageRegistry& registry);
 
-// Checks one value against its spec; returns the normalised value (canonical
-// spelling of a choice, an absolute path) or throws ManifestIssue-shaped text.
-// Exposed for tests.
+// Checks one value against its spec: returns the normalised value (the
+// canonical spelling of a choice, an absolute path), or sets `error` to what
+// is wrong and returns null. The command line validates its options that
+// mirror stage parameters with it too.
 Json validate_param_value(const ParamSpec& spec, const Json& value, const std::filesystem::path& base_dir,
                           std::string& error);
 

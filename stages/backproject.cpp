@@ -50,10 +50,9 @@ constexpr std::uint32_t kFormat = 1;
 Detections detect(const CellCounts& image, const Templates& templates, const BackprojectParams& p) {
     if (image.space != templates.space || image.normalised != templates.normalised || image.black != templates.black ||
         image.bins != templates.bins)
-        throw std::invalid_argument(std::string("backproject: the image is in ") + std::string(name(image.space)) +
-                                    (image.normalised ? "'" : "") + " at " + std::to_string(image.bins) + " bins, the templates in " +
-                                    std::string(name(templates.space)) + (templates.normalised ? "'" : "") + " at " +
-                                    std::to_string(templates.bins) + " bins");
+        throw std::invalid_argument("backproject: the image is in " + display_name(image.space, image.normalised) + " at " +
+                                    std::to_string(image.bins) + " bins, the templates in " + display_name(templates.space, templates.normalised) +
+                                    " at " + std::to_string(templates.bins) + " bins");
     if (!(p.theta > 0.0 && p.theta <= 1.0)) throw std::invalid_argument("backproject: theta must be in (0, 1]");
     const CellCounts merged = p.bins == image.bins ? image : merge_counts(image, p.bins);  // checks that bins divides
 

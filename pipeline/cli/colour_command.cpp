@@ -94,9 +94,7 @@ int run_colour(const ColourArgs& args, std::istream& in, std::ostream& out, std:
     }
     const auto spec = parse_space_spec(args.space);
     if (!spec) {
-        std::string_view bare = args.space;
-        if (!bare.empty() && bare.back() == '\'') bare.remove_suffix(1);
-        const std::vector<Space> near = case_insensitive_matches(bare);
+        const std::vector<Space> near = case_insensitive_matches(space_name_of(args.space));
         if (near.size() > 1) {
             err << "chromasweep colour: '" << args.space << "' is ambiguous:";
             for (Space s : near) err << ' ' << name(s);

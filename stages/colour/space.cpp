@@ -1,5 +1,7 @@
 #include "stages/colour/space.hpp"
 
+#include "stages/detail/text.hpp"
+
 #include <algorithm>
 #include <cctype>
 
@@ -38,13 +40,6 @@ static_assert([] {
     return true;
 }(), "kSpaces must follow the order of enum Space");
 
-bool iequal(std::string_view a, std::string_view b) {
-    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-               return std::tolower(static_cast<unsigned char>(x)) ==
-                      std::tolower(static_cast<unsigned char>(y));
-           });
-}
-
 }  // namespace
 
 std::span<const SpaceInfo> all_spaces() { return kSpaces; }
@@ -66,19 +61,20 @@ std::optional<Space> find_space(std::string_view text) {
 std::vector<Space> case_insensitive_matches(std::string_view text) {
     std::vector<Space> out;
     for (const SpaceInfo& s : kSpaces)
-        if (iequal(s.name, text)) out.push_back(s.space);
+        if (detail::iequal(s.name, text)) out.push_back(s.space);
     return out;
 }
 
+std::string_view space_name_of(std::string_view text) {
+    if (!text.empty() && text.back() == '\'') text.remove_suffix(1);
+    return text;
+}
+
 std::optional<SpaceSpec> parse_space_spec(std::string_view text) {
-    bool primed = false;
-    if (!text.empty() && (text.back() == '\'')) {
-        primed = true;
-        text.remove_suffix(1);
-    }
-    auto s = find_space(text);
+    const std::string_view bare = space_name_of(text);
+    auto s = find_space(bare);
     if (!s) return std::nullopt;
-    return SpaceSpec{*s, primed};
+    return SpaceSpec{*s, bare.size() < text.size()};
 }
 
 std::string known_space_names() {

@@ -93,6 +93,8 @@ struct SpaceSpec {
     bool normalised;
 };
 std::optional<SpaceSpec> parse_space_spec(std::string_view text);
+// The name in such a text, without its prime: "XYZ'" -> "XYZ".
+std::string_view space_name_of(std::string_view text);
 
 // "RGB, XYZ, I1I2I3, ..." for error messages.
 std::string known_space_names();

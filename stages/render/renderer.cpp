@@ -14,23 +14,12 @@
 #include <vector>
 
 #include "stages/colour/reference.hpp"
+#include "stages/render/geometry.hpp"
 
 namespace chromasweep::render {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Vec3 mul(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec3 normalize(const Vec3& a) {
-    const double n = std::sqrt(dot(a, a));
-    return n > 0 ? mul(a, 1.0 / n) : a;
-}
 
 double srgb_encode(double v) {
     v = std::clamp(v, 0.0, 1.0);
@@ -327,14 +316,8 @@ Rendered Renderer::render(const RenderOptions& opt) const { return render(impl_-
 
 Rendered Renderer::render(const Camera& cam, const RenderOptions& opt) const {
     const int w = cam.width, h = cam.height, n = std::max(1, opt.supersample);
-    const Vec3 fwd = normalize(sub(cam.look_at, cam.position));
-    const Vec3 right = normalize(cross(fwd, cam.up));
-    const Vec3 up = cross(right, fwd);
-    const double tx = std::tan(cam.hfov_deg * kPi / 360.0), ty = tx * h / w;
-    auto direction = [&](double px, double py) {
-        const double x = (2.0 * px / w - 1.0) * tx, y = (1.0 - 2.0 * py / h) * ty;
-        return normalize(add(fwd, add(mul(right, x), mul(up, y))));
-    };
+    const Pinhole pinhole(cam);
+    auto direction = [&](double px, double py) { return pinhole.direction(px, py); };
     Rendered out;
     out.image.rgb.create(h, w, CV_8UC3);
     out.image.labels.create(h, w, CV_8UC1);

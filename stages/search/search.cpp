@@ -8,6 +8,7 @@
 
 #include "stages/backproject.hpp"
 #include "stages/detail/bytes.hpp"
+#include "stages/render/geometry.hpp"
 #include "stages/render/renderer.hpp"
 
 namespace chromasweep::search {
@@ -17,33 +18,13 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kGridHeight = 2.0;   // the probability grid covers heights 0 to 2 m
 constexpr int kZedWidth = 1280, kZedHeight = 1024;  // the study's camera: the colour cue's unit pixel
 
+using render::add;
+using render::dot;
+using render::mul;
+using render::sub;
 using render::Vec3;
-
-Vec3 sub(Vec3 a, Vec3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 add(Vec3 a, Vec3 b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Vec3 mul(Vec3 a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double dot(Vec3 a, Vec3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 cross(Vec3 a, Vec3 b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
-Vec3 normalize(Vec3 a) { return mul(a, 1.0 / std::sqrt(dot(a, a))); }
-
-// The renderer's pinhole (stages/render/renderer.cpp), to follow its rays.
-struct Frame {
-    Vec3 origin, fwd, right, up;
-    double tx, ty;
-    int w, h;
-    explicit Frame(const render::Camera& c)
-        : origin(c.position), fwd(normalize(sub(c.look_at, c.position))), right(normalize(cross(fwd, c.up))), up(cross(right, fwd)),
-          tx(std::tan(c.hfov_deg * kPi / 360.0)), ty(tx * c.height / c.width), w(c.width), h(c.height) {}
-    Vec3 pixel_ray(int x, int y) const {
-        const double px = (2.0 * (x + 0.5) / w - 1.0) * tx, py = (1.0 - 2.0 * (y + 0.5) / h) * ty;
-        return normalize(add(fwd, add(mul(right, px), mul(up, py))));
-    }
-    bool sees(Vec3 p) const {  // inside the frustum (any distance in front)
-        const Vec3 d = sub(p, origin);
-        const double z = dot(d, fwd);
-        return z > 0 && std::abs(dot(d, right)) <= tx * z && std::abs(dot(d, up)) <= ty * z;
-    }
-};
+// The renderer's pinhole, to follow its rays.
+using Frame = render::Pinhole;
 
 struct Grid {
     double v;
