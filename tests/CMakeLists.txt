@@ -30,7 +30,7 @@ chromasweep_test(test_colour
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages)
 
-chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp LIBS chromasweep_db)
+chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp db/test_result_tables.cpp LIBS chromasweep_db)
 
 # The engine, with toy stages; and the real command line with them, for the
 # process-level tests.
@@ -39,7 +39,7 @@ target_link_libraries(chromasweep_toy_stages PUBLIC chromasweep_pipeline PRIVATE
 add_executable(chromasweep_toy pipeline/toy_cli.cpp)
 target_link_libraries(chromasweep_toy PRIVATE chromasweep_cli chromasweep_toy_stages chromasweep_warnings)
 chromasweep_test(test_pipeline
-  SOURCES pipeline/test_manifest.cpp pipeline/test_plan.cpp pipeline/test_executor.cpp
+  SOURCES pipeline/test_manifest.cpp pipeline/test_plan.cpp pipeline/test_executor.cpp pipeline/test_declare.cpp
   LIBS chromasweep_toy_stages)
 chromasweep_test(test_processes SOURCES pipeline/test_processes.cpp LIBS chromasweep_db)
 add_dependencies(test_processes chromasweep_toy)
@@ -91,3 +91,7 @@ add_test(NAME cli.report_binary
 add_test(NAME experiments.manifests_plan_from_the_repository
   COMMAND bash -c "set -e; for m in experiments/paper-real.json experiments/quick.json; do $<TARGET_FILE:chromasweep> plan $m --db /nonexistent/plan-only.sqlite | tail -1; done"
   WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+
+# The stage declarations against a database of the previous version, and the
+# reports against the views (both on copies of tests/fixtures/previous-version.sqlite).
+chromasweep_test(test_registry SOURCES registry/test_fixture.cpp report/test_reports_read_views.cpp LIBS chromasweep_registry)

@@ -9,7 +9,7 @@
 #include <atomic>
 #include <string>
 
-#include "pipeline/stage.hpp"
+#include "pipeline/declare.hpp"
 
 namespace chromasweep::testing {
 
@@ -28,3 +28,9 @@ void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_ve
 pipeline::StageDef path_reader_stage();
 
 }  // namespace chromasweep::testing
+
+namespace chromasweep::pipeline {
+// The toy stages' values: an int64 as 8 little-endian bytes (int_type()).
+template <>
+const DataType& data_type<std::int64_t>();
+}  // namespace chromasweep::pipeline

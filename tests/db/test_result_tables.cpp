@@ -1,0 +1,230 @@
+// Result tables against their declarations: a table that matches is left
+// alone; one that differs is rebuilt from the stored artifacts (the source
+// of truth) without recomputing a job; one that cannot be rebuilt is
+// refused, naming the table and the column, and left as it was.
+#include <gtest/gtest.h>
+
+#include "db/store.hpp"
+#include "temp_dir.hpp"
+
+namespace chromasweep::db {
+namespace {
+
+// A toy stage "s" whose artifact is one byte x; version 1 of its table "t"
+// holds a = x.
+ResultTableSpec spec_v1() {
+    ResultTableSpec t;
+    t.name = "t";
+    t.stage = "s";
+    t.columns = {{"a", "INTEGER"}};
+    t.views = {{"t_view", "SELECT experiment, sum(a) AS total FROM t_by_experiment GROUP BY experiment"}};
+    t.rows_from_artifact = [](std::span<const std::uint8_t> b) { return std::vector<Row>{{std::int64_t{b[0]}}}; };
+    return t;
+}
+
+FinishedJob job(const std::string& key, std::uint8_t x, const ResultTableSpec& t) {
+    FinishedJob f;
+    f.key = key;
+    f.stage = "s";
+    f.version = "1";
+    f.params = "{}";
+    f.inputs = "[]";
+    f.reason = "new";
+    f.artifact = {x};
+    f.artifact_type = "Byte";
+    f.store_artifact = true;
+    f.result_table = &t;
+    f.result_rows = t.rows_from_artifact(f.artifact);
+    return f;
+}
+
+std::string key(char c) { return std::string(32, c); }
+
+class ResultTables : public ::testing::Test {
+protected:
+    ResultTables() : dir_("result_tables"), path_((dir_.path() / "r.sqlite").string()) {
+        Store s(path_);
+        s.ensure_result_table(v1_);
+        const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
+        // Written out of key order, to see the rebuild keep the table's order.
+        s.write_batch({job(key('b'), 7, v1_), job(key('a'), 3, v1_)}, 1);
+        s.replace_membership(e.id, {{"n", "{\"x\":7}", key('b'), "s"}, {"n", "{\"x\":3}", key('a'), "s"}});
+    }
+    std::vector<std::string> column_list(Store& s) {
+        std::vector<std::string> out;
+        Statement st(s.db(), "SELECT name || ' ' || type FROM pragma_table_info('t') ORDER BY cid");
+        while (st.step()) out.push_back(st.column_text(0));
+        return out;
+    }
+    std::vector<std::string> rows(Store& s, const std::string& cols) {
+        std::vector<std::string> out;
+        Statement st(s.db(), "SELECT job_key || ':' || " + cols + " FROM t ORDER BY rowid");
+        while (st.step()) out.push_back(st.column_text(0).substr(31));
+        return out;
+    }
+    testing::TempDir dir_;
+    std::string path_;
+    ResultTableSpec v1_ = spec_v1();
+};
+
+TEST_F(ResultTables, ATableAsDeclaredIsLeftAlone) {
+    Store s(path_);
+    EXPECT_TRUE(s.sync_result_tables({&v1_}).empty());
+    EXPECT_NO_THROW(s.check_result_tables({&v1_}));
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+}
+
+TEST_F(ResultTables, AnAddedColumnIsRebuiltFromTheArtifacts) {
+    ResultTableSpec v2 = v1_;
+    v2.columns.push_back({"twice", "INTEGER"});
+    v2.rows_from_artifact = [](std::span<const std::uint8_t> b) { return std::vector<Row>{{std::int64_t{b[0]}, std::int64_t{2 * b[0]}}}; };
+    Store s(path_);
+    const auto synced = s.sync_result_tables({&v2});
+    ASSERT_EQ(synced.size(), 1u);
+    EXPECT_EQ(synced[0].table, "t");
+    EXPECT_EQ(synced[0].change, "column 'twice' added");
+    EXPECT_EQ(synced[0].jobs, 2);
+    EXPECT_EQ(synced[0].rows, 2);
+    EXPECT_TRUE(synced[0].unreadable.empty());
+    EXPECT_EQ(column_list(s), (std::vector<std::string>{"job_key TEXT", "a INTEGER", "twice INTEGER"}));
+    EXPECT_EQ(rows(s, "a || ',' || twice"), (std::vector<std::string>{"b:7,14", "a:3,6"})) << "rows rebuilt, in the table's old order";
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM jobs WHERE status = 'done'"), 2) << "no job touched";
+    EXPECT_EQ(query_int(s.db(), "SELECT total FROM t_view"), 10) << "the views read the rebuilt table";
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM t_by_experiment WHERE twice > 0"), 2);
+    EXPECT_TRUE(s.sync_result_tables({&v2}).empty()) << "and it is now as declared";
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't__rebuild'"), 0);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE type = 'index' AND name = 't_by_job'"), 1);
+}
+
+TEST_F(ResultTables, EveryKindOfChangeIsNamed) {
+    struct Case {
+        std::vector<ResultColumn> columns;
+        std::string version, change;
+    };
+    const std::vector<Case> cases{
+        {{}, "1", "column 'a' removed"},
+        {{{"b", "INTEGER"}}, "1", "column 'b' added; column 'a' removed"},  // a rename
+        {{{"a", "REAL"}}, "1", "column 'a' is REAL, was INTEGER"},
+        {{{"a", "INTEGER"}}, "2", "version 1 -> 2 (the rows of the same artifacts change)"},
+    };
+    for (const Case& c : cases) {
+        const testing::TempDir dir("result_tables_case");
+        const std::string path = (dir.path() / "c.sqlite").string();
+        std::filesystem::copy_file(path_, path);
+        ResultTableSpec t = v1_;
+        t.columns = c.columns;
+        t.version = c.version;
+        t.views.clear();
+        t.rows_from_artifact = [n = c.columns.size()](std::span<const std::uint8_t> b) { return std::vector<Row>{Row(n, std::int64_t{b[0]})}; };
+        Store s(path);
+        const auto synced = s.sync_result_tables({&t});
+        ASSERT_EQ(synced.size(), 1u) << c.change;
+        EXPECT_EQ(synced[0].change, c.change);
+        EXPECT_EQ(synced[0].jobs, 2) << c.change;
+        EXPECT_TRUE(s.sync_result_tables({&t}).empty()) << c.change;
+    }
+}
+
+TEST_F(ResultTables, ReorderedColumnsAreRebuiltInTheDeclaredOrder) {
+    ResultTableSpec t = v1_;
+    t.columns = {{"b", "INTEGER"}, {"a", "INTEGER"}};
+    t.rows_from_artifact = [](std::span<const std::uint8_t> b) { return std::vector<Row>{{std::int64_t{b[0] + 1}, std::int64_t{b[0]}}}; };
+    {
+        Store s(path_);
+        s.sync_result_tables({&t});
+    }
+    ResultTableSpec swapped = t;
+    swapped.columns = {{"a", "INTEGER"}, {"b", "INTEGER"}};
+    swapped.rows_from_artifact = [](std::span<const std::uint8_t> b) { return std::vector<Row>{{std::int64_t{b[0]}, std::int64_t{b[0] + 1}}}; };
+    Store s(path_);
+    const auto synced = s.sync_result_tables({&swapped});
+    ASSERT_EQ(synced.size(), 1u);
+    EXPECT_EQ(synced[0].change, "columns reordered");
+    EXPECT_EQ(rows(s, "a || ',' || b"), (std::vector<std::string>{"b:7,8", "a:3,4"}));
+}
+
+TEST_F(ResultTables, ReadOnlyUseIsRefusedNamingTheTableAndTheColumn) {
+    ResultTableSpec v2 = v1_;
+    v2.columns.push_back({"twice", "INTEGER"});
+    Store s(path_, Store::Mode::ReadOnly);
+    try {
+        s.check_result_tables({&v2});
+        FAIL() << "accepted";
+    } catch (const DbError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("result table 't'"), std::string::npos) << m;
+        EXPECT_NE(m.find("column 'twice' added"), std::string::npos) << m;
+        EXPECT_NE(m.find("chromasweep migrate"), std::string::npos) << m;
+    }
+}
+
+TEST_F(ResultTables, ATableThatCannotBeRebuiltIsRefusedAndLeftAsItWas) {
+    ResultTableSpec v2 = v1_;
+    v2.columns.push_back({"twice", "INTEGER"});
+    v2.rows_from_artifact = nullptr;  // a stage that stores no artifacts
+    Store s(path_);
+    try {
+        s.sync_result_tables({&v2});
+        FAIL() << "rebuilt";
+    } catch (const DbError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("result table 't'"), std::string::npos) << m;
+        EXPECT_NE(m.find("column 'twice' added"), std::string::npos) << m;
+        EXPECT_NE(m.find("nothing was changed"), std::string::npos) << m;
+    }
+    EXPECT_EQ(column_list(s), (std::vector<std::string>{"job_key TEXT", "a INTEGER"}));
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't__rebuild'"), 0);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't_view'"), 1);
+}
+
+TEST_F(ResultTables, AJobWhoseArtifactCannotBeReadRunsAgain) {
+    ResultTableSpec v2 = v1_;
+    v2.columns.push_back({"twice", "INTEGER"});
+    v2.rows_from_artifact = [](std::span<const std::uint8_t> b) { return std::vector<Row>{{std::int64_t{b[0]}, std::int64_t{2 * b[0]}}}; };
+    Store s(path_);
+    s.db().exec("UPDATE artifacts SET data = x'09' WHERE job_key = '" + key('a') + "'");  // no longer its checksum
+    const auto synced = s.sync_result_tables({&v2});
+    ASSERT_EQ(synced.size(), 1u);
+    EXPECT_EQ(synced[0].jobs, 1);
+    ASSERT_EQ(synced[0].unreadable.size(), 1u);
+    EXPECT_NE(synced[0].unreadable[0].find("checksum"), std::string::npos) << synced[0].unreadable[0];
+    EXPECT_EQ(rows(s, "twice"), (std::vector<std::string>{"b:14"}));
+    Statement st(s.db(), "SELECT status, error FROM jobs WHERE key = ?");
+    st.bind(1, key('a'));
+    ASSERT_TRUE(st.step());
+    EXPECT_EQ(st.column_text(0), "failed") << "so the next run recomputes it";
+    EXPECT_NE(st.column_text(1).find("result table t was rebuilt"), std::string::npos) << st.column_text(1);
+}
+
+TEST_F(ResultTables, RowsAreWrittenByColumnNameWhateverTheTablesOrder) {
+    ResultTableSpec u;
+    u.name = "u";
+    u.stage = "s";
+    u.columns = {{"a", "INTEGER"}, {"b", "TEXT"}};
+    Store s(path_);
+    s.db().exec("CREATE TABLE u(job_key TEXT NOT NULL, b TEXT, a INTEGER)");
+    FinishedJob f = job(key('c'), 1, v1_);
+    f.result_table = &u;
+    f.result_rows = {{std::int64_t{5}, std::string("five")}};
+    s.write_batch({f}, 1);
+    Statement st(s.db(), "SELECT a, b FROM u");
+    ASSERT_TRUE(st.step());
+    EXPECT_EQ(st.column_int(0), 5);
+    EXPECT_EQ(st.column_text(1), "five");
+    FinishedJob bad = f;
+    bad.key = key('d');
+    bad.result_rows = {{std::int64_t{5}}};
+    EXPECT_THROW(s.write_batch({bad}, 1), std::logic_error) << "a row without a cell for every column";
+}
+
+TEST(Statuses, EveryWordReadsBack) {
+    for (RunStatus r : {RunStatus::Queued, RunStatus::Running, RunStatus::Complete, RunStatus::Failed, RunStatus::Interrupted})
+        EXPECT_EQ(run_status_from(text(r)), r);
+    for (JobStatus j : {JobStatus::Done, JobStatus::Failed, JobStatus::Skipped}) EXPECT_EQ(job_status_from(text(j)), j);
+    EXPECT_THROW(run_status_from("finished"), DbError);
+    EXPECT_THROW(job_status_from("pending"), DbError);
+}
+
+}  // namespace
+}  // namespace chromasweep::db

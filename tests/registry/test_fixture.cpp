@@ -1,0 +1,150 @@
+// A database made by the previous chromasweep, opened by this one: its
+// result tables are what this version declares and its jobs are all cached;
+// after a declaration changes, its tables are rebuilt from the stored
+// artifacts, with no job recomputed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fixture.hpp"
+#include "pipeline/executor.hpp"
+#include "pipeline/manifest.hpp"
+#include "pipeline/plan.hpp"
+#include "pipeline/registry/registry.hpp"
+
+namespace chromasweep::registry {
+namespace {
+
+using testing::previous_version_copy;
+using testing::TempDir;
+
+const Catalogue& catalogue() {
+    static const Catalogue c = [] {
+        Catalogue out;
+        register_stages(out);
+        return out;
+    }();
+    return c;
+}
+
+// The stored experiment as this build plans it.
+struct Stored {
+    pipeline::Manifest manifest;
+    pipeline::Plan plan;
+    db::ExperimentRow row;
+};
+
+std::unique_ptr<Stored> stored(db::Store& s, const pipeline::StageRegistry& reg) {
+    auto row = s.experiment("fixture");
+    if (!row) throw std::runtime_error("the fixture has no experiment 'fixture'");
+    auto out = std::make_unique<Stored>(Stored{pipeline::parse_manifest(row->manifest, row->manifest_path, row->base_dir, reg), {}, *row});
+    out->plan = pipeline::make_plan(out->manifest);
+    return out;
+}
+
+TEST(PreviousVersion, ItsResultTablesAreAsThisVersionDeclaresThem) {
+    const TempDir dir("previous_version");
+    const std::string path = previous_version_copy(dir);
+    db::Store ro(path, db::Store::Mode::ReadOnly);
+    EXPECT_NO_THROW(ro.check_result_tables(catalogue().stages.result_tables()));
+    db::Store s(path);
+    EXPECT_TRUE(s.sync_result_tables(catalogue().stages.result_tables()).empty());
+    for (const char* table : {"render_summary", "convert_summary", "templates", "backproject_counts", "cluster_scores", "search_trials"})
+        EXPECT_GT(db::query_int(s.db(), std::string("SELECT count(*) FROM ") + table).value_or(0), 0) << table;
+}
+
+TEST(PreviousVersion, EveryOneOfItsJobsIsCachedHere) {
+    const TempDir dir("previous_version");
+    const std::string path = previous_version_copy(dir);
+    db::Store s(path);
+    const auto st = stored(s, catalogue().stages);
+    const auto decisions = pipeline::decide(st->plan, s.job_states(), s.membership(st->row.id));
+    ASSERT_EQ(decisions.size(), 87u);
+    for (std::size_t j = 0; j < decisions.size(); ++j)
+        EXPECT_FALSE(decisions[j].run) << st->plan.node_of(st->plan.jobs[j]).name << " " << st->plan.coords_text(st->plan.jobs[j])
+                                       << ": the job key changed";
+}
+
+// The cluster stage's table as a later version might declare it: a column
+// added (the gap between the two silhouettes), one removed (seed).
+pipeline::StageRegistry with_changed_cluster_table() {
+    pipeline::StageRegistry reg;
+    for (const std::string& name : catalogue().stages.names()) {
+        pipeline::StageDef d = *catalogue().stages.find(name);
+        if (name == "cluster") {
+            auto& columns = d.results->spec.columns;
+            EXPECT_EQ(columns.back().name, "seed");
+            columns.pop_back();
+            columns.push_back({"silhouette_gap", "REAL"});
+            d.results->rows = [old = d.results->rows](const pipeline::Value& v) {
+                std::vector<pipeline::Row> rows = old(v);
+                for (auto& r : rows) {
+                    r.pop_back();
+                    const double gap = std::get<double>(r[7]) - std::get<double>(r[8]);  // silhouette_em - silhouette_gt
+                    r.emplace_back(std::in_place_type<double>, gap);
+                }
+                return rows;
+            };
+        }
+        reg.add(std::move(d));
+    }
+    return reg;
+}
+
+TEST(PreviousVersion, AChangedDeclarationRebuildsItsTableWithoutRecomputingAJob) {
+    const TempDir dir("previous_version");
+    const std::string path = previous_version_copy(dir);
+    const pipeline::StageRegistry reg = with_changed_cluster_table();
+    std::int64_t before = 0;
+    {
+        db::Store ro(path, db::Store::Mode::ReadOnly);
+        before = db::query_int(ro.db(), "SELECT count(*) FROM cluster_scores").value_or(0);
+        EXPECT_THROW(ro.check_result_tables(reg.result_tables()), db::DbError) << "a reader is told to migrate";
+    }
+    db::Store s(path);
+    const auto synced = s.sync_result_tables(reg.result_tables());
+    ASSERT_EQ(synced.size(), 1u);
+    EXPECT_EQ(synced[0].table, "cluster_scores");
+    EXPECT_EQ(synced[0].change, "column 'silhouette_gap' added; column 'seed' removed");
+    EXPECT_EQ(synced[0].jobs, 12);
+    EXPECT_EQ(synced[0].rows, before);
+    EXPECT_TRUE(synced[0].unreadable.empty());
+    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM pragma_table_info('cluster_scores') WHERE name = 'seed'"), 0);
+    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM cluster_scores WHERE abs(silhouette_em - silhouette_gt - silhouette_gap) < 1e-12"), before);
+    EXPECT_GT(db::query_int(s.db(), "SELECT count(*) FROM discriminability").value_or(0), 0) << "the view over the rebuilt table";
+
+    // The experiment runs again: everything is cached, nothing recomputed.
+    const auto st = stored(s, reg);
+    pipeline::RunOptions o;
+    o.progress = pipeline::ProgressMode::None;
+    const pipeline::RunSummary sum = pipeline::run_plan(st->plan, s, st->row.id, o);
+    EXPECT_EQ(sum.status, db::RunStatus::Complete);
+    EXPECT_EQ(sum.counts.executed, 0);
+    EXPECT_EQ(sum.counts.cached, 87);
+    EXPECT_TRUE(s.sync_result_tables(reg.result_tables()).empty());
+}
+
+TEST(PreviousVersion, ATableThatCannotBeRebuiltLeavesTheDatabaseAsItWas) {
+    const TempDir dir("previous_version");
+    const std::string path = previous_version_copy(dir);
+    pipeline::StageRegistry reg = with_changed_cluster_table();
+    std::vector<const db::ResultTableSpec*> tables = reg.result_tables();
+    db::ResultTableSpec no_artifacts = reg.find("cluster")->results->spec;  // as if the stage stored nothing
+    no_artifacts.rows_from_artifact = nullptr;
+    for (auto& t : tables)
+        if (t->name == "cluster_scores") t = &no_artifacts;
+    db::Store s(path);
+    try {
+        s.sync_result_tables(tables);
+        FAIL() << "rebuilt";
+    } catch (const db::DbError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("'cluster_scores'"), std::string::npos) << m;
+        EXPECT_NE(m.find("'silhouette_gap'"), std::string::npos) << m;
+    }
+    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM pragma_table_info('cluster_scores') WHERE name = 'seed'"), 1) << "rolled back";
+    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 'cluster_scores__rebuild'"), 0);
+}
+
+}  // namespace
+}  // namespace chromasweep::registry
