@@ -95,3 +95,7 @@ add_test(NAME experiments.manifests_plan_from_the_repository
 # The stage declarations against a database of the previous version, and the
 # reports against the views (both on copies of tests/fixtures/previous-version.sqlite).
 chromasweep_test(test_registry SOURCES registry/test_fixture.cpp report/test_reports_read_views.cpp LIBS chromasweep_registry)
+add_test(NAME cli.stage_options_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/stage_options_binary.sh" "$<TARGET_FILE:chromasweep>")
+add_test(NAME cli.migrate_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/migrate_binary.sh" "$<TARGET_FILE:chromasweep>" "${CMAKE_CURRENT_SOURCE_DIR}/fixtures/previous-version.sqlite")

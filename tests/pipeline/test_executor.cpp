@@ -170,6 +170,27 @@ TEST_F(Executor, StageExceptionsNeverEscapeOnOneTwoOrFourThreads) {
     }
 }
 
+TEST_F(Executor, AStageThrowingWhatIsNoStdExceptionFailsOnlyItsJob) {
+    struct Odd {
+        std::int64_t value = 0;
+    };
+    Declaration<Odd, std::int64_t> d("toy.odd", "1", "throws an int for odd values");
+    d.param("value", &Odd::value, required, {0, 100}, "");
+    d.run([](const Odd& p) -> std::int64_t {
+        if (p.value % 2) throw 42;
+        return p.value;
+    });
+    reg_.add(d.build());
+    const RunSummary s = run(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.odd", "sweep": {"value": [1, 2, 3, 4]}},
+                                                              "b": {"stage": "toy.sum", "inputs": ["a"]}}})");
+    EXPECT_EQ(s.status, db::RunStatus::Failed);
+    EXPECT_EQ(s.counts.failed, 2);
+    EXPECT_EQ(s.counts.skipped, 2);
+    EXPECT_EQ(s.counts.executed, 4);
+    EXPECT_EQ(one("SELECT DISTINCT error FROM jobs WHERE status='failed'"), "the stage threw something that is not a std::exception");
+    EXPECT_EQ(sorted_results(), (std::vector<std::int64_t>{2, 4}));
+}
+
 TEST_F(Executor, CorruptArtifactIsReportedAndRecomputed) {
     run(kChain);
     {

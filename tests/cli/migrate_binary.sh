@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# A database whose result table lacks a column this chromasweep declares (as
+# one from an earlier version would): readers refuse it naming the table and
+# the column, nothing in it changes; `migrate` (or any submit) rebuilds the
+# table from the stored artifacts without recomputing a job, and the reports
+# then read exactly what they read from the database as it was made.
+source "$(dirname "$0")/checks.sh"
+bin=$1
+fixture=$2
+
+cp "$fixture" "$d/asis.sqlite"
+cp "$fixture" "$d/old.sqlite"
+/usr/bin/python3 -c "import sqlite3, sys; c = sqlite3.connect(sys.argv[1]); c.execute('ALTER TABLE cluster_scores DROP COLUMN seed'); c.commit()" "$d/old.sqlite"
+before=$(sha256sum "$d/old.sqlite" | cut -d' ' -f1)
+
+out=$("$bin" migrate --db "$d/asis.sqlite" 2>&1); st=$?
+check "a database as this version declares it has nothing to migrate" "[ $st = 0 ] && [[ \"\$out\" == *'nothing to do'* ]]"
+
+out=$("$bin" report --db "$d/old.sqlite" discriminability 2>&1); st=$?
+check "a report on the old table is refused, naming table, column and the fix" "[ $st = 2 ] && [[ \"\$out\" == *\"result table 'cluster_scores'\"* ]] && [[ \"\$out\" == *\"column 'seed' added\"* ]] && [[ \"\$out\" == *'chromasweep migrate'* ]]"
+out=$("$bin" export --db "$d/old.sqlite" --out "$d/x" 2>&1); st=$?
+check "so is an export" "[ $st = 2 ] && [[ \"\$out\" == *'cluster_scores'* ]]"
+check "and the file is as it was" "[ \"\$(sha256sum $d/old.sqlite | cut -d' ' -f1)\" = $before ]"
+
+out=$("$bin" migrate --db "$d/old.sqlite" 2>&1); st=$?
+check "migrate rebuilds the table from the 12 stored artifacts" "[ $st = 0 ] && [[ \"\$out\" == *\"rebuilt cluster_scores from 12 stored artifacts\"* ]] && [[ \"\$out\" == *\"column 'seed' added\"* ]]"
+seeds=$("$bin" query --db "$d/old.sqlite" "SELECT count(seed) FROM cluster_scores" | tail -1)
+check "the column is back, from the artifacts" "[ \"$seeds\" = 12 ]"
+for what in detectability discriminability search; do
+    "$bin" report --db "$d/asis.sqlite" $what > "$d/asis-$what.txt" 2>&1
+    "$bin" report --db "$d/old.sqlite" $what > "$d/old-$what.txt" 2>&1
+done
+check "every report reads what it read from the database as made" "cmp -s $d/asis-detectability.txt $d/old-detectability.txt && cmp -s $d/asis-discriminability.txt $d/old-discriminability.txt && cmp -s $d/asis-search.txt $d/old-search.txt && [ -s $d/old-search.txt ]"
+"$bin" export --db "$d/asis.sqlite" --out "$d/asis-csv" > /dev/null
+"$bin" export --db "$d/old.sqlite" --out "$d/old-csv" > /dev/null
+check "and every view exports the same" "diff -r $d/asis-csv $d/old-csv > /dev/null"
+manifest=$("$bin" query --db "$d/old.sqlite" "SELECT manifest FROM experiments" | tail -n +2 | sed 's/^"//; s/"$//; s/""/"/g')
+printf '%s' "$manifest" > "$d/m.json"
+out=$("$bin" submit "$d/m.json" --db "$d/old.sqlite" --quiet 2>&1); st=$?
+check "the experiment runs again with every job cached" "[ $st = 0 ] && [[ \"\$out\" == *'executed 0, cached 87'* ]]"
+exit $fail
