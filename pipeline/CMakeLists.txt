@@ -47,7 +47,8 @@ add_library(chromasweep_registry STATIC
   registry/template.cpp
   registry/backproject.cpp
   registry/cluster.cpp
-  registry/search.cpp)
+  registry/search.cpp
+  registry/clipping.cpp)
 target_link_libraries(chromasweep_registry
   PUBLIC chromasweep_pipeline chromasweep_report chromasweep_stages
   PRIVATE chromasweep_warnings)

@@ -41,6 +41,14 @@ namespace chromasweep::pipeline {
 template <class T>
 const DataType& data_type();
 
+// A DataType for T from its codec, bytes Encode(const T&) and T Decode(bytes),
+// for a data_type<T>() specialisation.
+template <class T, std::vector<std::uint8_t> (*Encode)(const T&), T (*Decode)(std::span<const std::uint8_t>)>
+DataType stored_type(const char* name) {
+    return {name, [](const void* p) { return Encode(*static_cast<const T*>(p)); },
+            [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const T>(Decode(b)); }};
+}
+
 // An Int or Double parameter's closed interval.
 struct Range {
     double min = -1e300, max = 1e300;

@@ -27,6 +27,7 @@ add_library(chromasweep_stages STATIC
   agreement.cpp
   cluster.cpp
   photo.cpp
+  clipping.cpp
   search/office.cpp
   search/search.cpp
   render/renderer.cpp

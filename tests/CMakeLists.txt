@@ -26,6 +26,7 @@ chromasweep_test(test_colour
     stages/test_gaussian_mixture.cpp
     stages/test_cluster.cpp
     stages/test_photo.cpp
+    stages/test_clipping.cpp
   LIBS chromasweep_stages)
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages)
@@ -99,3 +100,6 @@ add_test(NAME cli.stage_options_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/stage_options_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.migrate_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/migrate_binary.sh" "$<TARGET_FILE:chromasweep>" "${CMAKE_CURRENT_SOURCE_DIR}/fixtures/previous-version.sqlite")
+# docs/adding-a-stage.md quotes its files verbatim, and its worked example prints what it shows.
+add_test(NAME cli.adding_a_stage_doc
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/adding_a_stage_doc.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")

@@ -15,15 +15,15 @@ void declare_convert(Catalogue& c) {
     d.param("bins", &P::bins, 128, {1, 256}, "finest bins per channel; coarser counts that divide it merge exactly");
     d.run([](const P& p, const NormalisedImage& image) { return convert_counts(image, p); });
     d.results("convert_summary")
-        .column("space", [](const CellCounts& c) { return name(c.space); })
+        .column("space", [](const CellCounts& counts) { return name(counts.space); })
         .column("normalised", &CellCounts::normalised)
         .column("bins", &CellCounts::bins)
         .column("pixels", &CellCounts::pixels)
         .column("distinct_colours", &CellCounts::distinct_colours)
         .column("cells",
-                [](const CellCounts& c) {  // distinct cells (the table holds a (cell, label) pair each)
+                [](const CellCounts& counts) {  // distinct cells (the table holds a (cell, label) pair each)
                     std::int64_t n = 0;
-                    for (std::size_t i = 0; i < c.cells.size(); ++i) n += (i == 0 || c.cells[i] != c.cells[i - 1]) ? 1 : 0;
+                    for (std::size_t i = 0; i < counts.cells.size(); ++i) n += (i == 0 || counts.cells[i] != counts.cells[i - 1]) ? 1 : 0;
                     return n;
                 })
         .column("singular_pixels", &CellCounts::singular_pixels);

@@ -14,6 +14,7 @@ void register_stages(Catalogue& c) {
     declare_backproject(c);
     declare_cluster(c);
     declare_search(c);
+    declare_clipping(c);
 }
 
 }  // namespace chromasweep::registry

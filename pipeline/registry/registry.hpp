@@ -23,5 +23,6 @@ void declare_template(Catalogue& c);
 void declare_backproject(Catalogue& c);
 void declare_cluster(Catalogue& c);
 void declare_search(Catalogue& c);
+void declare_clipping(Catalogue& c);
 
 }  // namespace chromasweep::registry

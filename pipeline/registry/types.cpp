@@ -3,16 +3,6 @@
 #include <stdexcept>
 
 namespace chromasweep::pipeline {
-namespace {
-
-// A stored type from its codec pair: bytes encode(const T&), T decode(bytes).
-template <class T, std::vector<std::uint8_t> (*Encode)(const T&), T (*Decode)(std::span<const std::uint8_t>)>
-DataType stored_type(const char* name) {
-    return {name, [](const void* p) { return Encode(*static_cast<const T*>(p)); },
-            [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const T>(Decode(b)); }};
-}
-
-}  // namespace
 
 template <>
 const DataType& data_type<LabelledImage>() {
