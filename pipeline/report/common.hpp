@@ -34,6 +34,17 @@ std::string space_label(std::string_view space, bool normalised);
 inline constexpr const char* kSpaceLabelSql =
     "CASE WHEN space = 'none' THEN 'no colour' ELSE space || CASE normalised WHEN 1 THEN '''' ELSE '' END END";
 
+// The runs of consecutive rows that agree on key(row), as pointers into rows.
+template <class T, class Key>
+std::vector<std::vector<const T*>> runs_of(const std::vector<T>& rows, Key key) {
+    std::vector<std::vector<const T*>> out;
+    for (const T& r : rows) {
+        if (out.empty() || key(*out.back().front()) != key(r)) out.emplace_back();
+        out.back().push_back(&r);
+    }
+    return out;
+}
+
 // Rows of cells in columns, left-aligned, two spaces apart, no trailing blanks.
 void print_columns(const std::vector<std::vector<std::string>>& table, std::ostream& out);
 

@@ -27,10 +27,8 @@ struct Block {
 
 std::vector<Block> blocks_of(const std::vector<ColourScore>& all) {
     std::vector<Block> out;
-    for (const ColourScore& c : all) {
-        if (out.empty() || out.back().node != c.node || out.back().theta != c.theta) out.push_back({c.node, c.theta, {}});
-        out.back().rows.push_back(&c);
-    }
+    for (auto& rows : runs_of(all, [](const ColourScore& c) { return std::make_pair(c.node, c.theta); }))
+        out.push_back({rows.front()->node, rows.front()->theta, std::move(rows)});
     return out;
 }
 

@@ -15,12 +15,7 @@ namespace {
 
 // The rows of each (node, bins), in order.
 std::vector<std::vector<const Separation*>> blocks_of(const std::vector<Separation>& all) {
-    std::vector<std::vector<const Separation*>> out;
-    for (const Separation& r : all) {
-        if (out.empty() || out.back().front()->node != r.node || out.back().front()->bins != r.bins) out.emplace_back();
-        out.back().push_back(&r);
-    }
-    return out;
+    return runs_of(all, [](const Separation& r) { return std::make_pair(r.node, r.bins); });
 }
 
 // The study's silhouette figure: spaces ranked by the mean silhouette of

@@ -12,19 +12,17 @@
 namespace chromasweep::report {
 namespace {
 
+// The rows of one node (both views list a node's rows together).
 template <class T>
 std::vector<const T*> of_node(const std::vector<T>& all, const std::string& node) {
-    std::vector<const T*> out;
-    for (const T& r : all)
-        if (r.node == node) out.push_back(&r);
-    return out;
+    for (auto& rows : runs_of(all, [](const T& r) { return r.node; }))
+        if (rows.front()->node == node) return rows;
+    return {};
 }
 
-template <class T>
-std::vector<std::string> nodes_of(const std::vector<T>& all) {
+std::vector<std::string> nodes_of(const std::vector<TargetTime>& all) {
     std::vector<std::string> out;
-    for (const T& r : all)
-        if (std::find(out.begin(), out.end(), r.node) == out.end()) out.push_back(r.node);
+    for (const auto& rows : runs_of(all, [](const TargetTime& r) { return r.node; })) out.push_back(rows.front()->node);
     return out;
 }
 
