@@ -1,6 +1,6 @@
 // `chromasweep export --db DB --format csv|json --out DIR`: every SQL view of
-// a results database (db/analysis_views.hpp and the <table>_by_experiment
-// views) written to DIR/<view>.csv or DIR/<view>.json.
+// a results database (those the stages declare, pipeline/registry/, and the
+// <table>_by_experiment views) written to DIR/<view>.csv or DIR/<view>.json.
 #pragma once
 
 #include <ostream>
