@@ -41,12 +41,13 @@ namespace chromasweep::pipeline {
 template <class T>
 const DataType& data_type();
 
-// A DataType for T from its codec, bytes Encode(const T&) and T Decode(bytes),
-// for a data_type<T>() specialisation.
+// The DataType of T from its codec, bytes Encode(const T&) and T Decode(bytes),
+// made once: what a data_type<T>() specialisation returns.
 template <class T, std::vector<std::uint8_t> (*Encode)(const T&), T (*Decode)(std::span<const std::uint8_t>)>
-DataType stored_type(const char* name) {
-    return {name, [](const void* p) { return Encode(*static_cast<const T*>(p)); },
-            [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const T>(Decode(b)); }};
+const DataType& stored_type(const char* name) {
+    static const DataType t{name, [](const void* p) { return Encode(*static_cast<const T*>(p)); },
+                            [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> { return std::make_shared<const T>(Decode(b)); }};
+    return t;
 }
 
 // An Int or Double parameter's closed interval.

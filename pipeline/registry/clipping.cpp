@@ -8,8 +8,7 @@
 namespace chromasweep::pipeline {
 template <>
 const DataType& data_type<Clipping>() {
-    static const DataType t = stored_type<Clipping, encode_clipping, decode_clipping>("Clipping");
-    return t;
+    return stored_type<Clipping, encode_clipping, decode_clipping>("Clipping");
 }
 }  // namespace chromasweep::pipeline
 

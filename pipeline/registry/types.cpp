@@ -6,8 +6,7 @@ namespace chromasweep::pipeline {
 
 template <>
 const DataType& data_type<LabelledImage>() {
-    static const DataType t = stored_type<LabelledImage, encode_labelled_image, decode_labelled_image>("LabelledImage");
-    return t;
+    return stored_type<LabelledImage, encode_labelled_image, decode_labelled_image>("LabelledImage");
 }
 
 template <>
@@ -21,32 +20,27 @@ const DataType& data_type<NormalisedImage>() {
 
 template <>
 const DataType& data_type<CellCounts>() {
-    static const DataType t = stored_type<CellCounts, encode_cell_counts, decode_cell_counts>("CellCounts");
-    return t;
+    return stored_type<CellCounts, encode_cell_counts, decode_cell_counts>("CellCounts");
 }
 
 template <>
 const DataType& data_type<Templates>() {
-    static const DataType t = stored_type<Templates, encode_templates, decode_templates>("Templates");
-    return t;
+    return stored_type<Templates, encode_templates, decode_templates>("Templates");
 }
 
 template <>
 const DataType& data_type<Detections>() {
-    static const DataType t = stored_type<Detections, encode_detections, decode_detections>("Detections");
-    return t;
+    return stored_type<Detections, encode_detections, decode_detections>("Detections");
 }
 
 template <>
 const DataType& data_type<Discriminability>() {
-    static const DataType t = stored_type<Discriminability, encode_discriminability, decode_discriminability>("Discriminability");
-    return t;
+    return stored_type<Discriminability, encode_discriminability, decode_discriminability>("Discriminability");
 }
 
 template <>
 const DataType& data_type<search::TrialRecord>() {
-    static const DataType t = stored_type<search::TrialRecord, search::encode_trial, search::decode_trial>("SearchTrial");
-    return t;
+    return stored_type<search::TrialRecord, search::encode_trial, search::decode_trial>("SearchTrial");
 }
 
 }  // namespace chromasweep::pipeline
