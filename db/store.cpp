@@ -115,10 +115,38 @@ void insert_rows(Statement& st, const std::string& key, const std::vector<Row>& 
 
 std::string meta_key(const ResultTableSpec& t) { return "result_table:" + t.name; }
 
+// PRAGMA legacy_alter_table=ON while it lives: renaming a table then leaves
+// the views that read it alone (they are recreated and checked afterwards).
+class LegacyAlter {
+public:
+    explicit LegacyAlter(Database& d) : d_(d) { d_.exec("PRAGMA legacy_alter_table=ON"); }
+    ~LegacyAlter() {
+        try {
+            d_.exec("PRAGMA legacy_alter_table=OFF");
+        } catch (...) {
+            // Never throws; a connection left in legacy mode only renames the old way.
+        }
+    }
+    LegacyAlter(const LegacyAlter&) = delete;
+    LegacyAlter& operator=(const LegacyAlter&) = delete;
+
+private:
+    Database& d_;
+};
+
 constexpr std::pair<RunStatus, const char*> kRunWords[] = {{RunStatus::Queued, "queued"},     {RunStatus::Running, "running"},
                                                            {RunStatus::Complete, "complete"}, {RunStatus::Failed, "failed"},
                                                            {RunStatus::Interrupted, "interrupted"}};
 constexpr std::pair<JobStatus, const char*> kJobWords[] = {{JobStatus::Done, "done"}, {JobStatus::Failed, "failed"}, {JobStatus::Skipped, "skipped"}};
+
+// The columns id, name, manifest, manifest_path, base_dir, status, submitted_at.
+ExperimentRow experiment_row(const Statement& st) {
+    ExperimentRow r{st.column_int(0), st.column_text(1), st.column_text(2), st.column_text(3), st.column_text(4), RunStatus::Failed,
+                    st.column_text(6), st.column_text(5)};
+    for (const auto& [v, w] : kRunWords)
+        if (r.status_text == w) r.status = v;
+    return r;
+}
 
 }  // namespace
 
@@ -244,16 +272,14 @@ std::optional<ExperimentRow> Store::experiment(const std::string& name) {
     Statement st(db_, "SELECT id, name, manifest, manifest_path, base_dir, status, submitted_at FROM experiments WHERE name=?");
     st.bind(1, name);
     if (!st.step()) return std::nullopt;
-    return ExperimentRow{st.column_int(0),  st.column_text(1), st.column_text(2), st.column_text(3),
-                         st.column_text(4), run_status_from(st.column_text(5)), st.column_text(6)};
+    return experiment_row(st);
 }
 
 std::vector<ExperimentRow> Store::experiments() {
     std::vector<ExperimentRow> out;
     Statement st(db_, "SELECT id, name, manifest, manifest_path, base_dir, status, submitted_at FROM experiments ORDER BY id");
     while (st.step())
-        out.push_back({st.column_int(0), st.column_text(1), st.column_text(2), st.column_text(3), st.column_text(4),
-                       run_status_from(st.column_text(5)), st.column_text(6)});
+        out.push_back(experiment_row(st));
     return out;
 }
 
@@ -384,16 +410,34 @@ void Store::record(const ResultTableSpec& t) {
 }
 
 void Store::create_views(const ResultTableSpec& t) {
+    // The views an earlier declaration of this table made and this one does
+    // not: dropped (each view made is recorded in meta as view:<name> = its table).
+    std::vector<std::string> stale;
+    {
+        Statement st(db_, "SELECT substr(key, 6) FROM meta WHERE key LIKE 'view:%' AND value = ?");
+        st.bind(1, t.name);
+        while (st.step()) stale.push_back(st.column_text(0));
+    }
+    Statement forget(db_, "DELETE FROM meta WHERE key = ?");
+    for (const std::string& v : stale)
+        if (std::none_of(t.views.begin(), t.views.end(), [&](const ViewDef& d) { return d.first == v; })) {
+            db_.exec("DROP VIEW IF EXISTS " + checked_name(v, "view"));
+            forget.bind(1, "view:" + v).run();
+        }
     ensure_view(t.name + "_by_experiment",
                 "SELECT e.name AS experiment, ej.node AS node, ej.coords AS coords, r.* FROM experiment_jobs ej "
                 "JOIN experiments e ON e.id = ej.experiment_id JOIN " + t.name + " r ON r.job_key = ej.job_key");
-    for (const auto& [view, select] : t.views) ensure_view(view, select);
+    Statement remember(db_, "INSERT INTO meta(key, value) VALUES(?, ?) ON CONFLICT(key) DO UPDATE SET value=excluded.value");
+    for (const auto& [view, select] : t.views) {
+        ensure_view(view, select);
+        remember.bind(1, "view:" + view).bind(2, t.name).run();
+    }
 }
 
 TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
-    TableSync out{t.name, change, 0, 0, {}};
+    if (t.stage.empty()) throw std::logic_error("result table " + t.name + " has no stage to rebuild its rows from");
+    TableSync out{t.name, change, 0, 0, {}, 0};
     const std::string fresh = t.name + "__rebuild";
-    Transaction tx(db_);
     const std::int64_t done = [&] {
         Statement st(db_, "SELECT count(*) FROM jobs WHERE stage=? AND status='done'");
         st.bind(1, t.stage);
@@ -404,13 +448,19 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
         throw DbError("'" + db_.path() + "': result table '" + t.name + "' differs from this chromasweep's declaration (" + change +
                           ") and cannot be rebuilt: stage " + t.stage + " stores no artifacts to rebuild its rows from; nothing was changed",
                       0);
+    {
+        Statement st(db_, "SELECT count(*) FROM " + t.name + " WHERE job_key NOT IN (SELECT key FROM jobs WHERE stage=? AND status='done')");
+        st.bind(1, t.stage);
+        st.step();
+        out.dropped = st.column_int(0);
+    }
     db_.exec("DROP TABLE IF EXISTS " + fresh + "; " + create_table_sql(fresh, t.columns));
     Statement ins(db_, insert_sql(fresh, t.columns));
     std::vector<std::pair<std::string, std::string>> unreadable;  // key, why
     {
         // In the order the old table held them, so that aggregates over the
         // rebuilt table sum in the same order.
-        Statement st(db_, "SELECT j.key, a.size, a.checksum, a.data, a.job_key IS NOT NULL FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key "
+        Statement st(db_, "SELECT j.key, a.size, a.checksum, a.data, a.job_key IS NOT NULL, a.type FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key "
                           "WHERE j.stage = ? AND j.status = 'done' ORDER BY (SELECT min(r.rowid) FROM " + t.name +
                               " r WHERE r.job_key = j.key) NULLS LAST, j.key");
         st.bind(1, t.stage);
@@ -418,6 +468,10 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
             const std::string key = st.column_text(0);
             if (st.column_int(4) == 0) {
                 unreadable.emplace_back(key, "its artifact is missing");
+                continue;
+            }
+            if (!t.artifact_type.empty() && st.column_text(5) != t.artifact_type) {
+                unreadable.emplace_back(key, "its artifact is a " + st.column_text(5) + ", not a " + t.artifact_type);
                 continue;
             }
             const std::vector<std::uint8_t> data = st.column_blob(3);
@@ -438,39 +492,67 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
         }
     }
     Statement fail(db_, "UPDATE jobs SET status='failed', error=? WHERE key=?");
+    // A complete experiment with such a job is no longer complete: resume runs it.
+    Statement reopen(db_, "UPDATE experiments SET status='interrupted', updated_at=? WHERE status='complete' AND id IN "
+                          "(SELECT experiment_id FROM experiment_jobs WHERE job_key=?)");
     for (const auto& [key, why] : unreadable) {
         fail.bind(1, "result table " + t.name + " was rebuilt and " + why + "; the job runs again").bind(2, key).run();
+        reopen.bind(1, now_iso8601()).bind(2, key).run();
         out.unreadable.push_back(key + ": " + why);
     }
-    // The views that read the table keep their text: legacy renaming leaves
-    // them alone (the modern one would refuse while the old table is gone),
-    // and they are recreated below.
-    db_.exec("DROP TABLE " + t.name + "; PRAGMA legacy_alter_table=ON; ALTER TABLE " + fresh + " RENAME TO " + t.name +
-             "; PRAGMA legacy_alter_table=OFF; CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key);");
+    {
+        const LegacyAlter legacy(db_);
+        db_.exec("DROP TABLE " + t.name + "; ALTER TABLE " + fresh + " RENAME TO " + t.name + ";");
+    }
+    db_.exec("CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key)");
     create_views(t);
     record(t);
+    return out;
+}
+
+void Store::check_views() {
+    std::vector<std::string> views;
+    {
+        Statement st(db_, "SELECT name FROM sqlite_master WHERE type='view' ORDER BY name");
+        while (st.step()) views.push_back(st.column_text(0));
+    }
+    for (const std::string& v : views) {
+        try {
+            Statement st(db_, "SELECT * FROM \"" + v + "\" LIMIT 0");
+        } catch (const DbError& e) {
+            throw DbError("'" + db_.path() + "': rebuilding the result tables would leave view '" + v + "' broken (" + e.what() +
+                              "); nothing was changed",
+                          e.code());
+        }
+    }
+}
+
+std::optional<TableSync> Store::ensure_result_table(const ResultTableSpec& t) {
+    checked_name(t.name, "table");
+    std::optional<TableSync> out;
+    Transaction tx(db_);
+    if (const std::string change = difference(t); !change.empty()) {
+        out = rebuild(t, change);
+        check_views();
+    } else {
+        if (query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='" + t.name + "'").value_or(0) == 0)
+            db_.exec(create_table_sql(t.name, t.columns) + "; CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key);");
+        create_views(t);
+        record(t);
+    }
     tx.commit();
     return out;
 }
 
-void Store::ensure_result_table(const ResultTableSpec& t) {
-    checked_name(t.name, "table");
-    if (const std::string change = difference(t); !change.empty()) {
-        rebuild(t, change);
-        return;
-    }
-    if (query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='" + t.name + "'").value_or(0) == 0)
-        db_.exec(create_table_sql(t.name, t.columns) + "; CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key);");
-    create_views(t);
-    record(t);
-}
-
 std::vector<TableSync> Store::sync_result_tables(const std::vector<const ResultTableSpec*>& tables) {
     std::vector<TableSync> out;
+    Transaction tx(db_);
     for (const ResultTableSpec* t : tables) {
         checked_name(t->name, "table");
         if (const std::string change = difference(*t); !change.empty()) out.push_back(rebuild(*t, change));
     }
+    if (!out.empty()) check_views();
+    tx.commit();
     return out;
 }
 

@@ -56,6 +56,7 @@ struct ResultTableSpec {
     std::string name;                  // the table
     std::string stage;                 // the stage whose jobs write it
     std::string version = "1";         // bump when the rows of an unchanged artifact change
+    std::string artifact_type;         // the DataType name of the stage's stored results
     std::vector<ResultColumn> columns;
     // Created with the table, in order (each may read the ones before), over
     // <name>_by_experiment: the table with experiment, node and coordinates.
@@ -71,8 +72,12 @@ struct TableSync {
     std::string change;            // "column 'x' added; ..."
     std::int64_t jobs = 0, rows = 0;  // rebuilt from their artifacts
     // Jobs whose artifact is missing, corrupt or unreadable: marked failed,
-    // so the next run recomputes them (and writes their rows).
+    // so the next run recomputes them (and writes their rows); a complete
+    // experiment with such a job becomes interrupted, so `resume` runs it.
     std::vector<std::string> unreadable;
+    // Rows the old table held for jobs that are not done (or not of its
+    // stage): not rebuilt.
+    std::int64_t dropped = 0;
 };
 
 // A forward migration from version `from` to `from + 1`, run in a transaction.
@@ -89,8 +94,9 @@ int current_schema_version(const std::vector<Migration>& migrations = schema_mig
 struct ExperimentRow {
     std::int64_t id = 0;
     std::string name, manifest, manifest_path, base_dir;
-    RunStatus status = RunStatus::Queued;
+    RunStatus status = RunStatus::Queued;  // Failed for a word no version writes
     std::string submitted_at;
+    std::string status_text;                // the word as stored
 };
 
 // What the database remembers of one job, for the cache and for the reason
@@ -160,15 +166,17 @@ public:
     // throws CorruptArtifact if the stored bytes do not match their checksum.
     std::optional<std::vector<std::uint8_t>> read_artifact(const std::string& key);
 
-    // Creates the table if it is missing, and (re)creates its views. A table
-    // that exists is taken as it is: sync_result_tables brings it in line.
-    void ensure_result_table(const ResultTableSpec& table);
+    // Creates the table if it is missing, rebuilds it (as sync_result_tables
+    // does) if it differs from its declaration, and (re)creates its views.
+    // Returns what a rebuild found and did, if there was one.
+    std::optional<TableSync> ensure_result_table(const ResultTableSpec& table);
     // Brings every result table the database has in line with its
-    // declaration, rebuilding from the stored artifacts those that differ
-    // (in one transaction each). A table no declaration names is left alone.
-    // Returns what was found different. Throws DbError naming the table and
-    // the change for a table that differs and cannot be rebuilt; the
-    // database is then left as it was.
+    // declaration, rebuilding from the stored artifacts those that differ,
+    // all in one transaction. A table no declaration names is left alone.
+    // Returns what was found different. Throws DbError (and changes
+    // nothing) for a table that differs and cannot be rebuilt, naming the
+    // table and the change, and for a view the rebuild would leave broken,
+    // naming the view.
     std::vector<TableSync> sync_result_tables(const std::vector<const ResultTableSpec*>& tables);
     // For read-only use: throws DbError naming the table and the change if a
     // table differs from its declaration (sync_result_tables would rebuild it).
@@ -187,7 +195,9 @@ private:
     // How the table in the database differs from its declaration: "" if it
     // does not (or does not exist).
     std::string difference(const ResultTableSpec& table);
+    // Inside the caller's transaction.
     TableSync rebuild(const ResultTableSpec& table, const std::string& change);
+    void check_views();
     void create_views(const ResultTableSpec& table);
     void record(const ResultTableSpec& table);
     Database db_;

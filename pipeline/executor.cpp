@@ -417,7 +417,10 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
     // Result tables exist, as declared, before any row is written.
     std::set<const StageDef*> tables;
     for (const NodeSpec& node : plan.manifest->nodes)
-        if (node.stage->results && tables.insert(node.stage).second) store.ensure_result_table(node.stage->results->spec);
+        if (node.stage->results && tables.insert(node.stage).second)
+            if (const auto rebuilt = store.ensure_result_table(node.stage->results->spec))
+                log << "chromasweep: result table " << rebuilt->table << " rebuilt from " << rebuilt->jobs << " stored artifacts: " << rebuilt->change
+                    << (rebuilt->unreadable.empty() ? "" : " (" + std::to_string(rebuilt->unreadable.size()) + " jobs to run again)") << '\n';
     store.ensure_overview_view();
 
     const auto states = store.job_states();

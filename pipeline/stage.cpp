@@ -19,6 +19,7 @@ void StageRegistry::add(StageDef def) {
             if (st->results && st->results->spec.name == t.name)
                 throw std::logic_error("stages '" + other + "' and '" + name + "' both declare result table '" + t.name + "'");
         t.stage = name;
+        t.artifact_type = def.persist ? def.output->name : std::string();
         t.rows_from_artifact = nullptr;
         if (def.persist)
             t.rows_from_artifact = [type = def.output, rows = def.results->rows](std::span<const std::uint8_t> bytes) {

@@ -115,13 +115,13 @@ int exit_status(const pipeline::RunSummary& s) {
 // A database opened to write: its result tables brought in line with this
 // build's declarations first (rebuilt from the stored artifacts where they
 // differ, no job recomputed), what was rebuilt said on stderr.
-db::Store open_for_writing(const std::string& path, const pipeline::StageRegistry& reg, bool quiet = false) {
+db::Store open_for_writing(const std::string& path, const pipeline::StageRegistry& reg) {
     db::Store store(path);
     for (const db::TableSync& t : store.sync_result_tables(reg.result_tables())) {
-        if (quiet) continue;
         std::cerr << "chromasweep: result table " << t.table << " rebuilt from " << t.jobs << " stored artifacts (" << t.rows << " rows): " << t.change
                   << '\n';
         for (const auto& u : t.unreadable) std::cerr << "chromasweep:   job " << u << "; it runs again at the next submit or resume\n";
+        if (t.dropped) std::cerr << "chromasweep:   " << t.dropped << " rows of jobs that are not done were left out\n";
     }
     return store;
 }
@@ -154,11 +154,20 @@ Manifest manifest_from_row(const db::ExperimentRow& row, const pipeline::StageRe
     return pipeline::parse_manifest(row.manifest, row.manifest_path, row.base_dir, reg);
 }
 
-// Commands on an existing database say so when it is missing, and never create one.
+// Commands on an existing database say so when it is missing or is no
+// file (a directory, a device), and never create one or anything beside it.
 bool database_exists(const std::string& path) {
-    if (fs::exists(path)) return true;
-    std::cerr << "chromasweep: no database at '" << path << "'\n";
-    return false;
+    std::error_code ec;
+    const auto st = fs::status(path, ec);
+    if (!fs::exists(st)) {
+        std::cerr << "chromasweep: no database at '" << path << "'\n";
+        return false;
+    }
+    if (!fs::is_regular_file(st)) {
+        std::cerr << "chromasweep: '" << path << "' is " << (fs::is_directory(st) ? "a directory" : "not a regular file") << ", not a database\n";
+        return false;
+    }
+    return true;
 }
 
 std::string resolve_db(const Common& c, const Manifest* m) {
@@ -177,7 +186,7 @@ int cmd_submit(const std::string& path, bool queue, const Common& c, const pipel
     if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
     auto lock = lock_db(dbp, std::string(queue ? "submit --queue " : "submit ") + m.experiment, c.wait);
     if (!lock) return kBusy;
-    db::Store store = open_for_writing(dbp, reg, c.quiet);
+    db::Store store = open_for_writing(dbp, reg);
     const auto row = store.upsert_experiment(m.experiment, m.text, fs::absolute(path).string(), fs::absolute(m.base_dir).string(),
                                              queue ? db::RunStatus::Queued : db::RunStatus::Running);
     if (queue) {
@@ -236,7 +245,7 @@ int cmd_resume(const std::string& experiment, const Common& c, const pipeline::S
     install_signal_handlers();
     auto lock = lock_db(c.db, "resume", c.wait);
     if (!lock) return kBusy;
-    db::Store store = open_for_writing(c.db, reg, c.quiet);
+    db::Store store = open_for_writing(c.db, reg);
     int status = 0, ran = 0;
     for (const auto& row : store.experiments()) {
         const bool unfinished = row.status == db::RunStatus::Running || row.status == db::RunStatus::Interrupted;
@@ -261,7 +270,7 @@ int cmd_worker(const Common& c, const pipeline::StageRegistry& reg) {
     install_signal_handlers();
     auto lock = lock_db(c.db, "worker", c.wait);
     if (!lock) return kBusy;
-    db::Store store = open_for_writing(c.db, reg, c.quiet);
+    db::Store store = open_for_writing(c.db, reg);
     int status = 0, ran = 0;
     while (!g_stop) {
         std::optional<db::ExperimentRow> next;
@@ -286,7 +295,7 @@ int cmd_status(const Common& c) {
     const auto exps = store.experiments();
     if (exps.empty()) std::cout << "no experiments in " << c.db << '\n';
     for (const auto& e : exps) {
-        std::cout << "experiment " << e.name << ": " << db::text(e.status) << " (submitted " << e.submitted_at << ")\n";
+        std::cout << "experiment " << e.name << ": " << e.status_text << " (submitted " << e.submitted_at << ")\n";
         db::Statement last(store.db(),
                            "SELECT started_at, finished_at, status, executed, cached, failed, skipped FROM runs WHERE experiment_id=? ORDER BY id "
                            "DESC LIMIT 1");
@@ -346,6 +355,15 @@ int cmd_gc(bool vacuum, const Common& c, const pipeline::StageRegistry& reg) {
 
 int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
+    {
+        db::OpenOptions ro;
+        ro.read_only = true;
+        db::Database probe(c.db, ro);  // a file that is not SQLite fails here, named
+        if (db::query_int(probe, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='meta'").value_or(0) == 0) {
+            std::cerr << "chromasweep: '" << c.db << "' has no chromasweep schema; nothing to migrate and nothing was changed\n";
+            return kBadInput;
+        }
+    }
     auto lock = lock_db(c.db, "migrate", c.wait);
     if (!lock) return kBusy;
     db::Store store(c.db);  // brings the schema to this build's
@@ -353,6 +371,7 @@ int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
     for (const db::TableSync& t : rebuilt) {
         std::cout << "rebuilt " << t.table << " from " << t.jobs << " stored artifacts (" << t.rows << " rows): " << t.change << '\n';
         for (const auto& u : t.unreadable) std::cout << "  job " << u << "; it runs again at the next submit or resume\n";
+        if (t.dropped) std::cout << "  " << t.dropped << " rows of jobs that are not done were left out\n";
     }
     if (rebuilt.empty()) std::cout << c.db << ": every result table is as this chromasweep declares it; nothing to do\n";
     return 0;

@@ -59,6 +59,11 @@ StageOptions& StageOptions::add(const std::string& param, const std::string& fla
     }
     o.default_value = default_value.is_null() ? spec->default_value : default_value;
     o.option = command_->add_option(o.flag, o.text, help_of(*spec, o.default_value));
+    o.option->type_name(spec->type == ParamType::Int      ? "INT"
+                        : spec->type == ParamType::Double ? "NUMBER"
+                        : spec->type == ParamType::Bool   ? "BOOL"
+                        : spec->type == ParamType::Path   ? "FILE"
+                                                          : "TEXT");
     return *this;
 }
 

@@ -30,7 +30,7 @@ bool has_view(db::Database& d, const std::string& name);
 std::string space_label(std::string_view space, bool normalised);
 
 // The same rule in SQL, over the columns `space` and `normalised`, for the
-// views (tests/report/test_measures.cpp holds the two to each other).
+// views (tests/report/test_reports_read_views.cpp holds the two to each other).
 inline constexpr const char* kSpaceLabelSql =
     "CASE WHEN space = 'none' THEN 'no colour' ELSE space || CASE normalised WHEN 1 THEN '''' ELSE '' END END";
 

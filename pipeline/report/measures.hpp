@@ -2,7 +2,7 @@
 // views (docs/database.md; declared beside their stages in
 // pipeline/registry/) and are summarised here, so that the text report and
 // the HTML page print the same rankings, averages and gains, and a test can
-// hold every one of them to its view (tests/report/test_measures.cpp).
+// hold every one of them to its view (tests/report/test_reports_read_views.cpp).
 #pragma once
 
 #include <cstdint>

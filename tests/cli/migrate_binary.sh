@@ -34,8 +34,20 @@ check "every report reads what it read from the database as made" "cmp -s $d/asi
 "$bin" export --db "$d/asis.sqlite" --out "$d/asis-csv" > /dev/null
 "$bin" export --db "$d/old.sqlite" --out "$d/old-csv" > /dev/null
 check "and every view exports the same" "diff -r $d/asis-csv $d/old-csv > /dev/null"
-manifest=$("$bin" query --db "$d/old.sqlite" "SELECT manifest FROM experiments" | tail -n +2 | sed 's/^"//; s/"$//; s/""/"/g')
-printf '%s' "$manifest" > "$d/m.json"
-out=$("$bin" submit "$d/m.json" --db "$d/old.sqlite" --quiet 2>&1); st=$?
-check "the experiment runs again with every job cached" "[ $st = 0 ] && [[ \"\$out\" == *'executed 0, cached 87'* ]]"
+out=$("$bin" submit "${fixture%.sqlite}.json" --db "$d/old.sqlite" --quiet 2>&1); st=$?
+check "the experiment runs again with every job cached" "[ $st = 0 ] && [[ \"\$out\" == *'executed 0, cached 90'* ]]"
+
+# submit does the same, and says so.
+cp "$fixture" "$d/old2.sqlite"
+/usr/bin/python3 -c "import sqlite3, sys; c = sqlite3.connect(sys.argv[1]); c.execute('ALTER TABLE search_trials DROP COLUMN first_in_view'); c.commit()" "$d/old2.sqlite"
+out=$("$bin" submit "${fixture%.sqlite}.json" --db "$d/old2.sqlite" --quiet 2>&1); st=$?
+check "submit rebuilds an old table first, says so, and recomputes nothing" "[ $st = 0 ] && [[ \"\$out\" == *'result table search_trials rebuilt from 16 stored artifacts'* ]] && [[ \"\$out\" == *'executed 0, cached 90'* ]]"
+
+# What is not a chromasweep database is refused, and nothing is made beside it.
+: > "$d/empty.sqlite"
+out=$("$bin" migrate --db "$d/empty.sqlite" 2>&1); st=$?
+check "migrate refuses an empty file and leaves it empty" "[ $st = 2 ] && [[ \"\$out\" == *'no chromasweep schema'* ]] && [ ! -s $d/empty.sqlite ] && [ ! -e $d/empty.sqlite.lock ]"
+mkdir "$d/adir"
+out=$("$bin" migrate --db "$d/adir" 2>&1); st=$?
+check "a directory is refused as one, no lock file beside it" "[ $st = 2 ] && [[ \"\$out\" == *'is a directory'* ]] && [ ! -e $d/adir.lock ]"
 exit $fail

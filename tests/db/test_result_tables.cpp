@@ -114,7 +114,7 @@ TEST_F(ResultTables, EveryKindOfChangeIsNamed) {
         ResultTableSpec t = v1_;
         t.columns = c.columns;
         t.version = c.version;
-        t.views.clear();
+        t.views.clear();  // t_view reads column a: this declaration no longer has it, and it goes
         t.rows_from_artifact = [n = c.columns.size()](std::span<const std::uint8_t> b) { return std::vector<Row>{Row(n, std::int64_t{b[0]})}; };
         Store s(path);
         const auto synced = s.sync_result_tables({&t});
@@ -195,6 +195,105 @@ TEST_F(ResultTables, AJobWhoseArtifactCannotBeReadRunsAgain) {
     ASSERT_TRUE(st.step());
     EXPECT_EQ(st.column_text(0), "failed") << "so the next run recomputes it";
     EXPECT_NE(st.column_text(1).find("result table t was rebuilt"), std::string::npos) << st.column_text(1);
+    EXPECT_EQ(s.experiment("e")->status, RunStatus::Interrupted) << "so resume runs it";
+}
+
+TEST_F(ResultTables, AnArtifactOfAnotherTypeIsNotReadAsOne) {
+    ResultTableSpec v2 = v1_;
+    v2.version = "2";
+    v2.artifact_type = "Byte";
+    Store s(path_);
+    s.db().exec("UPDATE artifacts SET type = 'Other' WHERE job_key = '" + key('b') + "'");
+    const auto synced = s.sync_result_tables({&v2});
+    ASSERT_EQ(synced.size(), 1u);
+    ASSERT_EQ(synced[0].unreadable.size(), 1u);
+    EXPECT_NE(synced[0].unreadable[0].find("is a Other, not a Byte"), std::string::npos) << synced[0].unreadable[0];
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"a:3"}));
+}
+
+TEST_F(ResultTables, RowsOfJobsThatAreNotDoneAreCountedAndLeftOut) {
+    ResultTableSpec v2 = v1_;
+    v2.version = "2";
+    Store s(path_);
+    s.db().exec("UPDATE jobs SET status = 'failed' WHERE key = '" + key('b') + "'");
+    const auto synced = s.sync_result_tables({&v2});
+    ASSERT_EQ(synced.size(), 1u);
+    EXPECT_EQ(synced[0].dropped, 1);
+    EXPECT_EQ(synced[0].jobs, 1);
+}
+
+TEST_F(ResultTables, TablesAreSyncedTogetherOrNotAtAll) {
+    ResultTableSpec u;  // a second table, of a stage whose results are not stored
+    u.name = "u";
+    u.stage = "s";
+    u.columns = {{"a", "INTEGER"}};
+    {
+        Store s(path_);
+        s.ensure_result_table(u);
+    }
+    ResultTableSpec t2 = v1_, u2 = u;
+    t2.version = u2.version = "2";
+    Store s(path_);
+    EXPECT_THROW(s.sync_result_tables({&t2, &u2}), DbError);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM meta WHERE key = 'result_table:t' AND value = '1'"), 1) << "t was not rebuilt either";
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+}
+
+TEST_F(ResultTables, AViewTheRebuildWouldBreakIsNamedAndNothingChanges) {
+    ResultTableSpec v2 = v1_;
+    v2.columns = {{"renamed", "INTEGER"}};
+    v2.views.clear();
+    Store s(path_);
+    s.db().exec("CREATE VIEW users_own AS SELECT a FROM t");
+    try {
+        s.sync_result_tables({&v2});
+        FAIL() << "rebuilt";
+    } catch (const DbError& e) {
+        EXPECT_NE(std::string(e.what()).find("view 'users_own' broken"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(column_list(s), (std::vector<std::string>{"job_key TEXT", "a INTEGER"}));
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM users_own"), 2);
+    EXPECT_EQ(query_int(s.db(), "SELECT total FROM t_view"), 10) << "the declared view that would go is still there";
+    EXPECT_EQ(query_int(s.db(), "PRAGMA legacy_alter_table"), 0) << "renaming the modern way again, after a failure";
+}
+
+TEST_F(ResultTables, AViewAnEarlierDeclarationMadeGoesWithIt) {
+    ResultTableSpec v2 = v1_;
+    v2.columns = {{"renamed", "INTEGER"}};
+    v2.views = {{"t_renamed", "SELECT count(renamed) AS n FROM t_by_experiment"}};
+    Store s(path_);
+    ASSERT_EQ(s.sync_result_tables({&v2}).size(), 1u);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't_view'"), 0);
+    EXPECT_EQ(query_int(s.db(), "SELECT n FROM t_renamed"), 2);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM meta WHERE key = 'view:t_view'"), 0);
+}
+
+TEST_F(ResultTables, LegacyRenamingIsOnlyForTheRebuild) {
+    ResultTableSpec v2 = v1_;
+    v2.version = "2";
+    Store s(path_);
+    ASSERT_EQ(s.sync_result_tables({&v2}).size(), 1u);
+    EXPECT_EQ(query_int(s.db(), "PRAGMA legacy_alter_table"), 0);
+}
+
+TEST_F(ResultTables, ATableWithoutItsStageIsAMistakeOfTheCaller) {
+    ResultTableSpec v2 = v1_;
+    v2.version = "2";
+    v2.stage.clear();
+    Store s(path_);
+    EXPECT_THROW(s.sync_result_tables({&v2}), std::logic_error);
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+}
+
+TEST(Experiments, AStatusNoVersionWritesIsReadAsFailedAndKeptAsWritten) {
+    const testing::TempDir dir("odd_status");
+    Store s((dir.path() / "r.sqlite").string());
+    s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
+    s.db().exec("UPDATE experiments SET status = 'archived'");
+    const auto all = s.experiments();
+    ASSERT_EQ(all.size(), 1u);
+    EXPECT_EQ(all[0].status, RunStatus::Failed);
+    EXPECT_EQ(all[0].status_text, "archived");
 }
 
 TEST_F(ResultTables, RowsAreWrittenByColumnNameWhateverTheTablesOrder) {

@@ -27,7 +27,8 @@ const Catalogue& catalogue() {
     return c;
 }
 
-// The stored experiment as this build plans it.
+// The stored experiment as this build plans it, from its manifest in this
+// checkout (its photos are named relative to it).
 struct Stored {
     pipeline::Manifest manifest;
     pipeline::Plan plan;
@@ -37,7 +38,9 @@ struct Stored {
 std::unique_ptr<Stored> stored(db::Store& s, const pipeline::StageRegistry& reg) {
     auto row = s.experiment("fixture");
     if (!row) throw std::runtime_error("the fixture has no experiment 'fixture'");
-    auto out = std::make_unique<Stored>(Stored{pipeline::parse_manifest(row->manifest, row->manifest_path, row->base_dir, reg), {}, *row});
+    const auto path = std::filesystem::path(CHROMASWEEP_SOURCE_DIR) / "tests/fixtures/previous-version.json";
+    auto out = std::make_unique<Stored>(Stored{pipeline::load_manifest(path, reg), {}, *row});
+    EXPECT_EQ(out->manifest.text, row->manifest) << "the fixture was made from this manifest";
     out->plan = pipeline::make_plan(out->manifest);
     return out;
 }
@@ -49,7 +52,7 @@ TEST(PreviousVersion, ItsResultTablesAreAsThisVersionDeclaresThem) {
     EXPECT_NO_THROW(ro.check_result_tables(catalogue().stages.result_tables()));
     db::Store s(path);
     EXPECT_TRUE(s.sync_result_tables(catalogue().stages.result_tables()).empty());
-    for (const char* table : {"render_summary", "convert_summary", "templates", "backproject_counts", "cluster_scores", "search_trials"})
+    for (const char* table : {"render_summary", "photo_summary", "convert_summary", "templates", "backproject_counts", "cluster_scores", "search_trials"})
         EXPECT_GT(db::query_int(s.db(), std::string("SELECT count(*) FROM ") + table).value_or(0), 0) << table;
 }
 
@@ -59,7 +62,7 @@ TEST(PreviousVersion, EveryOneOfItsJobsIsCachedHere) {
     db::Store s(path);
     const auto st = stored(s, catalogue().stages);
     const auto decisions = pipeline::decide(st->plan, s.job_states(), s.membership(st->row.id));
-    ASSERT_EQ(decisions.size(), 87u);
+    ASSERT_EQ(decisions.size(), 90u);
     for (std::size_t j = 0; j < decisions.size(); ++j)
         EXPECT_FALSE(decisions[j].run) << st->plan.node_of(st->plan.jobs[j]).name << " " << st->plan.coords_text(st->plan.jobs[j])
                                        << ": the job key changed";
@@ -120,7 +123,7 @@ TEST(PreviousVersion, AChangedDeclarationRebuildsItsTableWithoutRecomputingAJob)
     const pipeline::RunSummary sum = pipeline::run_plan(st->plan, s, st->row.id, o);
     EXPECT_EQ(sum.status, db::RunStatus::Complete);
     EXPECT_EQ(sum.counts.executed, 0);
-    EXPECT_EQ(sum.counts.cached, 87);
+    EXPECT_EQ(sum.counts.cached, 90);
     EXPECT_TRUE(s.sync_result_tables(reg.result_tables()).empty());
 }
 
