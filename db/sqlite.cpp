@@ -2,15 +2,37 @@
 
 #include <sqlite3.h>
 
+#include <cctype>
+#include <cstdio>
 #include <utility>
 
 namespace chromasweep::db {
 
+namespace {
+
+// file: URI of a path, for SQLite's URI options.
+std::string file_uri(const std::string& path) {
+    std::string out = "file:";
+    for (unsigned char c : path) {
+        if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_' || c == '~') out += static_cast<char>(c);
+        else {
+            char hex[4];
+            std::snprintf(hex, sizeof hex, "%%%02X", c);
+            out += hex;
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
 Database::Database(const std::string& path, const OpenOptions& opt) : path_(path) {
-    int flags = opt.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
-    if (opt.create && !opt.read_only) flags |= SQLITE_OPEN_CREATE;
+    int flags = opt.read_only || opt.untouched ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
+    if (opt.create && !opt.read_only && !opt.untouched) flags |= SQLITE_OPEN_CREATE;
     flags |= SQLITE_OPEN_NOMUTEX;
-    const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
+    const std::string name = opt.untouched ? file_uri(path) + "?mode=ro&immutable=1" : path;
+    if (opt.untouched) flags |= SQLITE_OPEN_URI;
+    const int rc = sqlite3_open_v2(name.c_str(), &db_, flags, nullptr);
     if (rc != SQLITE_OK) {
         std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
         sqlite3_close(db_);
@@ -22,7 +44,7 @@ Database::Database(const std::string& path, const OpenOptions& opt) : path_(path
         sqlite3_extended_result_codes(db_, 1);
         busy_timeout_ms_ = opt.busy_timeout_ms;
         check(sqlite3_busy_timeout(db_, opt.busy_timeout_ms), "busy_timeout");
-        if (opt.wal && !opt.read_only && path != ":memory:" && !path.empty()) {
+        if (opt.wal && !opt.read_only && !opt.untouched && path != ":memory:" && !path.empty()) {
             exec("PRAGMA journal_mode=WAL");
             exec("PRAGMA synchronous=NORMAL");
         }
@@ -88,6 +110,43 @@ Statement::Statement(Database& db, std::string_view sql) : db_(&db) {
     db.check(sqlite3_prepare_v2(db.handle(), sql.data(), static_cast<int>(sql.size()), &stmt_,
                                 nullptr),
              sql);
+}
+
+namespace {
+
+// Refuses ATTACH and DETACH while a user's query is prepared.
+int deny_attach(void*, int action, const char*, const char*, const char*, const char*) {
+    return action == SQLITE_ATTACH || action == SQLITE_DETACH ? SQLITE_DENY : SQLITE_OK;
+}
+
+}  // namespace
+
+Statement Statement::read_only_query(Database& db, std::string_view sql) {
+    sqlite3_set_authorizer(db.handle(), deny_attach, nullptr);
+    sqlite3_stmt* stmt = nullptr;
+    const char* tail = nullptr;
+    const int rc = sqlite3_prepare_v2(db.handle(), sql.data(), static_cast<int>(sql.size()), &stmt, &tail);
+    sqlite3_set_authorizer(db.handle(), nullptr, nullptr);
+    if (rc != SQLITE_OK) {
+        const std::string msg = sqlite3_errmsg(db.handle());
+        throw DbError("query: " + msg + (msg == "not authorized" ? " (ATTACH and DETACH are refused: a query reads this database only)" : ""), rc);
+    }
+    Statement out(db, stmt);
+    if (!stmt) throw DbError("query: no SQL statement (the text is empty, or only blanks and comments)", 0);
+    // Whatever follows must be blanks, comments or semicolons: a second
+    // statement is refused, not silently dropped.
+    const char* end = sql.data() + sql.size();
+    while (tail && tail < end) {
+        sqlite3_stmt* next = nullptr;
+        const char* after = nullptr;
+        const int rc2 = sqlite3_prepare_v2(db.handle(), tail, static_cast<int>(end - tail), &next, &after);
+        if (next) sqlite3_finalize(next);
+        if (rc2 != SQLITE_OK || next) throw DbError("query: one statement at a time (there is more after the first)", 0);
+        if (after == tail) break;
+        tail = after;
+    }
+    if (!sqlite3_stmt_readonly(stmt)) throw DbError("query: only statements that read are run (this one writes)", 0);
+    return out;
 }
 
 Statement::~Statement() {

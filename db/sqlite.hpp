@@ -35,6 +35,10 @@ struct OpenOptions {
     bool create = true;
     int busy_timeout_ms = 5000;  // how long to wait for another process's lock
     bool wal = true;             // journal_mode=WAL (not for :memory:)
+    // Read the file as it is and touch nothing: read-only, no locks, no
+    // journal or shared-memory file made beside it (SQLite's immutable=1).
+    // For a look at a file before deciding to open it for real.
+    bool untouched = false;
 };
 
 class Database {
@@ -70,6 +74,11 @@ private:
 class Statement {
 public:
     Statement(Database& db, std::string_view sql);
+    // A user's query: exactly one statement that only reads. Throws DbError
+    // saying why for empty text (or only blanks and comments), a second
+    // statement, and a statement that writes (VACUUM INTO included) or
+    // attaches another database.
+    static Statement read_only_query(Database& db, std::string_view sql);
     ~Statement();
     Statement(Statement&& other) noexcept;
     Statement(const Statement&) = delete;
@@ -99,6 +108,7 @@ public:
     ColumnType column_type(int i) const;
 
 private:
+    Statement(Database& db, sqlite3_stmt* stmt) : db_(&db), stmt_(stmt) {}
     Database* db_;
     sqlite3_stmt* stmt_ = nullptr;
 };

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <ctime>
 
@@ -197,13 +200,70 @@ double now_seconds() {
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& migrations)
-    : db_(path, [&] {
-          OpenOptions o;
-          o.read_only = mode == Mode::ReadOnly;
-          o.create = mode == Mode::ReadWrite;
-          return o;
-      }()) {
+FileCheck check_database_file(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const auto st = fs::status(path, ec);
+    if (!fs::exists(st)) return {FileKind::Missing, ""};
+    if (!fs::is_regular_file(st)) return {FileKind::NotAFile, fs::is_directory(st) ? "a directory" : "not a regular file"};
+    if (fs::file_size(path, ec) == 0) return {FileKind::Empty, ""};
+    char header[16] = {};
+    {
+        std::ifstream in(path, std::ios::binary);
+        in.read(header, sizeof header);
+        if (in.gcount() != sizeof header || std::memcmp(header, "SQLite format 3", 16) != 0) return {FileKind::NotSqlite, ""};
+    }
+    // A log beside it holds part of the database: read it with it (its
+    // files exist already); otherwise read the file alone, as it is.
+    OpenOptions o;
+    const bool live = fs::exists(path + "-wal", ec) && fs::file_size(path + "-wal", ec) > 0;
+    o.read_only = live;
+    o.untouched = !live;
+    Database probe(path, o);
+    const auto id = query_int(probe, "PRAGMA application_id").value_or(0);
+    std::vector<std::string> tables;
+    {
+        Statement t(probe, "SELECT name FROM sqlite_master WHERE type='table' ORDER BY name");
+        while (t.step()) tables.push_back(t.column_text(0));
+    }
+    if (id == kApplicationId) return {FileKind::Chromasweep, ""};
+    std::string list;
+    for (const auto& t : tables) list += (list.empty() ? "" : ", ") + t;
+    if (id != 0) return {FileKind::ForeignSqlite, "application id " + std::to_string(id) + (list.empty() ? "" : ", tables " + list)};
+    if (tables.empty()) return {FileKind::Empty, ""};
+    // Made before chromasweep set its application id: its whole schema.
+    for (const char* need : {"meta", "experiments", "runs", "jobs", "artifacts", "experiment_jobs"})
+        if (std::find(tables.begin(), tables.end(), need) == tables.end()) return {FileKind::ForeignSqlite, "tables " + list};
+    if (!query_int(probe, "SELECT count(*) FROM meta WHERE key = 'schema_version'").value_or(0)) return {FileKind::ForeignSqlite, "tables " + list};
+    return {FileKind::Chromasweep, ""};
+}
+
+namespace {
+
+// The database, once the file is known to be one of chromasweep's (or none yet).
+Database open_checked(const std::string& path, Store::Mode mode) {
+    const FileCheck f = check_database_file(path);
+    switch (f.kind) {
+        case FileKind::NotAFile: throw DbError("'" + path + "' is " + f.what + ", not a database file; nothing was changed", 0);
+        case FileKind::NotSqlite:
+            throw DbError("'" + path + "' is not a chromasweep database (not an SQLite file: file is not a database); nothing was changed", 0);
+        case FileKind::ForeignSqlite:
+            throw DbError("'" + path + "' is an SQLite database but not a chromasweep one (" + f.what + "); nothing was changed", 0);
+        case FileKind::Missing:
+        case FileKind::Empty:
+            if (mode == Store::Mode::ReadOnly) throw DbError("'" + path + "' is empty: no chromasweep schema", 0);
+            break;
+        case FileKind::Chromasweep: break;
+    }
+    OpenOptions o;
+    o.read_only = mode == Store::Mode::ReadOnly;
+    o.create = mode == Store::Mode::ReadWrite;
+    return Database(path, o);
+}
+
+}  // namespace
+
+Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& migrations) : db_(open_checked(path, mode)) {
     // A file that is not SQLite fails here, with SQLite's "file is not a database".
     const bool has_meta = query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='meta'").value_or(0) > 0;
     const auto tables = query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table'").value_or(0);
@@ -244,6 +304,8 @@ void Store::migrate(const std::vector<Migration>& migrations) {
         db_.exec(kSchemaV1);
         v = 1;
     }
+    if (query_int(db_, "PRAGMA application_id").value_or(0) != kApplicationId)
+        db_.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
     for (const Migration& m : migrations)
         if (m.from == v) {
             db_.exec(m.sql);

@@ -128,12 +128,28 @@ struct RunCounts {
     std::int64_t executed = 0, cached = 0, failed = 0, skipped = 0, rebuilt = 0;
 };
 
+// SQLite's application_id of a chromasweep database ("CSWP"), set when it is
+// made (and on the first read-write open of one made before it was).
+inline constexpr std::int32_t kApplicationId = 0x43535750;
+
+// What a file holds, decided by reading it and touching nothing (no journal
+// mode switched, no change counter bumped, no file made beside it).
+enum class FileKind { Missing, Empty, Chromasweep, ForeignSqlite, NotSqlite, NotAFile };
+struct FileCheck {
+    FileKind kind = FileKind::Missing;
+    std::string what;  // for the message: "a directory", "tables photos, tags", ...
+};
+FileCheck check_database_file(const std::string& path);
+
 class Store {
 public:
     enum class Mode { ReadWrite, ReadOnly };
     // Opens (and creates, in ReadWrite) the database and brings its schema to
-    // this build's version. Throws DbError naming the file on a file that is
-    // not a chromasweep database or is from a newer chromasweep.
+    // this build's version. First decides, reading the file and touching
+    // nothing, whether it is a chromasweep database: throws DbError naming
+    // the file, and changing nothing, for one that is not (a directory, a
+    // device, another program's file, an SQLite database of other tables) or
+    // is from a newer chromasweep.
     Store(const std::string& path, Mode mode = Mode::ReadWrite,
           const std::vector<Migration>& migrations = schema_migrations());
 

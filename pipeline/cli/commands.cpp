@@ -91,15 +91,16 @@ void print_manifest_error(const ManifestError& e) {
               << " in the manifest; nothing was run or written\n";
 }
 
-std::optional<db::WriterLock> lock_db(const std::string& path, const std::string& what, bool wait) {
-    if (auto l = db::WriterLock::try_acquire(path, what)) return l;
+// The writer lock of a database file, whatever its name.
+std::optional<db::WriterLock> lock_db(const std::string& path, bool wait) {
+    if (auto l = db::WriterLock::try_acquire(path)) return l;
     if (!wait) {
         std::cerr << "chromasweep: database '" << path << "' is in use by " << db::WriterLock::holder(path)
                   << "; nothing was changed. Run again when it is done, or add --wait to queue behind it\n";
         return std::nullopt;
     }
     std::cerr << "chromasweep: waiting for '" << path << "', in use by " << db::WriterLock::holder(path) << '\n';
-    return db::WriterLock::acquire(path, what);
+    return db::WriterLock::acquire(path);
 }
 
 int stopped_before_start() {
@@ -184,7 +185,7 @@ int cmd_submit(const std::string& path, bool queue, const Common& c, const pipel
     if (g_stop) return stopped_before_start();
     const std::string dbp = resolve_db(c, &m);
     if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
-    auto lock = lock_db(dbp, std::string(queue ? "submit --queue " : "submit ") + m.experiment, c.wait);
+    auto lock = lock_db(dbp, c.wait);
     if (!lock) return kBusy;
     db::Store store = open_for_writing(dbp, reg);
     const auto row = store.upsert_experiment(m.experiment, m.text, fs::absolute(path).string(), fs::absolute(m.base_dir).string(),
@@ -243,7 +244,7 @@ int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline:
 int cmd_resume(const std::string& experiment, const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
     install_signal_handlers();
-    auto lock = lock_db(c.db, "resume", c.wait);
+    auto lock = lock_db(c.db, c.wait);
     if (!lock) return kBusy;
     db::Store store = open_for_writing(c.db, reg);
     int status = 0, ran = 0;
@@ -268,7 +269,7 @@ int cmd_resume(const std::string& experiment, const Common& c, const pipeline::S
 int cmd_worker(const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
     install_signal_handlers();
-    auto lock = lock_db(c.db, "worker", c.wait);
+    auto lock = lock_db(c.db, c.wait);
     if (!lock) return kBusy;
     db::Store store = open_for_writing(c.db, reg);
     int status = 0, ran = 0;
@@ -330,7 +331,7 @@ int cmd_query(const std::string& sql, const std::string& format, const Common& c
     db::OpenOptions ro;
     ro.read_only = true;
     db::Database dbh(c.db, ro);  // read-only: a query never changes results
-    db::Statement st(dbh, sql);
+    db::Statement st = db::Statement::read_only_query(dbh, sql);
     write_rows(st, format, std::cout);
     return 0;
 }
@@ -339,7 +340,7 @@ int cmd_query(const std::string& sql, const std::string& format, const Common& c
 
 int cmd_gc(bool vacuum, const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
-    auto lock = lock_db(c.db, "gc", c.wait);
+    auto lock = lock_db(c.db, c.wait);
     if (!lock) return kBusy;
     db::Store store = open_for_writing(c.db, reg);
     const auto before = fs::file_size(c.db);
@@ -355,16 +356,11 @@ int cmd_gc(bool vacuum, const Common& c, const pipeline::StageRegistry& reg) {
 
 int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
-    {
-        db::OpenOptions ro;
-        ro.read_only = true;
-        db::Database probe(c.db, ro);  // a file that is not SQLite fails here, named
-        if (db::query_int(probe, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='meta'").value_or(0) == 0) {
-            std::cerr << "chromasweep: '" << c.db << "' has no chromasweep schema; nothing to migrate and nothing was changed\n";
-            return kBadInput;
-        }
+    if (db::check_database_file(c.db).kind == db::FileKind::Empty) {
+        std::cerr << "chromasweep: '" << c.db << "' has no chromasweep schema; nothing to migrate and nothing was changed\n";
+        return kBadInput;
     }
-    auto lock = lock_db(c.db, "migrate", c.wait);
+    auto lock = lock_db(c.db, c.wait);
     if (!lock) return kBusy;
     db::Store store(c.db);  // brings the schema to this build's
     const auto rebuilt = store.sync_result_tables(reg.result_tables());

@@ -17,6 +17,7 @@
 #include <random>
 #include <thread>
 
+#include "db/lock.hpp"
 #include "db/sqlite.hpp"
 #include "temp_dir.hpp"
 
@@ -25,6 +26,7 @@ extern char** environ;
 namespace {
 
 namespace fs = std::filesystem;
+namespace db = chromasweep::db;
 
 const std::string kToy = std::string(CHROMASWEEP_BINARY_DIR) + "/chromasweep_toy";
 
@@ -96,6 +98,11 @@ protected:
             "sweep": {"value": [)" << values << "]}}}}";
         return path;
     }
+    // Until `pid` holds the writer lock of db (the kernel's table of locks says so).
+    static void wait_for_lock(const std::string& db, pid_t pid) {
+        for (int i = 0; i < 800 && db::WriterLock::holder(db).find("pid " + std::to_string(pid)) == std::string::npos; ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
     int done_jobs(const std::string& db) {
         if (!fs::exists(db)) return 0;
         const Output o = run({"query", "--db", db, "SELECT count(*) FROM jobs WHERE status='done'"}, dir_);
@@ -165,9 +172,7 @@ TEST_F(Processes, SecondWriterRefusesClearlyOrWaitsWithWait) {
     const std::string db = (dir_ / "r.sqlite").string();
     const std::string slow = slow_manifest();
     const pid_t first = spawn({kToy, "submit", slow, "--db", db, "--quiet"}, (dir_ / "first.txt").string());
-    // Until the first process holds the lock (it writes its pid into the lock file).
-    for (int i = 0; i < 400 && slurp(db + ".lock").find("pid " + std::to_string(first)) == std::string::npos; ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    wait_for_lock(db, first);
     const Output refused = run({"submit", slow, "--db", db, "--quiet"}, dir_);
     EXPECT_EQ(refused.status, 3) << refused.err;
     EXPECT_NE(refused.err.find("is in use by pid " + std::to_string(first)), std::string::npos) << refused.err;
@@ -237,7 +242,109 @@ TEST_F(Processes, QueryFormatsAndErrors) {
     EXPECT_NE(bad.err.find("no such column: nope"), std::string::npos) << bad.err;
     const Output write = run({"query", "--db", db, "DELETE FROM jobs"}, dir_);
     EXPECT_EQ(write.status, 2);
-    EXPECT_NE(write.err.find("readonly"), std::string::npos) << write.err;
+    EXPECT_NE(write.err.find("only statements that read are run"), std::string::npos) << write.err;
+}
+
+TEST_F(Processes, QueryRunsExactlyOneStatementThatReads) {
+    const std::string db = (dir_ / "r.sqlite").string();
+    ASSERT_EQ(run({"submit", manifest(), "--db", db, "--quiet"}, dir_).status, 0);
+    const std::string before = slurp(db);
+    struct Case {
+        std::string sql, says;
+    };
+    const std::vector<Case> refused{
+        {"", "no SQL statement"},
+        {"  ", "no SQL statement"},
+        {";", "no SQL statement"},
+        {"-- only a comment", "no SQL statement"},
+        {"SELECT 1; DELETE FROM jobs", "one statement at a time"},
+        {"SELECT 1; SELECT 2", "one statement at a time"},
+        {"VACUUM INTO '" + (dir_ / "copy.sqlite").string() + "'", "only statements that read"},
+        {"ATTACH '" + (dir_ / "other.sqlite").string() + "' AS o", "ATTACH and DETACH are refused"},
+        {"PRAGMA journal_mode=DELETE", "only statements that read"},
+    };
+    for (const Case& c : refused) {
+        const Output r = run({"query", "--db", db, c.sql}, dir_);
+        EXPECT_EQ(r.status, 2) << c.sql;
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << c.sql << ": " << r.err;
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "copy.sqlite"));
+    EXPECT_FALSE(fs::exists(dir_ / "other.sqlite"));
+    EXPECT_EQ(run({"query", "--db", db, "SELECT count(*) FROM jobs; -- and a comment"}, dir_).out, "count(*)\n240\n");
+    EXPECT_EQ(slurp(db), before) << "the database is as it was";
+}
+
+// One writer per file, whatever its name: a hard link, a symlink and a
+// path through '..' all meet the first writer's lock.
+TEST_F(Processes, EveryNameOfTheDatabaseMeetsTheSameLock) {
+    const std::string db = (dir_ / "r.sqlite").string();
+    const std::string slow = slow_manifest();
+    ASSERT_EQ(run({"submit", manifest(), "--db", db, "--quiet"}, dir_).status, 0);
+    fs::create_directories(dir_ / "sub");
+    fs::create_hard_link(db, dir_ / "hard.sqlite");
+    fs::create_symlink(db, dir_ / "soft.sqlite");
+    const pid_t first = spawn({kToy, "submit", slow, "--db", db, "--quiet"}, (dir_ / "first.txt").string());
+    wait_for_lock(db, first);
+    for (const std::string& other : std::vector<std::string>{(dir_ / "hard.sqlite").string(), (dir_ / "soft.sqlite").string(), (dir_ / "sub" / ".." / "r.sqlite").string()}) {
+        const Output refused = run({"submit", slow, "--db", other, "--quiet"}, dir_);
+        EXPECT_EQ(refused.status, 3) << other << ": " << refused.err;
+        EXPECT_NE(refused.err.find("is in use by pid " + std::to_string(first)), std::string::npos) << refused.err;
+        EXPECT_NE(refused.err.find("submit"), std::string::npos) << "the holder's command: " << refused.err;
+    }
+    EXPECT_EQ(wait_status(first), 0);
+    EXPECT_EQ(run({"query", "--db", db, "PRAGMA integrity_check"}, dir_).out, "integrity_check\nok\n");
+    EXPECT_FALSE(fs::exists(db + ".lock")) << "no lock file beside the database";
+}
+
+// Another program's file is refused before anything is written, made
+// beside it, or switched: its bytes are as they were.
+TEST_F(Processes, ForeignFilesAreRefusedUntouched) {
+    const fs::path foreign = dir_ / "foreign.db";
+    {
+        db::Database d(foreign.string(), [] {
+            db::OpenOptions o;
+            o.wal = false;
+            return o;
+        }());
+        d.exec("CREATE TABLE photos(x); INSERT INTO photos VALUES(1)");
+    }
+    const fs::path lookalike = dir_ / "lookalike.db";  // has tables called meta and jobs, and is not ours
+    {
+        db::Database d(lookalike.string(), [] {
+            db::OpenOptions o;
+            o.wal = false;
+            return o;
+        }());
+        d.exec("CREATE TABLE meta(key, value); CREATE TABLE jobs(key); INSERT INTO meta VALUES('schema_version', '1')");
+    }
+    const fs::path wal = dir_ / "wal.db";  // another program's, in WAL mode
+    {
+        db::Database d(wal.string());
+        d.exec("CREATE TABLE notes(x); INSERT INTO notes VALUES(1)");
+    }
+    std::ofstream(dir_ / "text.db") << "not a database at all\n";
+    for (const fs::path& f : {foreign, lookalike, wal, dir_ / "text.db"}) {
+        const std::string before = slurp(f.string());
+        for (const std::vector<std::string>& cmd :
+             {std::vector<std::string>{"submit", manifest(), "--db", f.string(), "--quiet"}, {"status", "--db", f.string()}, {"migrate", "--db", f.string()},
+              {"resume", "--db", f.string()}, {"gc", "--db", f.string()}, {"report", "--db", f.string(), "search"}}) {
+            const Output r = run(cmd, dir_);
+            EXPECT_EQ(r.status, 2) << cmd[0] << " " << f << ": " << r.err;
+            EXPECT_NE(r.err.find("not a chromasweep"), std::string::npos) << cmd[0] << " " << f << ": " << r.err;
+        }
+        EXPECT_EQ(slurp(f.string()), before) << f << " changed";
+        for (const char* side : {"-wal", "-shm", "-journal", ".lock"}) EXPECT_FALSE(fs::exists(f.string() + side)) << f << side;
+    }
+    for (const char* dev : {"/dev/null", "/dev/full"}) {
+        const Output r = run({"submit", manifest(), "--db", dev, "--quiet"}, dir_);
+        EXPECT_EQ(r.status, 2) << dev;
+        EXPECT_NE(r.err.find("is a character device, not a file"), std::string::npos) << r.err;
+        EXPECT_FALSE(fs::exists(std::string(dev) + ".lock"));
+        EXPECT_FALSE(fs::exists(std::string(dev) + "-wal"));
+    }
+    const Output d = run({"submit", manifest(), "--db", dir_.string(), "--quiet"}, dir_);
+    EXPECT_EQ(d.status, 2);
+    EXPECT_NE(d.err.find("is a directory, not a file"), std::string::npos) << d.err;
 }
 
 TEST_F(Processes, GcRemovesOnlyUnreferencedJobs) {
