@@ -91,10 +91,14 @@ std::string checked_name(const std::string& s, const char* what) {
     return s;
 }
 
-std::string create_table_sql(const std::string& name, const std::vector<ResultColumn>& columns) {
+// Keyed by (job_key, key...), WITHOUT ROWID: the rows are stored, and
+// scanned, in key order whatever order they were written in.
+std::string create_table_sql(const std::string& name, const ResultTableSpec& t) {
     std::string sql = "CREATE TABLE " + checked_name(name, "table") + "(job_key TEXT NOT NULL REFERENCES jobs(key) ON DELETE CASCADE";
-    for (const auto& c : columns) sql += ", " + checked_name(c.name, "column") + " " + c.type;
-    return sql + ")";
+    for (const auto& c : t.columns) sql += ", " + checked_name(c.name, "column") + " " + c.type;
+    sql += ", PRIMARY KEY(job_key";
+    for (const auto& k : t.key) sql += ", " + checked_name(k, "column");
+    return sql + ")) WITHOUT ROWID";
 }
 
 // INSERT INTO t(job_key, a, b) VALUES(?, ?, ?): by name, so a row goes where
@@ -436,14 +440,18 @@ std::optional<std::vector<std::uint8_t>> Store::read_artifact(const std::string&
     return data;
 }
 
-std::string Store::difference(const ResultTableSpec& t) {
+std::string Store::difference(const ResultTableSpec& t, bool* layout_only) {
     std::vector<ResultColumn> have;
+    std::vector<std::pair<int, std::string>> pk;  // (position in the key, column)
     {
-        Statement st(db_, "SELECT name, upper(type) FROM pragma_table_info(?) ORDER BY cid");
+        Statement st(db_, "SELECT name, upper(type), pk FROM pragma_table_info(?) ORDER BY cid");
         st.bind(1, t.name);
-        while (st.step())
+        while (st.step()) {
+            if (st.column_int(2) > 0) pk.emplace_back(static_cast<int>(st.column_int(2)), st.column_text(0));
             if (st.column_text(0) != "job_key") have.push_back({st.column_text(0), st.column_text(1)});
+        }
     }
+    if (layout_only) *layout_only = false;
     if (have.empty()) return "";  // no such table
     std::string out;
     auto note = [&](const std::string& s) { out += (out.empty() ? "" : "; ") + s; };
@@ -463,6 +471,21 @@ std::string Store::difference(const ResultTableSpec& t) {
     // A table made before declarations had versions holds version 1's rows.
     const std::string recorded = v.step() ? v.column_text(0) : "1";
     if (recorded != t.version) note("version " + recorded + " -> " + t.version + " (the rows of the same artifacts change)");
+    const bool contents = !out.empty();
+    // How the rows are stored: keyed by (job_key, key...) and without rowid.
+    std::sort(pk.begin(), pk.end());
+    std::vector<std::string> want{"job_key"}, got;
+    want.insert(want.end(), t.key.begin(), t.key.end());
+    for (const auto& [_, name] : pk) got.push_back(name);
+    Statement wr(db_, "SELECT wr FROM pragma_table_list WHERE name = ?");
+    wr.bind(1, t.name);
+    const bool without_rowid = wr.step() && wr.column_int(0) != 0;
+    if (got != want || !without_rowid) {
+        std::string k;
+        for (const auto& w : want) k += (k.empty() ? "" : ", ") + w;
+        note("rows stored by key (" + k + "), in one order whatever order they were written in");
+    }
+    if (layout_only) *layout_only = !contents && !out.empty();
     return out;
 }
 
@@ -498,7 +521,7 @@ void Store::create_views(const ResultTableSpec& t) {
 
 TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
     if (t.stage.empty()) throw std::logic_error("result table " + t.name + " has no stage to rebuild its rows from");
-    TableSync out{t.name, change, 0, 0, {}, 0};
+    TableSync out{t.name, change, false, 0, 0, {}, 0};
     const std::string fresh = t.name + "__rebuild";
     const std::int64_t done = [&] {
         Statement st(db_, "SELECT count(*) FROM jobs WHERE stage=? AND status='done'");
@@ -516,15 +539,13 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
         st.step();
         out.dropped = st.column_int(0);
     }
-    db_.exec("DROP TABLE IF EXISTS " + fresh + "; " + create_table_sql(fresh, t.columns));
+    db_.exec("DROP TABLE IF EXISTS " + fresh + "; " + create_table_sql(fresh, t));
     Statement ins(db_, insert_sql(fresh, t.columns));
     std::vector<std::pair<std::string, std::string>> unreadable;  // key, why
     {
-        // In the order the old table held them, so that aggregates over the
-        // rebuilt table sum in the same order.
+        // (The new table keeps its rows in key order, whatever order they come in.)
         Statement st(db_, "SELECT j.key, a.size, a.checksum, a.data, a.job_key IS NOT NULL, a.type FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key "
-                          "WHERE j.stage = ? AND j.status = 'done' ORDER BY (SELECT min(r.rowid) FROM " + t.name +
-                              " r WHERE r.job_key = j.key) NULLS LAST, j.key");
+                          "WHERE j.stage = ? AND j.status = 'done' ORDER BY j.key");
         st.bind(1, t.stage);
         while (st.step()) {
             const std::string key = st.column_text(0);
@@ -566,7 +587,6 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
         const LegacyAlter legacy(db_);
         db_.exec("DROP TABLE " + t.name + "; ALTER TABLE " + fresh + " RENAME TO " + t.name + ";");
     }
-    db_.exec("CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key)");
     create_views(t);
     record(t);
     return out;
@@ -598,7 +618,7 @@ std::optional<TableSync> Store::ensure_result_table(const ResultTableSpec& t) {
         check_views();
     } else {
         if (query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='" + t.name + "'").value_or(0) == 0)
-            db_.exec(create_table_sql(t.name, t.columns) + "; CREATE INDEX " + t.name + "_by_job ON " + t.name + "(job_key);");
+            db_.exec(create_table_sql(t.name, t));
         create_views(t);
         record(t);
     }
@@ -611,7 +631,11 @@ std::vector<TableSync> Store::sync_result_tables(const std::vector<const ResultT
     Transaction tx(db_);
     for (const ResultTableSpec* t : tables) {
         checked_name(t->name, "table");
-        if (const std::string change = difference(*t); !change.empty()) out.push_back(rebuild(*t, change));
+        bool layout_only = false;
+        if (const std::string change = difference(*t, &layout_only); !change.empty()) {
+            out.push_back(rebuild(*t, change));
+            out.back().layout_only = layout_only;
+        }
     }
     if (!out.empty()) check_views();
     tx.commit();
@@ -621,7 +645,10 @@ std::vector<TableSync> Store::sync_result_tables(const std::vector<const ResultT
 void Store::check_result_tables(const std::vector<const ResultTableSpec*>& tables) {
     for (const ResultTableSpec* t : tables) {
         checked_name(t->name, "table");
-        if (const std::string change = difference(*t); !change.empty())
+        bool layout_only = false;
+        const std::string change = difference(*t, &layout_only);
+        // Rows stored another way hold the same values: readable as they are.
+        if (!change.empty() && !layout_only)
             throw DbError("'" + db_.path() + "': result table '" + t->name + "' differs from this chromasweep's declaration (" + change +
                               "); `chromasweep migrate --db " + db_.path() + "` rebuilds it from the stored artifacts without recomputing any job",
                           0);

@@ -58,6 +58,11 @@ struct ResultTableSpec {
     std::string version = "1";         // bump when the rows of an unchanged artifact change
     std::string artifact_type;         // the DataType name of the stage's stored results
     std::vector<ResultColumn> columns;
+    // The columns that tell a job's rows apart (none: one row a job). The
+    // table is keyed by (job_key, key...) and stored in that order, so every
+    // scan, and every average a view takes, sees its rows in one order
+    // whatever order the jobs finished in.
+    std::vector<std::string> key;
     // Created with the table, in order (each may read the ones before), over
     // <name>_by_experiment: the table with experiment, node and coordinates.
     std::vector<ViewDef> views;
@@ -70,6 +75,7 @@ struct ResultTableSpec {
 struct TableSync {
     std::string table;
     std::string change;            // "column 'x' added; ..."
+    bool layout_only = false;      // only how the rows are stored changed (readers may read it as it is)
     std::int64_t jobs = 0, rows = 0;  // rebuilt from their artifacts
     // Jobs whose artifact is missing, corrupt or unreadable: marked failed,
     // so the next run recomputes them (and writes their rows); a complete
@@ -209,8 +215,9 @@ public:
 private:
     void migrate(const std::vector<Migration>& migrations);
     // How the table in the database differs from its declaration: "" if it
-    // does not (or does not exist).
-    std::string difference(const ResultTableSpec& table);
+    // does not (or does not exist). *layout_only: what differs is only how
+    // the rows are stored (their key), not what they hold.
+    std::string difference(const ResultTableSpec& table, bool* layout_only = nullptr);
     // Inside the caller's transaction.
     TableSync rebuild(const ResultTableSpec& table, const std::string& change);
     void check_views();

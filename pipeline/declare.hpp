@@ -118,7 +118,16 @@ public:
         cells_.push_back([field = std::move(field)](const Row& r) { return detail::to_cell<T>(std::invoke(field, r)); });
         return *this;
     }
+    // A column that also tells a job's rows apart (the table is keyed, and
+    // stored in order, by job_key and these): a table of many rows a job
+    // needs one or more.
+    template <class F>
+    Columns& key(std::string name, F field) {
+        keys_.push_back(name);
+        return column(std::move(name), std::move(field));
+    }
     const std::vector<db::ResultColumn>& columns() const { return columns_; }
+    const std::vector<std::string>& keys() const { return keys_; }
     db::Row row(const Row& r) const {
         db::Row out;
         out.reserve(cells_.size());
@@ -128,6 +137,7 @@ public:
 
 private:
     std::vector<db::ResultColumn> columns_;
+    std::vector<std::string> keys_;
     std::vector<std::function<Cell(const Row&)>> cells_;
 };
 
@@ -251,21 +261,26 @@ public:
     // The result table, one row a job: the result itself.
     Columns<Out>& results(std::string table, std::string version = "1") {
         auto columns = std::make_shared<Columns<Out>>();
-        table_ = Table{std::move(table), std::move(version), [columns] { return columns->columns(); },
-                       [columns](const Value& v) { return std::vector<Row>{columns->row(v.as<Out>())}; }};
+        table_ = Table{std::move(table), std::move(version), [columns] { return columns->columns(); }, [columns] { return columns->keys(); },
+                       [columns](const Value& v) { return std::vector<Row>{columns->row(v.as<Out>())}; }, false};
         return *columns;
     }
 
-    // The result table, any number of rows a job: rows(result) -> a range of R.
+    // The result table, any number of rows a job: rows(result) -> a range of
+    // R, told apart by the columns declared with Columns::key.
     template <class R, class F>
     Columns<R>& results(std::string table, F rows, std::string version = "1") {
         auto columns = std::make_shared<Columns<R>>();
-        table_ = Table{std::move(table), std::move(version), [columns] { return columns->columns(); },
+        table_ = Table{std::move(table),
+                       std::move(version),
+                       [columns] { return columns->columns(); },
+                       [columns] { return columns->keys(); },
                        [columns, rows = std::move(rows)](const Value& v) {
                            std::vector<Row> out;
                            for (const R& r : rows(v.as<Out>())) out.push_back(columns->row(r));
                            return out;
-                       }};
+                       },
+                       true};
         return *columns;
     }
 
@@ -291,6 +306,9 @@ public:
             t.spec.name = table_->name;
             t.spec.version = table_->version;
             t.spec.columns = table_->columns();
+            t.spec.key = table_->keys();
+            if (table_->many_rows && t.spec.key.empty())
+                throw std::logic_error("stage " + def_.name + ": table " + t.spec.name + " has many rows a job and no key column to tell them apart");
             t.spec.views = views_;
             t.rows = table_->rows;
             d.results = std::move(t);
@@ -302,7 +320,9 @@ private:
     struct Table {
         std::string name, version;
         std::function<std::vector<db::ResultColumn>()> columns;
+        std::function<std::vector<std::string>()> keys;
         std::function<std::vector<Row>(const Value&)> rows;
+        bool many_rows = false;
     };
 
     void add(ParamSpec spec, std::function<void(const Json&, P&)> set) {

@@ -103,3 +103,6 @@ add_test(NAME cli.migrate_binary
 # docs/adding-a-stage.md quotes its files verbatim, and its worked example prints what it shows.
 add_test(NAME cli.adding_a_stage_doc
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/adding_a_stage_doc.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
+# The views are the same however the database was written: one worker, two, or killed and resumed.
+add_test(NAME cli.deterministic_views
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/deterministic_views.sh" "$<TARGET_FILE:chromasweep>")

@@ -34,7 +34,7 @@ void declare_backproject(Catalogue& c) {
         .column("bins", [](const DetectionRow& r) { return r.all->bins; })
         .column("theta", [](const DetectionRow& r) { return r.all->theta; })
         .column("colour", [](const DetectionRow& r) { return group_code(r.colour->label); })
-        .column("label", [](const DetectionRow& r) { return r.colour->label; })
+        .key("label", [](const DetectionRow& r) { return r.colour->label; })
         .column("pixels", [](const DetectionRow& r) { return r.all->pixels; })
         .column("positives", [](const DetectionRow& r) { return r.colour->positives; })
         .column("tp", [](const DetectionRow& r) { return r.colour->tp; })

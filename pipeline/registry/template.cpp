@@ -27,7 +27,7 @@ void declare_template(Catalogue& c) {
         .column("space", [](const TemplateRow& r) { return name(r.all->space); })
         .column("normalised", [](const TemplateRow& r) { return r.all->normalised; })
         .column("colour", [](const TemplateRow& r) { return group_code(r.colour->label); })
-        .column("label", [](const TemplateRow& r) { return r.colour->label; })
+        .key("label", [](const TemplateRow& r) { return r.colour->label; })
         .column("pixels", [](const TemplateRow& r) { return r.colour->pixels; })
         .column("cells", [](const TemplateRow& r) { return r.colour->cells.size(); });
     c.add(d.build());

@@ -13,8 +13,12 @@ cp "$fixture" "$d/old.sqlite"
 /usr/bin/python3 -c "import sqlite3, sys; c = sqlite3.connect(sys.argv[1]); c.execute('ALTER TABLE cluster_scores DROP COLUMN seed'); c.commit()" "$d/old.sqlite"
 before=$(sha256sum "$d/old.sqlite" | cut -d' ' -f1)
 
+out=$("$bin" report --db "$d/asis.sqlite" search 2>&1); st=$?
+check "its tables are read as they are" "[ $st = 0 ] && [[ \"\$out\" == *'Visual search'* ]]"
 out=$("$bin" migrate --db "$d/asis.sqlite" 2>&1); st=$?
-check "a database as this version declares it has nothing to migrate" "[ $st = 0 ] && [[ \"\$out\" == *'nothing to do'* ]]"
+check "migrate keys each of its 7 tables once (rows kept in key order), the same rows" "[ $st = 0 ] && [ \$(echo \"\$out\" | grep -c 'rows stored by key') = 7 ]"
+out=$("$bin" migrate --db "$d/asis.sqlite" 2>&1); st=$?
+check "then it has nothing to migrate" "[ $st = 0 ] && [[ \"\$out\" == *'nothing to do'* ]]"
 
 out=$("$bin" report --db "$d/old.sqlite" discriminability 2>&1); st=$?
 check "a report on the old table is refused, naming table, column and the fix" "[ $st = 2 ] && [[ \"\$out\" == *\"result table 'cluster_scores'\"* ]] && [[ \"\$out\" == *\"column 'seed' added\"* ]] && [[ \"\$out\" == *'chromasweep migrate'* ]]"

@@ -4,6 +4,8 @@
 // refused, naming the table and the column, and left as it was.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "db/store.hpp"
 #include "temp_dir.hpp"
 
@@ -46,7 +48,7 @@ protected:
         Store s(path_);
         s.ensure_result_table(v1_);
         const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
-        // Written out of key order, to see the rebuild keep the table's order.
+        // Written out of key order: the table keeps them in key order.
         s.write_batch({job(key('b'), 7, v1_), job(key('a'), 3, v1_)}, 1);
         s.replace_membership(e.id, {{"n", "{\"x\":7}", key('b'), "s"}, {"n", "{\"x\":3}", key('a'), "s"}});
     }
@@ -58,7 +60,8 @@ protected:
     }
     std::vector<std::string> rows(Store& s, const std::string& cols) {
         std::vector<std::string> out;
-        Statement st(s.db(), "SELECT job_key || ':' || " + cols + " FROM t ORDER BY rowid");
+        // As a scan reads them: a table keeps its rows in key order.
+        Statement st(s.db(), "SELECT job_key || ':' || " + cols + " FROM t");
         while (st.step()) out.push_back(st.column_text(0).substr(31));
         return out;
     }
@@ -71,7 +74,44 @@ TEST_F(ResultTables, ATableAsDeclaredIsLeftAlone) {
     Store s(path_);
     EXPECT_TRUE(s.sync_result_tables({&v1_}).empty());
     EXPECT_NO_THROW(s.check_result_tables({&v1_}));
-    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"a:3", "b:7"})) << "in key order, not the order written";
+}
+
+// Every scan sees a table's rows in one order, whatever order the jobs
+// finished in: so an average a view takes sums them in one order, and a
+// database written by one worker, by two, or resumed after a kill, gives
+// the same views to the last bit.
+TEST_F(ResultTables, ATablesRowsAreReadInKeyOrderWhateverOrderTheyWereWritten) {
+    ResultTableSpec m;
+    m.name = "m";
+    m.stage = "s";
+    m.columns = {{"part", "INTEGER"}, {"x", "REAL"}};
+    m.key = {"part"};
+    m.views = {{"m_total", "SELECT sum(x) AS total FROM m_by_experiment"}};
+    const std::vector<double> values{1e16, 1.0, -1e16, 3.0};  // a sum that depends on its order
+    auto write = [&](const std::string& path, bool reversed) {
+        Store s(path);
+        s.ensure_result_table(m);
+        const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
+        std::vector<FinishedJob> jobs;
+        std::vector<MembershipRow> members;
+        for (int j = 0; j < 2; ++j) {
+            FinishedJob f = job(key(static_cast<char>('a' + j)), 1, v1_);
+            f.result_table = &m;
+            f.result_rows.clear();
+            for (int p = 0; p < 2; ++p) f.result_rows.push_back({std::int64_t{p}, values[static_cast<std::size_t>(2 * j + p)]});
+            if (reversed) std::reverse(f.result_rows.begin(), f.result_rows.end());
+            jobs.push_back(std::move(f));
+            members.push_back({"n", "{\"j\":" + std::to_string(j) + "}", jobs.back().key, "s"});
+        }
+        if (reversed) std::reverse(jobs.begin(), jobs.end());
+        s.write_batch(jobs, 1);
+        s.replace_membership(e.id, members);
+        Statement st(s.db(), "SELECT printf('%.17g', total) FROM m_total");
+        st.step();
+        return st.column_text(0);
+    };
+    EXPECT_EQ(write((dir_.path() / "forward.sqlite").string(), false), write((dir_.path() / "backward.sqlite").string(), true));
 }
 
 TEST_F(ResultTables, AnAddedColumnIsRebuiltFromTheArtifacts) {
@@ -87,13 +127,13 @@ TEST_F(ResultTables, AnAddedColumnIsRebuiltFromTheArtifacts) {
     EXPECT_EQ(synced[0].rows, 2);
     EXPECT_TRUE(synced[0].unreadable.empty());
     EXPECT_EQ(column_list(s), (std::vector<std::string>{"job_key TEXT", "a INTEGER", "twice INTEGER"}));
-    EXPECT_EQ(rows(s, "a || ',' || twice"), (std::vector<std::string>{"b:7,14", "a:3,6"})) << "rows rebuilt, in the table's old order";
+    EXPECT_EQ(rows(s, "a || ',' || twice"), (std::vector<std::string>{"a:3,6", "b:7,14"})) << "rows rebuilt";
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM jobs WHERE status = 'done'"), 2) << "no job touched";
     EXPECT_EQ(query_int(s.db(), "SELECT total FROM t_view"), 10) << "the views read the rebuilt table";
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM t_by_experiment WHERE twice > 0"), 2);
     EXPECT_TRUE(s.sync_result_tables({&v2}).empty()) << "and it is now as declared";
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't__rebuild'"), 0);
-    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE type = 'index' AND name = 't_by_job'"), 1);
+    EXPECT_EQ(query_int(s.db(), "SELECT wr FROM pragma_table_list WHERE name = 't'"), 1) << "keyed, without rowid";
 }
 
 TEST_F(ResultTables, EveryKindOfChangeIsNamed) {
@@ -140,7 +180,7 @@ TEST_F(ResultTables, ReorderedColumnsAreRebuiltInTheDeclaredOrder) {
     const auto synced = s.sync_result_tables({&swapped});
     ASSERT_EQ(synced.size(), 1u);
     EXPECT_EQ(synced[0].change, "columns reordered");
-    EXPECT_EQ(rows(s, "a || ',' || b"), (std::vector<std::string>{"b:7,8", "a:3,4"}));
+    EXPECT_EQ(rows(s, "a || ',' || b"), (std::vector<std::string>{"a:3,4", "b:7,8"}));
 }
 
 TEST_F(ResultTables, ReadOnlyUseIsRefusedNamingTheTableAndTheColumn) {
@@ -173,7 +213,7 @@ TEST_F(ResultTables, ATableThatCannotBeRebuiltIsRefusedAndLeftAsItWas) {
         EXPECT_NE(m.find("nothing was changed"), std::string::npos) << m;
     }
     EXPECT_EQ(column_list(s), (std::vector<std::string>{"job_key TEXT", "a INTEGER"}));
-    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"a:3", "b:7"}));
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't__rebuild'"), 0);
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't_view'"), 1);
 }
@@ -236,7 +276,7 @@ TEST_F(ResultTables, TablesAreSyncedTogetherOrNotAtAll) {
     Store s(path_);
     EXPECT_THROW(s.sync_result_tables({&t2, &u2}), DbError);
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM meta WHERE key = 'result_table:t' AND value = '1'"), 1) << "t was not rebuilt either";
-    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"a:3", "b:7"}));
 }
 
 TEST_F(ResultTables, AViewTheRebuildWouldBreakIsNamedAndNothingChanges) {
@@ -282,7 +322,7 @@ TEST_F(ResultTables, ATableWithoutItsStageIsAMistakeOfTheCaller) {
     v2.stage.clear();
     Store s(path_);
     EXPECT_THROW(s.sync_result_tables({&v2}), std::logic_error);
-    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"b:7", "a:3"}));
+    EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"a:3", "b:7"}));
 }
 
 TEST(Experiments, AStatusNoVersionWritesIsReadAsFailedAndKeptAsWritten) {

@@ -177,7 +177,7 @@ TEST(Declaration, EachColumnLineGivesItsTypeAndItsCells) {
 TEST(Declaration, ManyRowsAJobFromARowFunction) {
     Declaration<Params, Out> d = full();
     d.results<int>("test_parts", [](const Out& o) { return o.parts; })
-        .column("part", [](int x) { return x; })
+        .key("part", [](int x) { return x; })
         .column("square", [](int x) { return x * x; });
     const StageDef s = d.build();
     const auto rows = s.results->rows(make_value(Out{0, 0, false, "", {3, 4}}, data_type<Out>()));

@@ -4,6 +4,7 @@
 // artifacts, with no job recomputed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fixture.hpp"
@@ -45,12 +46,41 @@ std::unique_ptr<Stored> stored(db::Store& s, const pipeline::StageRegistry& reg)
     return out;
 }
 
-TEST(PreviousVersion, ItsResultTablesAreAsThisVersionDeclaresThem) {
+// Every row of the result tables, in one order.
+std::vector<std::string> dump(db::Store& s) {
+    std::vector<std::string> out;
+    for (const db::ResultTableSpec* t : catalogue().stages.result_tables()) {
+        if (db::query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = '" + t->name + "'").value_or(0) == 0) continue;
+        std::string cols = "job_key";
+        for (const auto& c : t->columns) cols += " || '|' || coalesce(" + c.name + ", 'NULL')";
+        db::Statement st(s.db(), "SELECT '" + t->name + "|' || " + cols + " FROM " + t->name + " ORDER BY 1");
+        while (st.step()) out.push_back(st.column_text(0));
+    }
+    return out;
+}
+
+TEST(PreviousVersion, ItsResultTablesAreReadAsTheyAreAndKeyedOnceWritten) {
     const TempDir dir("previous_version");
     const std::string path = previous_version_copy(dir);
-    db::Store ro(path, db::Store::Mode::ReadOnly);
-    EXPECT_NO_THROW(ro.check_result_tables(catalogue().stages.result_tables()));
+    std::vector<std::string> before;
+    {
+        db::Store ro(path, db::Store::Mode::ReadOnly);
+        EXPECT_NO_THROW(ro.check_result_tables(catalogue().stages.result_tables())) << "its columns are this version's";
+        before = dump(ro);
+    }
+    EXPECT_GT(before.size(), 300u);
     db::Store s(path);
+    // The previous version stored rows in the order jobs finished; this one
+    // keeps them in key order: every table is rebuilt once, the same rows.
+    const auto synced = s.sync_result_tables(catalogue().stages.result_tables());
+    ASSERT_EQ(synced.size(), 7u);
+    for (const auto& t : synced) {
+        EXPECT_TRUE(t.layout_only) << t.table << ": " << t.change;
+        EXPECT_NE(t.change.find("rows stored by key (job_key"), std::string::npos) << t.change;
+        EXPECT_TRUE(t.unreadable.empty()) << t.table;
+        EXPECT_EQ(t.dropped, 0) << t.table;
+    }
+    EXPECT_EQ(dump(s), before);
     EXPECT_TRUE(s.sync_result_tables(catalogue().stages.result_tables()).empty());
     for (const char* table : {"render_summary", "photo_summary", "convert_summary", "templates", "backproject_counts", "cluster_scores", "search_trials"})
         EXPECT_GT(db::query_int(s.db(), std::string("SELECT count(*) FROM ") + table).value_or(0), 0) << table;
@@ -106,12 +136,13 @@ TEST(PreviousVersion, AChangedDeclarationRebuildsItsTableWithoutRecomputingAJob)
     }
     db::Store s(path);
     const auto synced = s.sync_result_tables(reg.result_tables());
-    ASSERT_EQ(synced.size(), 1u);
-    EXPECT_EQ(synced[0].table, "cluster_scores");
-    EXPECT_EQ(synced[0].change, "column 'silhouette_gap' added; column 'seed' removed");
-    EXPECT_EQ(synced[0].jobs, 12);
-    EXPECT_EQ(synced[0].rows, before);
-    EXPECT_TRUE(synced[0].unreadable.empty());
+    const auto cluster = std::find_if(synced.begin(), synced.end(), [](const db::TableSync& t) { return t.table == "cluster_scores"; });
+    ASSERT_NE(cluster, synced.end());
+    EXPECT_EQ(cluster->change.rfind("column 'silhouette_gap' added; column 'seed' removed", 0), 0u) << cluster->change;
+    EXPECT_FALSE(cluster->layout_only);
+    EXPECT_EQ(cluster->jobs, 12);
+    EXPECT_EQ(cluster->rows, before);
+    EXPECT_TRUE(cluster->unreadable.empty());
     EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM pragma_table_info('cluster_scores') WHERE name = 'seed'"), 0);
     EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM cluster_scores WHERE abs(silhouette_em - silhouette_gt - silhouette_gap) < 1e-12"), before);
     EXPECT_GT(db::query_int(s.db(), "SELECT count(*) FROM discriminability").value_or(0), 0) << "the view over the rebuilt table";

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The views are a function of what was computed, not of the order it was
+# written in: a database made on one worker, one made on two, and one killed
+# half-way (SIGKILL) and resumed give every result view byte for byte alike,
+# ranks included (job_overview, which records when and why jobs ran, aside).
+source "$(dirname "$0")/checks.sh"
+bin=$1
+
+cat > "$d/m.json" <<'JSON'
+{"experiment": "same", "nodes": {
+  "render": {"stage": "render", "params": {"width": 320, "height": 256, "shape": "sphere", "camera": 0}, "sweep": {"lighting": [0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110]}},
+  "reference": {"stage": "render", "params": {"width": 320, "height": 256, "shape": "sphere", "camera": 0, "lighting": 54}},
+  "normalise": {"stage": "normalise", "inputs": ["render"], "sweep": {"mode": ["none", "pixelwise"]}},
+  "reference_normalise": {"stage": "normalise", "inputs": ["reference"], "sweep": {"mode": ["none", "pixelwise"]}},
+  "convert": {"stage": "convert", "inputs": ["normalise"], "sweep": {"space": ["RGB", "HSV", "rg", "Nopp", "C1C2C3", "Lab", "YCrCb", "xyz"]}},
+  "reference_convert": {"stage": "convert", "inputs": ["reference_normalise"], "sweep": {"space": ["RGB", "HSV", "rg", "Nopp", "C1C2C3", "Lab", "YCrCb", "xyz"]}},
+  "template": {"stage": "template", "inputs": ["reference_convert"]},
+  "backproject": {"stage": "backproject", "inputs": ["convert", "template"], "sweep": {"bins": [16, 32, 64, 128], "theta": [0.05, 0.1, 0.3]}},
+  "cluster": {"stage": "cluster", "inputs": ["convert"], "sweep": {"seed": [0, 1, 2]}}}}
+JSON
+"$bin" submit "$d/m.json" --db "$d/one.sqlite" --jobs 1 --quiet > /dev/null 2>&1
+"$bin" submit "$d/m.json" --db "$d/two.sqlite" --jobs 2 --quiet > /dev/null 2>&1
+total=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'" | tail -1)
+
+"$bin" submit "$d/m.json" --db "$d/killed.sqlite" --jobs 2 --quiet > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 400); do
+    n=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs" 2>/dev/null | tail -1)
+    [ -n "$n" ] && [ "$n" -gt $((total / 4)) ] && break
+    sleep 0.02
+done
+kill -9 $pid 2> /dev/null
+wait $pid 2> /dev/null
+done_at_kill=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'" | tail -1)
+check "the kill landed half-way ($done_at_kill of $total jobs done)" "[ \"$done_at_kill\" -gt 0 ] && [ \"$done_at_kill\" -lt \"$total\" ]"
+out=$("$bin" resume --db "$d/killed.sqlite" --quiet 2>&1); st=$?
+check "resume finishes it" "[ $st = 0 ] && [[ \"\$out\" == *'failed 0, skipped 0'* ]]"
+
+for db in one two killed; do "$bin" export --db "$d/$db.sqlite" --format csv --out "$d/$db" > /dev/null; rm -f "$d/$db/job_overview.csv"; done
+views=$(ls "$d/one" | wc -l)
+check "one worker and two give every view alike, byte for byte ($views views)" "[ $views -ge 9 ] && diff -r $d/one $d/two > /dev/null"
+check "and so does the run killed and resumed" "diff -r $d/one $d/killed > /dev/null"
+ties=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM detectability_ranking a JOIN detectability_ranking b ON a.node = b.node AND a.theta = b.theta AND a.space = b.space AND a.normalised = 0 AND b.normalised = 1 WHERE a.space IN ('rg', 'Nopp') AND a.f_measure = b.f_measure AND a.rank_combined = b.rank_combined" | tail -1)
+check "exact ties (rg and rg', Nopp and Nopp') rank equal in every threshold ($ties of 6)" "[ \"$ties\" = 6 ]"
+exit $fail
