@@ -58,6 +58,7 @@ target_link_libraries(chromasweep_registry
 add_library(chromasweep_cli STATIC
   cli/commands.cpp
   cli/stage_options.cpp
+  cli/image_files.cpp
   cli/colour_command.cpp
   cli/table_output.cpp
   cli/export_command.cpp

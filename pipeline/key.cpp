@@ -63,7 +63,12 @@ Key KeyHasher::finish() const {
 
 std::uint64_t checksum64(const void* data, std::size_t size) { return XXH3_64bits(data, size); }
 
-Key hash_file(const std::filesystem::path& path) {
+Key hash_file(const std::filesystem::path& path, const std::atomic<bool>* stop) {
+    std::error_code ec;
+    const auto st = std::filesystem::status(path, ec);
+    if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+        throw std::runtime_error("source file '" + path.string() + "' is " + (std::filesystem::is_directory(st) ? "a directory" : "not a regular file") +
+                                 " (a device or a FIFO is never done being read)");
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
     if (!f) throw std::runtime_error("cannot read source file '" + path.string() + "'");
     KeyHasher h;
@@ -71,7 +76,10 @@ Key hash_file(const std::filesystem::path& path) {
     std::size_t n;
     // Stream in chunks; the length prefix is per chunk, which is still a
     // deterministic function of the content.
-    while ((n = std::fread(buf.data(), 1, buf.size(), f.get())) > 0) h.add(std::string_view(buf.data(), n));
+    while ((n = std::fread(buf.data(), 1, buf.size(), f.get())) > 0) {
+        if (stop && stop->load()) throw Interrupted("stopped while reading '" + path.string() + "'");
+        h.add(std::string_view(buf.data(), n));
+    }
     if (std::ferror(f.get())) throw std::runtime_error("error reading source file '" + path.string() + "'");
     return h.finish();
 }

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <array>
+#include <atomic>
+#include <stdexcept>
 #include <compare>
 #include <cstdint>
 #include <filesystem>
@@ -47,7 +49,14 @@ private:
 // 64-bit checksum of a byte range (artifacts carry one, verified on read).
 std::uint64_t checksum64(const void* data, std::size_t size);
 
-// Content hash of a file; throws std::runtime_error naming the file if unreadable.
-Key hash_file(const std::filesystem::path& path);
+// Planning or hashing stopped by a stop request (SIGINT, SIGTERM).
+struct Interrupted : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Content hash of a file. Throws std::runtime_error naming the file if it is
+// unreadable or not a regular file (a FIFO or a device would be read
+// forever), and Interrupted when *stop is set while it reads.
+Key hash_file(const std::filesystem::path& path, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace chromasweep::pipeline

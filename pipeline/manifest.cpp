@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+#include <cstdio>
+#include <cstring>
 
 #include "stages/detail/text.hpp"  // header-only, no colour in it
 
@@ -128,10 +131,120 @@ void substitute_vars(Ordered& v, const std::map<std::string, std::string>& vars,
     }
 }
 
+// A number as the manifest would write it: integers exactly (9000000000000001,
+// not 9e+15), others in the shortest form that reads back the same.
 std::string format_number(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
+    char buf[32];
+    if (std::floor(v) == v && std::abs(v) < 1e16) {
+        std::snprintf(buf, sizeof buf, "%.0f", v);
+        return buf;
+    }
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    for (int digits = 1; digits <= 17; ++digits) {
+        char shorter[32];
+        std::snprintf(shorter, sizeof shorter, "%.*g", digits, v);
+        if (std::strtod(shorter, nullptr) == v && std::strlen(shorter) < std::strlen(buf)) return shorter;
+    }
+    return buf;
+}
+
+std::string format_value(const Json& v) { return v.is_number_float() ? format_number(v.get<double>()) : v.dump(); }
+
+// Line and column (1-based) of a byte offset in text.
+std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::size_t byte) {
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+        if (text[i] == '\n') ++line, col = 1;
+        else ++col;
+    }
+    return {line, col};
+}
+
+// Builds the ordered document in linear time (nlohmann's ordered_json looks
+// every key up in its object as it inserts: quadratic in a large object),
+// and reports every key an object gives twice at its JSON pointer; the
+// first value stays.
+class StrictParser {
+public:
+    using string_t = Ordered::string_t;
+    explicit StrictParser(std::vector<ManifestIssue>& issues) : issues_(issues) {}
+
+    bool null() { return value(Ordered(nullptr)); }
+    bool boolean(bool b) { return value(Ordered(b)); }
+    bool number_integer(Ordered::number_integer_t v) { return value(Ordered(v)); }
+    bool number_unsigned(Ordered::number_unsigned_t v) { return value(Ordered(v)); }
+    bool number_float(Ordered::number_float_t v, const string_t&) { return value(Ordered(v)); }
+    bool string(string_t& v) { return value(Ordered(std::move(v))); }
+    bool binary(Ordered::binary_t& v) { return value(Ordered(std::move(v))); }
+    bool start_object(std::size_t) {
+        frames_.push_back({Ordered::object(), {}, {}, false, 0});
+        return true;
+    }
+    bool key(string_t& k) {
+        Frame& f = frames_.back();
+        f.skip = !f.keys.insert(k).second;
+        if (f.skip) issues_.push_back({pointer() + "/" + escape_pointer(k), "'" + k + "' is given twice in this object; each key once (the first is kept)"});
+        f.key = std::move(k);
+        return true;
+    }
+    bool end_object() { return end(); }
+    bool start_array(std::size_t) {
+        frames_.push_back({Ordered::array(), {}, {}, false, 0});
+        return true;
+    }
+    bool end_array() { return end(); }
+    bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& e) {
+        error_position_ = position;
+        error_ = e.what();
+        error_pointer_ = pointer();
+        if (!frames_.empty() && frames_.back().value.is_object() && !frames_.back().key.empty()) error_pointer_ += "/" + escape_pointer(frames_.back().key);
+        return false;
+    }
+
+    Ordered root;
+    std::size_t error_position_ = 0;
+    std::string error_, error_pointer_;
+
+private:
+    struct Frame {
+        Ordered value;
+        std::string key;
+        std::unordered_set<std::string> keys;
+        bool skip = false;
+        std::size_t index = 0;
+    };
+    std::string pointer() const {
+        std::string p;
+        for (std::size_t i = 0; i + 1 < frames_.size(); ++i)
+            p += "/" + (frames_[i].value.is_object() ? escape_pointer(frames_[i].key) : std::to_string(frames_[i].index));
+        return p;
+    }
+    bool value(Ordered v) {
+        if (frames_.empty()) {
+            root = std::move(v);
+            return true;
+        }
+        Frame& f = frames_.back();
+        if (f.value.is_array()) {
+            f.value.get_ref<Ordered::array_t&>().push_back(std::move(v));
+            ++f.index;
+        } else if (!f.skip) {
+            static_cast<Ordered::object_t::Container&>(f.value.get_ref<Ordered::object_t&>()).emplace_back(f.key, std::move(v));
+        }
+        return true;
+    }
+    bool end() {
+        Ordered done = std::move(frames_.back().value);
+        frames_.pop_back();
+        return value(std::move(done));
+    }
+    std::vector<ManifestIssue>& issues_;
+    std::vector<Frame> frames_;
+};
+
+// Experiment and node names: letters, digits, '-', '_' and '.', at least one.
+bool valid_name(const std::string& n) {
+    return !n.empty() && std::all_of(n.begin(), n.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.'; });
 }
 
 class Validator {
@@ -226,6 +339,7 @@ bool Validator::expand_files(const ParamSpec& spec, const Ordered& listing, cons
 void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpec& out) {
     const std::string at = "/nodes/" + escape_pointer(name);
     out.name = name;
+    if (!valid_name(name)) issue(at, "a node name uses letters, digits, '-', '_' and '.' only, and at least one: '" + name + "'");
     if (!node.is_object()) {
         issue(at, "a node is an object with \"stage\", \"inputs\", \"params\", \"sweep\", \"zip\"; got " + type_name(node));
         return;
@@ -238,6 +352,7 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
         issue(at + "/stage", node.contains("stage") ? "the stage is a string, got " + type_name(node["stage"]) : "missing \"stage\"");
         return;
     }
+    if (node.contains("doc") && !node["doc"].is_string()) issue(at + "/doc", "doc is a string, got " + type_name(node["doc"]));
     const std::string stage_name = node["stage"].get<std::string>();
     out.stage = reg_.find(stage_name);
     if (!out.stage) {
@@ -328,6 +443,21 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
                 else ok = false;
             }
         }
+        if (ok && !dim.params.empty()) {
+            // A value twice would make the same jobs twice.
+            std::unordered_map<std::string, std::size_t> seen;
+            for (std::size_t i = 0; i < dim.values.size(); ++i) {
+                std::string v;
+                for (const Json& x : dim.values[i]) v += (v.empty() ? "" : ", ") + format_value(x);
+                const auto [it, fresh] = seen.emplace(v, i);
+                if (!fresh) {
+                    issue(base_ptr + "/" + escape_pointer(cols[0].first) + "/" + std::to_string(i),
+                          (cols.size() == 1 ? "value " : "values (") + v + (cols.size() == 1 ? "" : ")") + " listed twice (also at " +
+                              std::to_string(it->second) + "); each once");
+                    ok = false;
+                }
+            }
+        }
         if (ok && !dim.params.empty()) out.dims.push_back(std::move(dim));
     };
     if (node.contains("sweep")) {
@@ -361,31 +491,48 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
 }
 
 void Validator::order_nodes(std::vector<NodeSpec>& nodes, const std::map<std::string, std::size_t>& index) {
-    // Depth-first, inputs first; manifest order breaks ties. Reports a cycle with its path.
-    std::vector<int> state(nodes.size(), 0);  // 0 new, 1 on stack, 2 done
-    std::vector<std::size_t> order, stack;
-    std::function<void(std::size_t)> visit = [&](std::size_t i) {
-        if (state[i] == 2) return;
-        if (state[i] == 1) {
-            auto it = std::find(stack.begin(), stack.end(), i);
-            std::string path;
-            for (; it != stack.end(); ++it) path += nodes[*it].name + " -> ";
-            path += nodes[i].name;
-            issue("/nodes/" + escape_pointer(nodes[stack.back()].name) + "/inputs", "cycle: " + path);
-            return;
+    // Depth-first, inputs first; manifest order breaks ties. Reports a cycle
+    // with its path. A loop, not recursion: a chain of a million nodes is as
+    // deep as the stack would need to be.
+    const std::size_t n = nodes.size(), none = static_cast<std::size_t>(-1);
+    std::vector<int> state(n, 0);                 // 0 new, 1 on the path, 2 done
+    std::vector<std::size_t> next(n, 0), position(n, none), order, path;
+    for (std::size_t root = 0; root < n; ++root) {
+        if (state[root] != 0) continue;
+        state[root] = 1;
+        position[root] = 0;
+        path.push_back(root);
+        while (!path.empty()) {
+            const std::size_t i = path.back();
+            if (next[i] == nodes[i].inputs.size()) {
+                state[i] = 2;
+                order.push_back(i);
+                path.pop_back();
+                continue;
+            }
+            const auto it = index.find(nodes[i].inputs[next[i]++]);
+            if (it == index.end() || state[it->second] == 2) continue;
+            const std::size_t j = it->second;
+            if (state[j] == 1) {
+                std::string cycle;
+                const std::size_t from = position[j], length = path.size() - from;
+                for (std::size_t k = from; k < path.size(); ++k) {
+                    if (length > 20 && k == from + 10) {
+                        cycle += "... (" + std::to_string(length - 20) + " more) -> ";
+                        k = path.size() - 10;
+                    }
+                    cycle += nodes[path[k]].name + " -> ";
+                }
+                issue("/nodes/" + escape_pointer(nodes[i].name) + "/inputs", "cycle: " + cycle + nodes[j].name);
+                continue;
+            }
+            state[j] = 1;
+            position[j] = path.size();
+            path.push_back(j);
         }
-        state[i] = 1;
-        stack.push_back(i);
-        for (const auto& in : nodes[i].inputs) {
-            const auto it = index.find(in);
-            if (it != index.end()) visit(it->second);
-        }
-        stack.pop_back();
-        state[i] = 2;
-        order.push_back(i);
-    };
-    for (std::size_t i = 0; i < nodes.size(); ++i) visit(i);
+    }
     std::vector<NodeSpec> sorted;
+    sorted.reserve(n);
     for (std::size_t i : order) sorted.push_back(std::move(nodes[i]));
     nodes = std::move(sorted);
 }
@@ -394,6 +541,8 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
     std::map<std::string, const NodeSpec*> by_name;
     for (const auto& n : nodes) by_name[n.name] = &n;
     std::map<std::string, std::map<std::string, std::string>> dims;  // node -> dim -> node that sweeps it
+    std::vector<std::string> names;  // every node's, when a missing input needs them
+    int suggested = 0;
     for (const auto& n : nodes) {
         const std::string at = "/nodes/" + escape_pointer(n.name);
         if (!n.stage) continue;
@@ -411,9 +560,10 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
             const std::string p = at + "/inputs/" + std::to_string(i);
             const auto it = by_name.find(n.inputs[i]);
             if (it == by_name.end()) {
-                std::vector<std::string> names;
-                for (const auto& [k, _] : by_name) names.push_back(k);
-                issue(p, "missing input node '" + n.inputs[i] + "'" + suggest(n.inputs[i], names));
+                if (names.empty())
+                    for (const auto& [k, _] : by_name) names.push_back(k);
+                // A suggestion is an edit distance to every name: for the first few only.
+                issue(p, "missing input node '" + n.inputs[i] + "'" + (++suggested <= 20 ? suggest(n.inputs[i], names) : std::string()));
                 continue;
             }
             const NodeSpec& src = *it->second;
@@ -443,15 +593,14 @@ Manifest Validator::run(const std::string& text) {
     m.base_dir = base_;
     m.text = text;
     Ordered doc;
-    try {
-        doc = Ordered::parse(text);
-    } catch (const Ordered::parse_error& e) {
-        std::size_t line = 1, col = 1;
-        for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-            if (text[i] == '\n') ++line, col = 1;
-            else ++col;
+    {
+        StrictParser parser(issues_);
+        if (!Ordered::sax_parse(text, &parser)) {
+            const auto [line, col] = line_column(text, parser.error_position_);
+            throw ManifestError(file_, {{parser.error_pointer_, "not valid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) + ": " +
+                                                                    parser.error_}});
         }
-        throw ManifestError(file_, {{"", "not valid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) + ": " + e.what()}});
+        doc = std::move(parser.root);
     }
     if (!doc.is_object()) throw ManifestError(file_, {{"", "a manifest is a JSON object, got " + type_name(doc)}});
     static const std::vector<std::string> kTop = {"experiment", "database", "description", "vars", "nodes", "$schema"};
@@ -462,9 +611,7 @@ Manifest Validator::run(const std::string& text) {
         issue("/experiment", "missing or empty \"experiment\": the experiment's name");
     } else {
         m.experiment = doc["experiment"].get<std::string>();
-        const bool ok = std::all_of(m.experiment.begin(), m.experiment.end(),
-                                    [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.'; });
-        if (!ok) issue("/experiment", "an experiment name uses letters, digits, '-', '_' and '.' only: '" + m.experiment + "'");
+        if (!valid_name(m.experiment)) issue("/experiment", "an experiment name uses letters, digits, '-', '_' and '.' only: '" + m.experiment + "'");
     }
     if (doc.contains("database")) {
         if (!doc["database"].is_string() || doc["database"].get<std::string>().empty()) issue("/database", "the database is a path string");
@@ -472,7 +619,11 @@ Manifest Validator::run(const std::string& text) {
     } else if (!m.experiment.empty()) {
         m.database = "results/" + m.experiment + ".sqlite";
     }
-    if (doc.contains("description") && doc["description"].is_string()) m.description = doc["description"].get<std::string>();
+    if (doc.contains("description")) {
+        if (doc["description"].is_string()) m.description = doc["description"].get<std::string>();
+        else issue("/description", "the description is a string, got " + type_name(doc["description"]));
+    }
+    if (doc.contains("$schema") && !doc["$schema"].is_string()) issue("/$schema", "$schema is a string (a path or URL of the schema), got " + type_name(doc["$schema"]));
     if (!doc.contains("nodes") || !doc["nodes"].is_object() || doc["nodes"].empty()) {
         issue("/nodes", "\"nodes\" is a non-empty object: node name -> {stage, inputs, params, sweep, zip}");
         throw ManifestError(file_, issues_);
@@ -535,10 +686,12 @@ Json validate_param_value(const ParamSpec& spec, const Json& v, const std::files
                 return {};
             }
             const double d = v.get<double>();
-            if (d < spec.min || d > spec.max) {
-                error = format_number(d) + " is outside [" + format_number(spec.min) + ", " + format_number(spec.max) + "]";
+            if (d < spec.min || d > spec.max || (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(spec.max))) {
+                error = format_value(v) + " is outside [" + format_number(spec.min) + ", " + format_number(spec.max) + "]";
                 return {};
             }
+            if (v.is_number_integer()) return v.get<std::int64_t>();
+            if (v.is_number_unsigned()) return static_cast<std::int64_t>(v.get<std::uint64_t>());
             return static_cast<std::int64_t>(d);
         }
         case ParamType::Double: {
@@ -594,8 +747,14 @@ Json validate_param_value(const ParamSpec& spec, const Json& v, const std::files
             std::filesystem::path p = v.get<std::string>();
             if (p.is_relative()) p = base_dir / p;
             std::error_code ec;
-            if (!std::filesystem::exists(p, ec)) {
+            const auto st = std::filesystem::status(p, ec);
+            if (!std::filesystem::exists(st)) {
                 error = "source file not found: " + p.lexically_normal().string();
+                return {};
+            }
+            if (!std::filesystem::is_regular_file(st)) {
+                error = "source file " + p.lexically_normal().string() + " is " + (std::filesystem::is_directory(st) ? "a directory" : "not a regular file") +
+                        " (a device or a FIFO is never done being read)";
                 return {};
             }
             return std::filesystem::weakly_canonical(p).string();
@@ -605,11 +764,23 @@ Json validate_param_value(const ParamSpec& spec, const Json& v, const std::files
 }
 
 Manifest load_manifest(const std::filesystem::path& path, const StageRegistry& registry) {
-    std::ifstream in(path);
+    std::error_code ec;
+    const auto st = std::filesystem::status(path, ec);
+    if (!std::filesystem::exists(st)) throw ManifestError(path.string(), {{"", "no such manifest file"}});
+    // A file, or a pipe (submit <(generate)); never a device, which would be read forever.
+    if (!std::filesystem::is_regular_file(st) && !std::filesystem::is_fifo(st))
+        throw ManifestError(path.string(), {{"", std::string("is ") + (std::filesystem::is_directory(st) ? "a directory" : "a device or a socket") +
+                                                     ", not a manifest file"}});
+    constexpr std::size_t kLargest = std::size_t{256} << 20;
+    std::ifstream in(path, std::ios::binary);
     if (!in) throw ManifestError(path.string(), {{"", "cannot read the manifest file"}});
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return parse_manifest(ss.str(), path.string(), path.parent_path().empty() ? "." : path.parent_path(), registry);
+    std::string text;
+    char buf[1 << 16];
+    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+        text.append(buf, static_cast<std::size_t>(in.gcount()));
+        if (text.size() > kLargest) throw ManifestError(path.string(), {{"", "is larger than 256 MiB, the most a manifest may be"}});
+    }
+    return parse_manifest(text, path.string(), path.parent_path().empty() ? "." : path.parent_path(), registry);
 }
 
 Manifest parse_manifest(const std::string& text, const std::string& file, const std::filesystem::path& base_dir,

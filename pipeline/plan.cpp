@@ -1,6 +1,7 @@
 #include "pipeline/plan.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -49,7 +50,26 @@ std::string Plan::coords_text(const Job& j) const {
     return out;
 }
 
-Plan make_plan(const Manifest& m) {
+namespace {
+
+std::uint64_t times(std::uint64_t a, std::uint64_t b) {  // saturating
+    return b != 0 && a > std::numeric_limits<std::uint64_t>::max() / b ? std::numeric_limits<std::uint64_t>::max() : a * b;
+}
+
+// 12345678 -> "12,345,678" (saturated: "more than 18 billion billion").
+std::string count_text(std::uint64_t n) {
+    if (n == std::numeric_limits<std::uint64_t>::max()) return "more than 18,446,744,073,709,551,614";
+    std::string d = std::to_string(n), out;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+        if (i && (d.size() - i) % 3 == 0) out += ',';
+        out += d[i];
+    }
+    return out;
+}
+
+}  // namespace
+
+Plan make_plan(const Manifest& m, const PlanOptions& o) {
     Plan p;
     p.manifest = &m;
     Interner dim_ids{p.dim_names, {}}, value_ids{p.dim_values, {}};
@@ -64,13 +84,27 @@ Plan make_plan(const Manifest& m) {
         node_index[node.name] = n;
         const std::string at = "/nodes/" + node.name;
 
-        // Variants: the cartesian product of this node's dimensions.
+        // Variants: the cartesian product of this node's dimensions, counted
+        // before any is made.
+        std::uint64_t variant_count = 1;
+        std::string sweeps;
+        for (const auto& d : node.dims) {
+            variant_count = times(variant_count, d.values.size());
+            sweeps += (sweeps.empty() ? "" : " x ") + d.params[0] + (d.params.size() > 1 ? " (zipped)" : "") + " " + std::to_string(d.values.size());
+        }
+        auto refuse = [&](std::uint64_t jobs) {
+            throw ManifestError(m.file, {{at, "node '" + node.name + "' makes " + count_text(jobs) + " jobs (" + (sweeps.empty() ? "its inputs" : sweeps + " and its inputs") +
+                                                  "), and the plan would have " + count_text(p.jobs.size() + jobs) + "; more than " + count_text(o.max_jobs) +
+                                                  " is refused (--max-jobs raises the limit)"}});
+        };
+        if (variant_count > o.max_jobs - std::min<std::uint64_t>(o.max_jobs, p.jobs.size())) refuse(variant_count);
         const std::uint32_t first_variant = static_cast<std::uint32_t>(p.variants.size());
         std::vector<std::size_t> idx(node.dims.size(), 0);
         std::vector<std::uint32_t> own_dims;
         for (const auto& d : node.dims)
             for (const auto& name : d.params) own_dims.push_back(dim_ids(name));
         while (true) {
+            if (o.stop && o.stop->load()) throw Interrupted("stopped while planning");
             Variant v;
             v.params = node.params;
             for (std::size_t d = 0; d < node.dims.size(); ++d)
@@ -87,7 +121,9 @@ Plan make_plan(const Manifest& m) {
                 auto it = file_hashes.find(path);
                 if (it == file_hashes.end()) {
                     try {
-                        it = file_hashes.emplace(path, hash_file(path)).first;
+                        it = file_hashes.emplace(path, hash_file(path, o.stop)).first;
+                    } catch (const Interrupted&) {
+                        throw;
                     } catch (const std::exception& e) {
                         issues.push_back({pointer, e.what() + context});
                         return std::nullopt;
@@ -136,6 +172,14 @@ Plan make_plan(const Manifest& m) {
                                   std::back_inserter(shared));
             std::unordered_map<std::string, std::vector<std::uint32_t>> by_shared;
             for (std::uint32_t j = b; j < e; ++j) by_shared[project(p.jobs[j].coords, shared)].push_back(j);
+            // Counted before made: a join can multiply.
+            std::uint64_t next_count = 0;
+            for (const Combo& c : combos) {
+                const auto hit = by_shared.find(project(c.coords, shared));
+                if (hit != by_shared.end()) next_count += hit->second.size();
+            }
+            const std::uint64_t room = o.max_jobs - std::min<std::uint64_t>(o.max_jobs, p.jobs.size());
+            if (times(next_count, variant_count) > room) refuse(times(next_count, variant_count));
             std::vector<Combo> next;
             for (const Combo& c : combos) {
                 const auto hit = by_shared.find(project(c.coords, shared));
@@ -155,8 +199,11 @@ Plan make_plan(const Manifest& m) {
         std::set_union(acc_dims.begin(), acc_dims.end(), own_dims.begin(), own_dims.end(), std::back_inserter(node_dims[n]));
 
         const std::uint32_t first_job = static_cast<std::uint32_t>(p.jobs.size());
+        if (times(combos.size(), end_variant - first_variant) > o.max_jobs - std::min<std::uint64_t>(o.max_jobs, p.jobs.size()))
+            refuse(times(combos.size(), end_variant - first_variant));
         for (const Combo& c : combos)
             for (std::uint32_t v = first_variant; v < end_variant; ++v) {
+                if ((p.jobs.size() & 4095) == 0 && o.stop && o.stop->load()) throw Interrupted("stopped while planning");
                 Job j;
                 j.node = n;
                 j.variant = v;

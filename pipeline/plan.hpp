@@ -58,9 +58,18 @@ struct Plan {
     std::string coords_text(const Job& j) const;
 };
 
+struct PlanOptions {
+    // A plan of more jobs is refused before it is made, naming the node and
+    // the sweeps that make it.
+    std::uint64_t max_jobs = 10'000'000;
+    // Set asynchronously (SIGINT, SIGTERM): planning stops with Interrupted.
+    const std::atomic<bool>* stop = nullptr;
+};
+
 // Expands a validated manifest. Throws ManifestError for parameter
-// combinations a stage rejects, and for a source file it cannot read.
-Plan make_plan(const Manifest& m);
+// combinations a stage rejects, a source file it cannot read, and a plan of
+// more than o.max_jobs jobs; Interrupted when *o.stop is set.
+Plan make_plan(const Manifest& m, const PlanOptions& o = {});
 
 // The node-level graph in Graphviz DOT, with job counts.
 std::string plan_dot(const Plan& p);

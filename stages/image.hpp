@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
 #include <span>
 #include <vector>
 
@@ -29,6 +31,10 @@ struct NormalisedImage {
     // convert computes them itself when absent.
     std::shared_ptr<const DistinctColours> colours;
 };
+
+// The width and height a PNG, JPEG or BMP file's header gives, read without
+// decoding its pixels; nullopt for another format or an unreadable header.
+std::optional<cv::Size> image_header_size(const std::string& path);
 
 // PNG (fast compression) for both planes; decode checks sizes and types.
 std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img);

@@ -29,10 +29,16 @@ std::filesystem::path label_path_for(const std::filesystem::path& image) {
 
 LabelledImage read_photo(const std::filesystem::path& image, const std::filesystem::path& labels) {
     LabelledImage out;
-    out.rgb = read_rgb(image);
     std::error_code ec;
+    if (!std::filesystem::is_regular_file(image, ec)) throw std::runtime_error(image.string() + ": no such image file");
     if (!std::filesystem::is_regular_file(labels, ec))
         throw std::runtime_error(labels.string() + ": missing label mask for " + image.filename().string());
+    // Sizes from the headers first: a mismatch is found before any pixel is decoded.
+    const auto image_size = image_header_size(image.string()), mask_size = image_header_size(labels.string());
+    if (image_size && mask_size && *image_size != *mask_size)
+        throw std::runtime_error(labels.string() + ": the mask is " + std::to_string(mask_size->width) + "x" + std::to_string(mask_size->height) +
+                                 ", the image " + std::to_string(image_size->width) + "x" + std::to_string(image_size->height));
+    out.rgb = read_rgb(image);
     const cv::Mat mask = cv::imread(labels.string(), cv::IMREAD_UNCHANGED);
     if (mask.empty()) throw std::runtime_error(labels.string() + ": not an image OpenCV can read");
     if (mask.type() != CV_8UC1)

@@ -228,6 +228,8 @@ double score_labelling(const SegmentSums& s, std::span<const std::uint32_t> labe
 double silhouette_score(const WeightedPoints& p) {
     const std::size_t m = p.size();
     if (p.weight.size() != m) throw std::invalid_argument("silhouette: features, labels and weights differ in size");
+    for (double v : p.x)
+        if (!(std::abs(v) <= 1e150)) throw std::invalid_argument("silhouette: a feature is not finite or too large (at most 1e150 in magnitude: squared distances must not overflow)");
     const std::span<const std::uint32_t> labels[] = {p.label};
     const SegmentSums sums = segment_sums<double>(p.dims, p.x, p.weight, labels);
     const double s = score_labelling(sums, p.label);

@@ -21,6 +21,7 @@
 #include "pipeline/cli/cluster_command.hpp"
 #include "pipeline/cli/colour_command.hpp"
 #include "pipeline/cli/export_command.hpp"
+#include "pipeline/cli/image_files.hpp"
 #include "pipeline/cli/office_command.hpp"
 #include "pipeline/cli/scene_json.hpp"
 #include "pipeline/cli/silhouette_command.hpp"
@@ -50,7 +51,7 @@ std::atomic<bool> g_stop{false};
 
 extern "C" void on_signal(int) {
     if (g_stop.exchange(true)) _exit(kInterrupted);  // a second signal: stop at once
-    static const char msg[] = "\nchromasweep: stopping after the running jobs finish (again to abort)\n";
+    static const char msg[] = "\nchromasweep: stopping: what runs is finished, nothing more is started (again to abort)\n";
     [[maybe_unused]] auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
 }
 
@@ -64,12 +65,20 @@ void install_signal_handlers() {
 
 struct Common {
     std::string db;
+    std::uint64_t max_jobs = pipeline::PlanOptions{}.max_jobs;
     int jobs = 2;
     bool quiet = false;
     bool fail_fast = false;
     bool wait = false;
     std::string progress = "auto";
 };
+
+pipeline::PlanOptions plan_options(const Common& c) {
+    pipeline::PlanOptions o;
+    o.max_jobs = c.max_jobs;
+    o.stop = &g_stop;
+    return o;
+}
 
 pipeline::RunOptions run_options(const Common& c) {
     pipeline::RunOptions o;
@@ -84,11 +93,14 @@ pipeline::RunOptions run_options(const Common& c) {
     return o;
 }
 
+// The first 50 problems, then how many more.
 void print_manifest_error(const ManifestError& e) {
-    for (const auto& i : e.issues())
-        std::cerr << "chromasweep: " << e.file() << ": " << (i.pointer.empty() ? "" : i.pointer + ": ") << i.message << '\n';
-    std::cerr << "chromasweep: " << e.issues().size() << (e.issues().size() == 1 ? " problem" : " problems")
-              << " in the manifest; nothing was run or written\n";
+    constexpr std::size_t kShown = 50;
+    const auto& issues = e.issues();
+    for (std::size_t k = 0; k < issues.size() && k < kShown; ++k)
+        std::cerr << "chromasweep: " << e.file() << ": " << (issues[k].pointer.empty() ? "" : issues[k].pointer + ": ") << issues[k].message << '\n';
+    if (issues.size() > kShown) std::cerr << "chromasweep: ... and " << issues.size() - kShown << " more\n";
+    std::cerr << "chromasweep: " << issues.size() << (issues.size() == 1 ? " problem" : " problems") << " in the manifest; nothing was run or written\n";
 }
 
 // The writer lock of a database file, whatever its name.
@@ -137,7 +149,7 @@ db::Store open_for_reading(const std::string& path, const pipeline::StageRegistr
 
 // Plans and runs one experiment whose row exists; prints the outcome.
 int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c) {
-    const pipeline::Plan plan = pipeline::make_plan(m);
+    const pipeline::Plan plan = pipeline::make_plan(m, plan_options(c));
     if (g_stop) return stopped_before_start();
     if (!c.quiet)
         std::cerr << "chromasweep: experiment " << m.experiment << ": " << plan.jobs.size() << " jobs, --jobs " << c.jobs << ", database "
@@ -181,7 +193,7 @@ std::string resolve_db(const Common& c, const Manifest* m) {
 int cmd_submit(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg) {
     install_signal_handlers();  // first: a stop request before the run must also be clean
     const Manifest m = pipeline::load_manifest(path, reg);
-    pipeline::make_plan(m);  // every error before anything is written
+    pipeline::make_plan(m, plan_options(c));  // every error before anything is written
     if (g_stop) return stopped_before_start();
     const std::string dbp = resolve_db(c, &m);
     if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
@@ -200,8 +212,9 @@ int cmd_submit(const std::string& path, bool queue, const Common& c, const pipel
 // ---- plan -----------------------------------------------------------------
 
 int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline::StageRegistry& reg) {
+    install_signal_handlers();
     const Manifest m = pipeline::load_manifest(path, reg);
-    const pipeline::Plan plan = pipeline::make_plan(m);
+    const pipeline::Plan plan = pipeline::make_plan(m, plan_options(c));
     if (dot) {
         std::cout << pipeline::plan_dot(plan);
         return 0;
@@ -385,6 +398,9 @@ struct RenderArgs {
 int cmd_render(const RenderArgs& a, const StageOptions& stage) {
     if (a.scene.empty() == a.study.empty()) throw std::runtime_error("render takes either --scene FILE or --study SHAPE");
     if (a.out.empty() && a.save_scene.empty()) throw std::runtime_error("render needs --out IMAGE (or --save-scene FILE alone)");
+    if (!a.out.empty()) check_image_path(a.out, "--out");  // before the work
+    if (!a.labels.empty()) check_image_path(a.labels, "--labels");
+    if (!a.depth.empty()) check_image_path(a.depth, "--depth");
     render::Scene scene;
     if (a.study.empty()) scene = load_scene(a.scene);
     else {
@@ -408,10 +424,9 @@ int cmd_render(const RenderArgs& a, const StageOptions& stage) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     cv::Mat bgr;
     cv::cvtColor(r.image.rgb, bgr, cv::COLOR_RGB2BGR);
-    if (!cv::imwrite(out, bgr)) throw std::runtime_error("cannot write '" + out + "'");
-    if (!labels.empty() && !cv::imwrite(labels, r.image.labels)) throw std::runtime_error("cannot write '" + labels + "'");
-    if (!depth.empty() && !cv::imwrite(depth, r.depth))
-        throw std::runtime_error("cannot write '" + depth + "' (this OpenCV may lack the format; try .tiff)");
+    write_image(out, bgr, "--out");
+    if (!labels.empty()) write_image(labels, r.image.labels, "--labels");
+    if (!depth.empty()) write_image(depth, r.depth, "--depth");
     std::cout << "rendered " << scene.camera.width << "x" << scene.camera.height << ", " << r.rays << " rays in " << std::fixed
               << std::setprecision(3) << secs << " s -> " << out << '\n';
     return 0;
@@ -434,6 +449,7 @@ cv::Mat read_rgb(const std::string& path, const char* what) {
 
 int cmd_backproject(const BackprojectArgs& a, const StageOptions& stage) {
     const int bins = static_cast<int>(stage.value("bins").get<std::int64_t>());
+    check_image_path(a.out, "--out");
     const auto spec = parse_space_spec(a.space);
     if (!spec) throw std::runtime_error("--space: unknown colour space '" + a.space + "' (known: " + known_space_names() + ")");
     const bool normalised = a.normalised || spec->normalised;
@@ -455,15 +471,19 @@ int cmd_backproject(const BackprojectArgs& a, const StageOptions& stage) {
     if (pixels == 0) throw std::runtime_error("the template has no pixels (all black, or an empty mask)");
     const cv::Mat map = backproject_map(image, tpl, mask, spec->space, normalised, a.zero_black ? BlackConvention::Zero : BlackConvention::Grey,
                                         bins);
-    if (!cv::imwrite(a.out, map)) throw std::runtime_error("cannot write '" + a.out + "'");
+    write_image(a.out, map, "--out");
     std::cout << "backprojected a " << pixels << "-pixel template in " << display_name(spec->space, normalised) << " at " << bins
               << " bins over " << image.cols << "x" << image.rows << ": " << cv::countNonZero(map) << " pixels non-zero -> " << a.out << '\n';
     return 0;
 }
 
-void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db) {
+void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db, bool plans = false) {
     auto* db = cmd->add_option("--db", c.db, needs_db ? "Database file" : "Database file (overrides the manifest's)");
     if (needs_db) db->required();
+    if (plans)
+        cmd->add_option("--max-jobs", c.max_jobs, "Refuse a manifest that expands to more jobs (it says which node makes them)")
+            ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40))
+            ->capture_default_str();
     cmd->add_option("--jobs,-j", c.jobs, "Worker threads")->check(CLI::Range(1, 256))->capture_default_str();
     cmd->add_flag("--wait", c.wait, "Wait for another process using the database instead of refusing");
     if (runs) {
@@ -502,19 +522,19 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     auto* submit = app.add_subcommand("submit", "Record an experiment manifest and run it (only what is not cached)");
     submit->add_option("MANIFEST", manifest, "Experiment manifest (JSON)")->required();
     submit->add_flag("--queue", queue, "Only record it; `worker` runs it");
-    add_common(submit, common, true, false);
+    add_common(submit, common, true, false, true);
 
     auto* plan = app.add_subcommand("plan", "Show the jobs a manifest expands to and what is cached, running nothing");
     plan->add_option("MANIFEST", manifest, "Experiment manifest (JSON)")->required();
     plan->add_flag("--dot", dot, "Print the DAG in Graphviz DOT");
-    add_common(plan, common, false, false);
+    add_common(plan, common, false, false, true);
 
     auto* resume = app.add_subcommand("resume", "Finish interrupted experiments in a database");
     resume->add_option("--experiment", experiment, "Only this experiment (runs it whatever its status)");
-    add_common(resume, common, true, true);
+    add_common(resume, common, true, true, true);
 
     auto* worker = app.add_subcommand("worker", "Run queued experiments, oldest first, until none is left");
-    add_common(worker, common, true, true);
+    add_common(worker, common, true, true, true);
 
     auto* status = app.add_subcommand("status", "Experiments and their per-stage job counts and time");
     add_common(status, common, false, true);
@@ -710,6 +730,9 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     } catch (const ManifestError& e) {
         print_manifest_error(e);
         return kBadInput;
+    } catch (const pipeline::Interrupted& e) {
+        std::cerr << "chromasweep: " << e.what() << "; nothing was run or written\n";
+        return kInterrupted;
     } catch (const std::exception& e) {
         std::cerr << "chromasweep: " << e.what() << '\n';
         return kBadInput;

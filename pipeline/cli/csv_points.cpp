@@ -43,6 +43,8 @@ bool read_labelled_csv(std::istream& in, const std::string& command, LabelledRow
             const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
             if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
                 return fail("feature " + std::to_string(c + 1) + " '" + std::string(s) + "' is not a finite number");
+            if (std::abs(v) > kLargestFeature)
+                return fail("feature " + std::to_string(c + 1) + " '" + std::string(s) + "' is too large: at most 1e150 in magnitude, so that squared distances do not overflow");
             rows.x.push_back(v);
         }
         const std::string label(fields.back());

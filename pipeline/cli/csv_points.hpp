@@ -20,6 +20,9 @@ struct LabelledRows {
     std::size_t size() const { return label.size(); }
 };
 
+// A feature's magnitude at most: squared distances of larger ones overflow.
+inline constexpr double kLargestFeature = 1e150;
+
 // False after writing "chromasweep COMMAND: line N: why (expected ...)" to err.
 bool read_labelled_csv(std::istream& in, const std::string& command, LabelledRows& rows, std::ostream& err);
 

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "pipeline/cli/image_files.hpp"
 #include "pipeline/cli/scene_json.hpp"
 #include "stages/render/renderer.hpp"
 #include "stages/search/office.hpp"
@@ -90,6 +91,7 @@ cv::Mat draw_trial(const search::Office& o, const search::SearchResult& r, std::
 }  // namespace
 
 int run_search_trial(const SearchArgs& a, std::ostream& out) {
+    if (!a.png.empty()) check_image_path(a.png, "--png");  // before the trial
     const search::Office o = search::make_office(a.trial.office);
     const search::SearchParams& p = a.trial.search;
     const search::SearchResult r = search::run_search(o, a.trial.start, p);
@@ -108,7 +110,7 @@ int run_search_trial(const SearchArgs& a, std::ostream& out) {
     out << "  in view in " << in_view << " of " << r.looks << " looks; colour cue " << std::setprecision(0) << cue << " ZED pixels ("
         << std::setprecision(1) << (cue > 0 ? 100 * on_target / cue : 0.0) << " % on the target), " << r.biased_voxels << " voxels raised\n";
     if (!a.png.empty()) {
-        if (!cv::imwrite(a.png, draw_trial(o, r, static_cast<std::size_t>(p.target)))) throw std::runtime_error("--png " + a.png + ": cannot write");
+        write_image(a.png, draw_trial(o, r, static_cast<std::size_t>(p.target)), "--png");
         out << "trial -> " << a.png << '\n';
     }
     return 0;
@@ -130,7 +132,7 @@ int run_office(const OfficeArgs& a, std::ostream& out) {
     for (std::size_t s = 0; s < search::kStarts; ++s)
         out << "  start " << s << " at (" << o.starts[s].x << ", " << o.starts[s].z << "), heading " << o.starts[s].yaw_deg << " deg\n";
     if (!a.map.empty()) {
-        if (!cv::imwrite(a.map, draw_map(o))) throw std::runtime_error("--map " + a.map + ": cannot write");
+        write_image(a.map, draw_map(o), "--map");
         out << "map -> " << a.map << '\n';
     }
     if (a.view >= 0) o.scene.camera = search::robot_camera(o.starts[static_cast<std::size_t>(a.view)], a.pan, a.tilt, a.width, a.height);
@@ -143,8 +145,8 @@ int run_office(const OfficeArgs& a, std::ostream& out) {
         const render::Rendered r = render::render_scene(o.scene, {});
         cv::Mat bgr;
         cv::cvtColor(r.image.rgb, bgr, cv::COLOR_RGB2BGR);
-        if (!cv::imwrite(a.out, bgr)) throw std::runtime_error("--out " + a.out + ": cannot write");
-        if (!a.labels.empty() && !cv::imwrite(a.labels, r.image.labels)) throw std::runtime_error("--labels " + a.labels + ": cannot write");
+        write_image(a.out, bgr, "--out");
+        if (!a.labels.empty()) write_image(a.labels, r.image.labels, "--labels");
         out << "view from start " << a.view << " -> " << a.out << '\n';
     }
     return 0;

@@ -30,7 +30,7 @@ check "an unknown space is named" "[ $st = 2 ] && [[ \"\$out\" == *\"--space: un
 out=$("$bin" search --help 2>&1)
 check "search --help describes the command, not the project's history" "[[ \"\$out\" != *issue* ]] && [[ \"\$out\" == *'give up after this many seconds'* ]]"
 out=$("$bin" office --seed -1 2>&1); st=$?
-check "office --seed takes the search stage's range" "[ $st = 2 ] && [[ \"\$out\" == *'--seed: -1 is outside [0, 9e+15]'* ]]"
+check "office --seed takes the search stage's range" "[ $st = 2 ] && [[ \"\$out\" == *'--seed: -1 is outside [0, 9000000000000000]'* ]]"
 out=$("$bin" office --configuration 2 2>&1); st=$?
 check "office runs with a configuration" "[ $st = 0 ] && [[ \"\$out\" == *'office seed 1, configuration 2'* ]]"
 out=$("$bin" backproject --image x --template y --space RGB --bins 300 --out "$d/m.png" 2>&1); st=$?

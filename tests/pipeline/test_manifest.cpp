@@ -74,7 +74,7 @@ TEST_P(MalformedManifest, IsRejectedNamingThePointer) {
 }
 
 const BadCase kBad[] = {
-    {"not JSON", R"({"experiment": )", "", "not valid JSON at line 1"},
+    {"not JSON", R"({"experiment": )", "/experiment", "not valid JSON at line 1"},
     {"not an object", R"([1, 2])", "", "a manifest is a JSON object"},
     {"unknown top key", R"({"experiment": "e", "nodez": {}, "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}}}})",
      "/nodez", "unknown key 'nodez'"},

@@ -98,5 +98,34 @@ TEST(ChartReference, EighteenPatchesAtTheirValuesAndGroups) {
     EXPECT_THROW(colorchecker_image(0), std::invalid_argument);
 }
 
+TEST(ImageHeaders, GiveTheSizeOfPngJpegAndBmpWithoutDecoding) {
+    const testing::TempDir dir("headers");
+    const cv::Mat img(37, 53, CV_8UC3, cv::Scalar(1, 2, 3));
+    for (const char* ext : {".png", ".jpg", ".bmp"}) {
+        const std::string path = (dir.path() / (std::string("i") + ext)).string();
+        ASSERT_TRUE(cv::imwrite(path, img)) << ext;
+        const auto size = image_header_size(path);
+        ASSERT_TRUE(size) << ext;
+        EXPECT_EQ(size->width, 53) << ext;
+        EXPECT_EQ(size->height, 37) << ext;
+    }
+    std::ofstream(dir.path() / "t.txt") << "no image";
+    EXPECT_FALSE(image_header_size((dir.path() / "t.txt").string()));
+    EXPECT_FALSE(image_header_size((dir.path() / "none.png").string()));
+}
+
+// A 20000 x 20000 photo (only its header: its pixels would take 1.2 GB and
+// seconds to decode) and a mask of another size: refused from the headers,
+// before a pixel is decoded (decoding the truncated photo would fail otherwise).
+TEST(Photo, ASizeMismatchIsFoundFromTheHeadersBeforeDecoding) {
+    const testing::TempDir dir("photo_headers");
+    const auto image = write_photo(dir.path(), cv::Mat(6, 8, CV_8UC1, cv::Scalar(1)));
+    const unsigned char header[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
+                                    0, 0, 0x4e, 0x20, 0, 0, 0x4e, 0x20, 8, 2, 0, 0, 0};
+    std::ofstream(image, std::ios::binary).write(reinterpret_cast<const char*>(header), sizeof header);
+    EXPECT_EQ(image_header_size(image.string())->width, 20000);
+    EXPECT_NE(error_of(image).find("the mask is 8x6, the image 20000x20000"), std::string::npos) << error_of(image);
+}
+
 }  // namespace
 }  // namespace chromasweep
