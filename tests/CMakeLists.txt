@@ -106,3 +106,6 @@ add_test(NAME cli.adding_a_stage_doc
 # The views are the same however the database was written: one worker, two, or killed and resumed.
 add_test(NAME cli.deterministic_views
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/deterministic_views.sh" "$<TARGET_FILE:chromasweep>")
+# Hostile and careless input to the command line: handled, named, bounded.
+add_test(NAME cli.hostile_input
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_input.sh" "$<TARGET_FILE:chromasweep>" "$<TARGET_FILE:chromasweep_toy>")
