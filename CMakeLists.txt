@@ -11,6 +11,7 @@ endif()
 
 option(CHROMASWEEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CHROMASWEEP_BENCH "Build the benchmarks in bench/" ON)
+option(CHROMASWEEP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; make fuzz)" OFF)
 
 # Warnings for the project's own targets only.
 add_library(chromasweep_warnings INTERFACE)
@@ -19,6 +20,15 @@ target_compile_options(chromasweep_warnings INTERFACE -Wall -Wextra -Wshadow -Wp
 # at -O2 and above (GCC bug 105329, fixed in 13): noise, not our code.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(chromasweep_warnings INTERFACE -Wno-restrict)
+endif()
+
+if(CHROMASWEEP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CHROMASWEEP_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14, as make fuzz does")
+  endif()
+  # Coverage for libFuzzer everywhere, ASan and UBSan to turn bugs into crashes.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(CHROMASWEEP_SANITIZE)

@@ -7,6 +7,7 @@
 #   make bench       benchmarks, with the tables of docs/benchmarks.md
 #   make bench-sweep the study's 4752 renders, their detectability and discriminability through the pipeline (~25 min)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
+#   make fuzz        the libFuzzer targets (manifests and plans; artifact decoders), FUZZ_SECONDS each (600), side by side
 #   make deps-optional  scikit-image, scikit-learn, POV-Ray and Chromium for the optional cross-checks
 #   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
 
@@ -34,7 +35,7 @@ define install_missing
 	fi
 endef
 
-.PHONY: deps deps-optional build run test bench bench-sweep asan regen-ranges clean
+.PHONY: deps deps-optional build run test bench bench-sweep asan fuzz regen-ranges clean
 
 deps:
 	$(call install_missing,$(DEPS))
@@ -75,8 +76,15 @@ asan: deps
 	cmake --build build-asan -j$(JOBS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest -j$(JOBS) --output-on-failure
 
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	$(call install_missing,clang-14 libclang-rt-14-dev)
+	cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCHROMASWEEP_FUZZ=ON -DCHROMASWEEP_BENCH=OFF
+	cmake --build build-fuzz -j$(JOBS) --target fuzz_manifest fuzz_artifacts
+	bash scripts/fuzz.sh build-fuzz $(FUZZ_SECONDS)
+
 regen-ranges: build
 	cmake --build $(BUILD) --target regen-ranges
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) build-asan build-fuzz

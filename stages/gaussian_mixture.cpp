@@ -1,5 +1,7 @@
 #include "stages/gaussian_mixture.hpp"
 
+#include "stages/detail/clones.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -87,9 +89,8 @@ inline double log_at_least_one(double x) {
 }
 
 // The loops over points, each compiled for AVX-512, AVX2 and the baseline
-// and picked at load time for the CPU at hand. Points are stored by
-// dimension: xs[c * m + i].
-#define CHROMASWEEP_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+// and picked at load time for the CPU at hand (CHROMASWEEP_CLONES). Points
+// are stored by dimension: xs[c * m + i].
 
 // Where centre k is nearer than best, it becomes the point's label.
 template <int D>

@@ -1,5 +1,7 @@
 #include "stages/silhouette.hpp"
 
+#include "stages/detail/clones.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -65,8 +67,7 @@ double pairs(int dims, const T* const* soa, const double* w, std::size_t i, std:
 // AVX-512 or AVX2 build at load time where the CPU has it). In single
 // precision the distances take 16 lanes instead of 8 (2.4x, measured).
 template <class T>
-__attribute__((target_clones("avx512f", "avx2", "default")))
-void rows4_3d(const T* const* soa, const double* w, const std::size_t i, std::size_t j0, std::size_t j1, double* col, double* rows) {
+CHROMASWEEP_CLONES void rows4_3d(const T* const* soa, const double* w, const std::size_t i, std::size_t j0, std::size_t j1, double* col, double* rows) {
     const T* x0 = soa[0];
     const T* x1 = soa[1];
     const T* x2 = soa[2];

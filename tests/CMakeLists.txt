@@ -109,3 +109,17 @@ add_test(NAME cli.deterministic_views
 # Hostile and careless input to the command line: handled, named, bounded.
 add_test(NAME cli.hostile_input
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_input.sh" "$<TARGET_FILE:chromasweep>" "$<TARGET_FILE:chromasweep_toy>")
+
+# Fuzz targets (tests/fuzz; `make fuzz` builds them with clang's libFuzzer
+# and runs each for a bounded time). Here, with the normal compiler, their
+# replay over the regression inputs: every crash a fuzzer found stays fixed.
+foreach(target manifest artifacts)
+  add_executable(fuzz_${target}_replay fuzz/fuzz_${target}.cpp fuzz/replay.cpp)
+  target_link_libraries(fuzz_${target}_replay PRIVATE chromasweep_registry chromasweep_warnings)
+  add_test(NAME fuzz.${target}_regressions COMMAND fuzz_${target}_replay "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${target}")
+  if(CHROMASWEEP_FUZZ)
+    add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE chromasweep_registry)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  endif()
+endforeach()
