@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -44,11 +45,31 @@ std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img) {
     return out;
 }
 
+namespace {
+
+// Each plane must be the PNG encode_labelled_image wrote, of a sane size: no
+// other decoder OpenCV has (some assert on bad input) ever sees the bytes.
+void expect_png(std::span<const std::uint8_t> plane, const char* which) {
+    static const std::uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (plane.size() < 24 || std::memcmp(plane.data(), signature, 8) != 0 || std::memcmp(plane.data() + 12, "IHDR", 4) != 0)
+        throw std::runtime_error(std::string("labelled image: the ") + which + " are not a PNG");
+    auto be32 = [&](std::size_t at) {
+        return (std::uint64_t{plane[at]} << 24) | (std::uint64_t{plane[at + 1]} << 16) | (std::uint64_t{plane[at + 2]} << 8) | plane[at + 3];
+    };
+    if (be32(16) == 0 || be32(20) == 0 || be32(16) * be32(20) > (std::uint64_t{1} << 30))
+        throw std::runtime_error(std::string("labelled image: the ") + which + " claim " + std::to_string(be32(16)) + " x " + std::to_string(be32(20)) + " pixels");
+}
+
+}  // namespace
+
 LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() < 16) throw std::runtime_error("labelled image: truncated data");
     const std::uint64_t na = get_u64(bytes, 0);
-    if (8 + na > bytes.size()) throw std::runtime_error("labelled image: truncated pixels");
+    if (na > bytes.size() - 16) throw std::runtime_error("labelled image: truncated pixels");
     const std::uint64_t nb = get_u64(bytes, 8 + na);
-    if (16 + na + nb != bytes.size()) throw std::runtime_error("labelled image: truncated labels");
+    if (nb != bytes.size() - 16 - na) throw std::runtime_error("labelled image: truncated labels");
+    expect_png(bytes.subspan(8, na), "pixels");
+    expect_png(bytes.subspan(16 + na, nb), "labels");
     const cv::Mat a(1, static_cast<int>(na), CV_8UC1, const_cast<std::uint8_t*>(bytes.data() + 8));
     const cv::Mat b(1, static_cast<int>(nb), CV_8UC1, const_cast<std::uint8_t*>(bytes.data() + 16 + na));
     LabelledImage img;
@@ -58,6 +79,36 @@ LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes) {
         throw std::runtime_error("labelled image: undecodable or mismatched planes");
     cv::cvtColor(bgr, img.rgb, cv::COLOR_BGR2RGB);
     return img;
+}
+
+std::string image_format_of(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char h[12] = {};
+    in.read(reinterpret_cast<char*>(h), sizeof h);
+    const std::streamsize n = in.gcount();
+    if (n >= 8 && std::memcmp(h, "\x89PNG\r\n\x1a\n", 8) == 0) return "png";
+    if (n >= 3 && h[0] == 0xFF && h[1] == 0xD8 && h[2] == 0xFF) return "jpeg";
+    if (n >= 4 && (std::memcmp(h, "II*\0", 4) == 0 || std::memcmp(h, "MM\0*", 4) == 0)) return "tiff";
+    if (n >= 2 && h[0] == 'B' && h[1] == 'M') return "bmp";
+    if (n >= 12 && std::memcmp(h, "RIFF", 4) == 0 && std::memcmp(h + 8, "WEBP", 4) == 0) return "webp";
+    if (n >= 2 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6') return "pnm";
+    return "";
+}
+
+cv::Mat read_image(const std::string& path, int flags) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw std::runtime_error(path + ": no such image file");
+    if (image_format_of(path).empty())
+        throw std::runtime_error(path + ": not a PNG, JPEG, TIFF, BMP, WebP or PNM image (the formats images are read in)");
+    cv::Mat m = cv::imread(path, flags);
+    if (m.empty()) throw std::runtime_error(path + ": not an image OpenCV can read");
+    return m;
+}
+
+cv::Mat read_rgb_image(const std::string& path) {
+    cv::Mat rgb;
+    cv::cvtColor(read_image(path, cv::IMREAD_COLOR), rgb, cv::COLOR_BGR2RGB);
+    return rgb;
 }
 
 std::optional<cv::Size> image_header_size(const std::string& path) {

@@ -32,6 +32,18 @@ struct NormalisedImage {
     std::shared_ptr<const DistinctColours> colours;
 };
 
+// "png", "jpeg", "tiff", "bmp", "webp" or "pnm" from a file's first bytes;
+// "" for anything else. Photos are read in these formats only: OpenCV picks
+// a decoder by content, and some of the others (DICOM's, for one) abort the
+// process on a malformed file instead of failing.
+std::string image_format_of(const std::string& path);
+
+// An image file in one of those formats, decoded as cv::imread's `flags`
+// say; read_rgb_image gives 8-bit R,G,B. Throw std::runtime_error naming
+// the file: missing, not a regular file, another format, undecodable.
+cv::Mat read_image(const std::string& path, int flags);
+cv::Mat read_rgb_image(const std::string& path);
+
 // The width and height a PNG, JPEG or BMP file's header gives, read without
 // decoding its pixels; nullopt for another format or an unreadable header.
 std::optional<cv::Size> image_header_size(const std::string& path);

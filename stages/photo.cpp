@@ -11,16 +11,6 @@
 namespace chromasweep {
 namespace {
 
-cv::Mat read_rgb(const std::filesystem::path& image) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(image, ec)) throw std::runtime_error(image.string() + ": no such image file");
-    const cv::Mat bgr = cv::imread(image.string(), cv::IMREAD_COLOR);
-    if (bgr.empty()) throw std::runtime_error(image.string() + ": not an image OpenCV can read");
-    cv::Mat rgb;
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-    return rgb;
-}
-
 }  // namespace
 
 std::filesystem::path label_path_for(const std::filesystem::path& image) {
@@ -38,9 +28,9 @@ LabelledImage read_photo(const std::filesystem::path& image, const std::filesyst
     if (image_size && mask_size && *image_size != *mask_size)
         throw std::runtime_error(labels.string() + ": the mask is " + std::to_string(mask_size->width) + "x" + std::to_string(mask_size->height) +
                                  ", the image " + std::to_string(image_size->width) + "x" + std::to_string(image_size->height));
-    out.rgb = read_rgb(image);
-    const cv::Mat mask = cv::imread(labels.string(), cv::IMREAD_UNCHANGED);
-    if (mask.empty()) throw std::runtime_error(labels.string() + ": not an image OpenCV can read");
+    out.rgb = read_rgb_image(image.string());
+    if (image_format_of(labels.string()) != "png") throw std::runtime_error(labels.string() + ": a label mask is a PNG, this file is not one");
+    const cv::Mat mask = read_image(labels.string(), cv::IMREAD_UNCHANGED);
     if (mask.type() != CV_8UC1)
         throw std::runtime_error(labels.string() + ": a label mask is 8-bit single channel, this one has " + std::to_string(mask.channels()) +
                                  " channel(s) of depth " + std::to_string(mask.depth()));
@@ -85,7 +75,7 @@ std::vector<ChartPatch> parse_chart_patches(const std::string& text) {
 
 LabelledImage read_chart_patches(const std::filesystem::path& image, const std::vector<ChartPatch>& patches) {
     LabelledImage out;
-    out.rgb = read_rgb(image);
+    out.rgb = read_rgb_image(image.string());
     out.labels = cv::Mat::zeros(out.rgb.size(), CV_8UC1);
     for (std::size_t i = 0; i < patches.size(); ++i) {
         const ChartPatch& p = patches[i];

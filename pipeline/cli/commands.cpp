@@ -440,11 +440,11 @@ struct BackprojectArgs {
 };
 
 cv::Mat read_rgb(const std::string& path, const char* what) {
-    const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-    if (bgr.empty()) throw std::runtime_error(std::string(what) + " '" + path + "': cannot read it as an image");
-    cv::Mat rgb;
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-    return rgb;
+    try {
+        return read_rgb_image(path);
+    } catch (const std::runtime_error& e) {
+        throw std::runtime_error(std::string(what) + " " + e.what());
+    }
 }
 
 int cmd_backproject(const BackprojectArgs& a, const StageOptions& stage) {
@@ -460,8 +460,11 @@ int cmd_backproject(const BackprojectArgs& a, const StageOptions& stage) {
         cv::reduce(tpl.reshape(1, static_cast<int>(tpl.total())), any, 1, cv::REDUCE_MAX);
         mask = any.reshape(1, tpl.rows) > 0;  // the template's non-black pixels
     } else {
-        mask = cv::imread(a.tpl_mask, cv::IMREAD_GRAYSCALE);
-        if (mask.empty()) throw std::runtime_error("--template-mask '" + a.tpl_mask + "': cannot read it as an image");
+        try {
+            mask = read_image(a.tpl_mask, cv::IMREAD_GRAYSCALE);
+        } catch (const std::runtime_error& e) {
+            throw std::runtime_error(std::string("--template-mask ") + e.what());
+        }
         if (mask.size() != tpl.size())
             throw std::runtime_error("--template-mask '" + a.tpl_mask + "' is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
                                      ", the template " + std::to_string(tpl.cols) + "x" + std::to_string(tpl.rows));

@@ -49,7 +49,7 @@ PY
 before=$("$bin" query --db "$d/r.sqlite" "SELECT count(*), sum(tp) FROM backproject_counts")
 cp "$d/set/images/mondrian_8_bit_blocks1.png" "$d/set/images/z_garbage.png"; echo "not a png" > "$d/set/images/z_garbage.png"; png "$d/set/labels/z_garbage.png" 637 468 0
 out=$("$bin" submit "$d/m.json" --db "$d/r.sqlite" --quiet 2>&1); st=$?
-check "an unreadable image fails its jobs (exit 1), naming the file" "[ $st = 1 ] && [[ \"$out\" == *'z_garbage.png: not an image OpenCV can read'* ]]"
+check "an unreadable image fails its jobs (exit 1), naming the file" "[ $st = 1 ] && [[ \"$out\" == *'z_garbage.png: not a PNG, JPEG, TIFF, BMP, WebP or PNM image'* ]]"
 rm "$d/set/images/z_garbage.png" "$d/set/labels/z_garbage.png"
 cp "$d/set/images/mondrian_8_bit_blocks1.png" "$d/set/images/z_size.png"; png "$d/set/labels/z_size.png" 100 50 0
 out=$("$bin" submit "$d/m.json" --db "$d/r.sqlite" --quiet 2>&1); st=$?

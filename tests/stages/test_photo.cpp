@@ -55,7 +55,7 @@ TEST(Photo, BadFilesAreErrorsNamingTheFile) {
     EXPECT_NE(error_of(write_photo(dir.path() / "channels", rgb_mask)).find("8-bit single channel"), std::string::npos);
     const auto image = write_photo(dir.path() / "garbage", cv::Mat::zeros(6, 8, CV_8UC1));
     std::ofstream(image, std::ios::trunc) << "not a png";
-    EXPECT_NE(error_of(image).find("images/p.png: not an image OpenCV can read"), std::string::npos) << error_of(image);
+    EXPECT_NE(error_of(image).find("images/p.png: not a PNG, JPEG, TIFF, BMP, WebP or PNM image"), std::string::npos) << error_of(image);
     EXPECT_NE(error_of(dir.path() / "images" / "none.png").find("no such image file"), std::string::npos);
 }
 
