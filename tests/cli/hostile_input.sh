@@ -47,19 +47,21 @@ out=$(timeout 10 "$bin" plan "$d/fifo.json" --db "$d/none.sqlite" 2>&1); st=$?
 check "a FIFO as a photo is refused by name, not read forever" "[ $st = 2 ] && [[ \"\$out\" == *'/nodes/p/params/image: source file'*'p.png is not a regular file'* ]]"
 
 # A stop request while planning, and while hashing a large source file: exit 130, nothing written.
-"$toy" submit "$d/slowplan.json" --db "$d/stopped.sqlite" --quiet > "$d/stop.txt" 2>&1 &
-pid=$!
-sleep 1
-kill -INT $pid
-wait $pid; st=$?
+# stopped SIGNAL OUT COMMAND...: runs the command, signals it after a second, and leaves its exit status in $st.
+stopped() {
+    local sig=$1 out=$2
+    shift 2
+    "$@" > "$out" 2>&1 &
+    local pid=$!
+    sleep 1
+    kill -"$sig" $pid
+    wait $pid; st=$?
+}
+stopped INT "$d/stop.txt" "$toy" submit "$d/slowplan.json" --db "$d/stopped.sqlite" --quiet
 check "SIGINT while planning 3,000,000 jobs stops it: exit 130, no database" "[ $st = 130 ] && grep -q 'stopped while planning; nothing was run or written' $d/stop.txt && [ ! -e $d/stopped.sqlite ]"
 rm "$d/set/images/p.png"
 truncate -s 16G "$d/set/images/p.png"
-"$bin" submit "$d/fifo.json" --db "$d/hashing.sqlite" --quiet > "$d/hash.txt" 2>&1 &
-pid=$!
-sleep 1
-kill -TERM $pid
-wait $pid; st=$?
+stopped TERM "$d/hash.txt" "$bin" submit "$d/fifo.json" --db "$d/hashing.sqlite" --quiet
 check "SIGTERM while hashing a 16 GB source stops it: exit 130, no database" "[ $st = 130 ] && grep -q 'stopped while reading' $d/hash.txt && [ ! -e $d/hashing.sqlite ]"
 
 out=$(printf '0,a\n1e308,a\n5,b\n7,b\n' | "$bin" silhouette 2>&1); st=$?
