@@ -183,7 +183,37 @@ JobStatus job_status_from(std::string_view word) {
 
 const std::vector<Migration>& schema_migrations() {
     // Forward migrations, one per version step, appended as the schema grows.
-    static const std::vector<Migration> m;
+    static const std::vector<Migration> m{
+        // 1 -> 2: every ranking with its intervals, paired differences and
+        // tied-with-the-best flags (pipeline/report/confidence.hpp), written
+        // after each run; a view for each analysis.
+        {1, R"sql(
+CREATE TABLE rankings(
+  experiment_id INTEGER NOT NULL REFERENCES experiments(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  node TEXT NOT NULL, analysis TEXT NOT NULL, measure TEXT NOT NULL, theta REAL NOT NULL, bins INTEGER NOT NULL,
+  scope TEXT NOT NULL, subset TEXT NOT NULL, space TEXT NOT NULL, normalised INTEGER NOT NULL, label TEXT NOT NULL,
+  value REAL, lo REAL, hi REAL, rank INTEGER NOT NULL, best TEXT NOT NULL, diff REAL, diff_lo REAL, diff_hi REAL,
+  p_bootstrap REAL, p_bootstrap_holm REAL, wilcoxon REAL, p_wilcoxon REAL, p_wilcoxon_holm REAL,
+  tied INTEGER NOT NULL, units INTEGER NOT NULL, unit TEXT NOT NULL, lower_is_better INTEGER NOT NULL,
+  resamples INTEGER NOT NULL, seed INTEGER NOT NULL, level REAL NOT NULL,
+  PRIMARY KEY (experiment_id, seq)) WITHOUT ROWID;
+CREATE VIEW detectability_confidence AS
+  SELECT e.name AS experiment, r.node, r.theta, r.measure, r.scope, r.subset AS colour, r.space, r.normalised, r.label, r.value, r.lo, r.hi,
+         r.rank, r.best, r.diff, r.diff_lo, r.diff_hi, r.p_bootstrap, r.p_bootstrap_holm, r.wilcoxon, r.p_wilcoxon, r.p_wilcoxon_holm, r.tied,
+         r.units, r.unit, r.resamples, r.seed, r.level
+  FROM rankings r JOIN experiments e ON e.id = r.experiment_id WHERE r.analysis = 'detectability';
+CREATE VIEW discriminability_confidence AS
+  SELECT e.name AS experiment, r.node, r.bins, r.measure, r.scope, r.space, r.normalised, r.label, r.value, r.lo, r.hi,
+         r.rank, r.best, r.diff, r.diff_lo, r.diff_hi, r.p_bootstrap, r.p_bootstrap_holm, r.wilcoxon, r.p_wilcoxon, r.p_wilcoxon_holm, r.tied,
+         r.units, r.unit, r.resamples, r.seed, r.level
+  FROM rankings r JOIN experiments e ON e.id = r.experiment_id WHERE r.analysis = 'discriminability';
+CREATE VIEW search_confidence AS
+  SELECT e.name AS experiment, r.node, r.subset AS target, r.space, r.normalised, r.label, r.value AS mean_time, r.lo, r.hi,
+         r.rank, r.best, r.diff, r.diff_lo, r.diff_hi, r.p_bootstrap, r.p_bootstrap_holm, r.wilcoxon, r.p_wilcoxon, r.p_wilcoxon_holm, r.tied,
+         r.units, r.unit, r.resamples, r.seed, r.level
+  FROM rankings r JOIN experiments e ON e.id = r.experiment_id WHERE r.analysis = 'search';
+)sql"}};
     return m;
 }
 

@@ -17,6 +17,7 @@ target_link_libraries(chromasweep_pipeline
 add_library(chromasweep_report STATIC
   report/common.cpp
   report/measures.cpp
+  report/confidence.cpp
   report/page.cpp
   report/svg.cpp
   report/sample_maps.cpp
@@ -27,7 +28,7 @@ add_library(chromasweep_report STATIC
   report/text_report.cpp
   report/html_report.cpp)
 target_link_libraries(chromasweep_report
-  PUBLIC chromasweep_db chromasweep_stages nlohmann_json::nlohmann_json
+  PUBLIC chromasweep_db chromasweep_stages nlohmann_json::nlohmann_json TBB::tbb
   PRIVATE chromasweep_warnings)
 target_compile_definitions(chromasweep_report PRIVATE CHROMASWEEP_VERSION="${PROJECT_VERSION}")
 

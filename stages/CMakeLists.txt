@@ -28,6 +28,8 @@ add_library(chromasweep_stages STATIC
   cluster.cpp
   photo.cpp
   clipping.cpp
+  stats/bootstrap.cpp
+  stats/rank_tests.cpp
   search/office.cpp
   search/search.cpp
   render/renderer.cpp

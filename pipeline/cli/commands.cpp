@@ -31,6 +31,7 @@
 #include "pipeline/executor.hpp"
 #include "pipeline/manifest.hpp"
 #include "pipeline/plan.hpp"
+#include "pipeline/report/confidence.hpp"
 #include "pipeline/report/html_report.hpp"
 #include "pipeline/report/text_report.hpp"
 #include "stages/backproject.hpp"
@@ -71,6 +72,7 @@ struct Common {
     bool fail_fast = false;
     bool wait = false;
     std::string progress = "auto";
+    report::ConfidenceOptions confidence;
 };
 
 pipeline::PlanOptions plan_options(const Common& c) {
@@ -147,6 +149,21 @@ db::Store open_for_reading(const std::string& path, const pipeline::StageRegistr
     return store;
 }
 
+// The experiment's rankings with their intervals, recomputed from its
+// results and stored (table rankings); what was done said on stderr.
+void update_rankings(db::Store& store, const std::string& experiment, const Common& c) {
+    const auto t0 = std::chrono::steady_clock::now();
+    report::ConfidenceOptions o = c.confidence;
+    o.threads = c.jobs;
+    const auto rows = report::compute_confidence(store.db(), experiment, o);
+    report::store_confidence(store.db(), experiment, rows, o);
+    if (c.quiet || rows.empty()) return;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cerr << "chromasweep: " << experiment << ": " << rows.size() << " ranked configurations with " << 100 * o.level << " % intervals ("
+              << o.resamples << " resamples, seed " << o.seed << ") in " << std::fixed << std::setprecision(1) << seconds << " s\n";
+    std::cerr.unsetf(std::ios::floatfield);
+}
+
 // Plans and runs one experiment whose row exists; prints the outcome.
 int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c) {
     const pipeline::Plan plan = pipeline::make_plan(m, plan_options(c));
@@ -158,8 +175,11 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
     std::cout << m.experiment << ": " << s.line() << " in " << std::fixed << std::setprecision(1) << s.seconds << " s\n";
     std::cout.unsetf(std::ios::floatfield);
     for (const auto& f : s.failures) std::cerr << "chromasweep: failed: " << f << '\n';
-    if (s.status == db::RunStatus::Interrupted)
+    if (s.status == db::RunStatus::Interrupted) {
         std::cerr << "chromasweep: interrupted; finished work is kept. Continue with: chromasweep resume --db " << store.path() << '\n';
+        return exit_status(s);
+    }
+    update_rankings(store, m.experiment, c);
     return exit_status(s);
 }
 
@@ -382,7 +402,39 @@ int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
         for (const auto& u : t.unreadable) std::cout << "  job " << u << "; it runs again at the next submit or resume\n";
         if (t.dropped) std::cout << "  " << t.dropped << " rows of jobs that are not done were left out\n";
     }
-    if (rebuilt.empty()) std::cout << c.db << ": every result table is as this chromasweep declares it; nothing to do\n";
+    if (rebuilt.empty()) std::cout << c.db << ": every result table is as this chromasweep declares it\n";
+    // Rankings for the experiments that have none (a database made before them).
+    for (const db::ExperimentRow& e : store.experiments())
+        if (report::read_confidence(store.db(), e.name).empty()) {
+            update_rankings(store, e.name, c);
+            std::cout << "ranked " << e.name << "'s results with intervals\n";
+        }
+    return 0;
+}
+
+// ---- rankings ---------------------------------------------------------------
+
+// Recomputes the rankings with their intervals (every experiment, or one).
+int cmd_rankings(const std::string& experiment, const Common& c) {
+    if (!database_exists(c.db)) return kBadInput;
+    auto lock = lock_db(c.db, c.wait);
+    if (!lock) return kBusy;
+    db::Store store(c.db);
+    std::vector<db::ExperimentRow> todo;
+    for (const db::ExperimentRow& e : store.experiments())
+        if (experiment.empty() || e.name == experiment) todo.push_back(e);
+    if (todo.empty()) {
+        std::cerr << "chromasweep: " << (experiment.empty() ? "no experiments in " + c.db : "no experiment '" + experiment + "' in " + c.db) << '\n';
+        return kBadInput;
+    }
+    for (const db::ExperimentRow& e : todo) {
+        update_rankings(store, e.name, c);
+        db::Statement st(store.db(), "SELECT count(*), coalesce(sum(tied), 0) FROM rankings WHERE experiment_id = ?");
+        st.bind(1, e.id);
+        st.step();
+        std::cout << e.name << ": " << st.column_int(0) << " ranked configurations, " << st.column_int(1) << " of them tied with their ranking's best ("
+                  << c.confidence.resamples << " resamples, seed " << c.confidence.seed << ")\n";
+    }
     return 0;
 }
 
@@ -480,6 +532,14 @@ int cmd_backproject(const BackprojectArgs& a, const StageOptions& stage) {
     return 0;
 }
 
+// The rankings' bootstrap (docs/confidence.md).
+void add_confidence(CLI::App* cmd, Common& c) {
+    cmd->add_option("--resamples", c.confidence.resamples, "Bootstrap resamples for the rankings' intervals")
+        ->check(CLI::Range(1, 1000000))
+        ->capture_default_str();
+    cmd->add_option("--confidence-seed", c.confidence.seed, "Seed of the rankings' bootstrap")->capture_default_str();
+}
+
 void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db, bool plans = false) {
     auto* db = cmd->add_option("--db", c.db, needs_db ? "Database file" : "Database file (overrides the manifest's)");
     if (needs_db) db->required();
@@ -490,6 +550,7 @@ void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db, bool plans =
     cmd->add_option("--jobs,-j", c.jobs, "Worker threads")->check(CLI::Range(1, 256))->capture_default_str();
     cmd->add_flag("--wait", c.wait, "Wait for another process using the database instead of refusing");
     if (runs) {
+        add_confidence(cmd, c);
         cmd->add_flag("--quiet,-q", c.quiet, "No progress output (the summary line is still printed)");
         cmd->add_flag("--fail-fast", c.fail_fast, "Stop scheduling at the first failed job");
         cmd->add_option("--progress", c.progress, "auto | bar | lines | none")
@@ -644,6 +705,14 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
                                        "Bring a database's result tables in line with this chromasweep's stage declarations, rebuilding them from "
                                        "the stored artifacts (no job is recomputed; submit, resume and worker do it too)");
     add_common(migrate, common, false, true);
+    add_confidence(migrate, common);
+
+    auto* rankings = app.add_subcommand("rankings",
+                                        "Recompute every ranking's bootstrap intervals, paired differences and tied-with-the-best groups (table "
+                                        "rankings; submit, resume and worker do it after each run)");
+    rankings->add_option("--experiment", experiment, "Only this experiment");
+    add_common(rankings, common, false, true);
+    add_confidence(rankings, common);
 
     try {
         app.parse(argc, argv);
@@ -674,6 +743,7 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common, registry);
         if (migrate->parsed()) return cmd_migrate(common, registry);
+        if (rankings->parsed()) return cmd_rankings(experiment, common);
         if (rend->parsed()) return cmd_render(ra, render_options);
         if (backproj->parsed()) return cmd_backproject(bp, backproject_options);
         if (silhouette->parsed()) return run_silhouette(std::cin, std::cout, std::cerr);

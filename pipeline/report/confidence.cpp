@@ -1,0 +1,559 @@
+#include "pipeline/report/confidence.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <tuple>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "pipeline/report/common.hpp"
+#include "stages/stats/bootstrap.hpp"
+#include "stages/stats/rank_tests.hpp"
+
+namespace chromasweep::report {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool has_table(db::Database& d, const char* name) {
+    db::Statement st(d, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name=?");
+    st.bind(1, std::string_view(name));
+    return st.step() && st.column_int(0) > 0;
+}
+
+// Ids in first-seen order, renumbered by sorted key once everything is read,
+// so nothing depends on the order rows come from the database.
+template <class Key>
+struct Interner {
+    std::map<Key, int> ids;
+    std::vector<const Key*> keys;
+    int operator()(const Key& k) {
+        auto [it, fresh] = ids.try_emplace(k, static_cast<int>(keys.size()));
+        if (fresh) keys.push_back(&it->first);
+        return it->second;
+    }
+    int size() const { return static_cast<int>(keys.size()); }
+    // first-seen id -> sorted position
+    std::vector<int> sorted() const {
+        std::vector<int> out(keys.size());
+        int pos = 0;
+        for (const auto& [k, id] : ids) out[static_cast<std::size_t>(id)] = pos++;
+        return out;
+    }
+    std::vector<Key> sorted_keys() const {
+        std::vector<Key> out;
+        for (const auto& kv : ids) out.push_back(kv.first);
+        return out;
+    }
+};
+
+using ConfigKey = std::pair<std::string, bool>;  // space, normalised
+
+// One result row: its unit, configuration, group (what the unit must have
+// for each configuration: a bin count, a target; 0 if one), slot (the
+// components' place within the configuration) and up to three values.
+struct Record {
+    int unit, config, group, slot;
+    double v[3];
+};
+
+// The rows of one ranking block (node and theta or bins), as read.
+struct Collected {
+    Interner<std::string> units;
+    Interner<ConfigKey> configs;
+    Interner<std::int64_t> groups;
+    Interner<std::string> slots;  // the slot's name (detectability: "bins/colour")
+    std::vector<Record> records;
+    std::string unit_name;
+};
+
+// A statistic of a configuration's components (their sums over the units
+// resampled, or one unit's own): NaN where undefined.
+struct Statistic {
+    std::string measure, subset;
+    std::function<double(const double*)> of;
+};
+
+// The data of a block ready to resample: units x configurations x width.
+struct Table {
+    std::vector<ConfigKey> configs;
+    int units = 0, width = 0;
+    std::vector<double> x;
+    std::string unit_name;
+    const double* at(int u, int c) const {
+        return x.data() + (static_cast<std::size_t>(u) * configs.size() + static_cast<std::size_t>(c)) * static_cast<std::size_t>(width);
+    }
+};
+
+struct BlockId {
+    std::string analysis, node;
+    double theta = 0;
+    std::int64_t bins = 0;
+    bool lower_is_better = false;
+    bool scopes = true;  // original / normalised / combined; else combined only
+};
+
+// Units with every configuration in every group, in sorted order; their
+// components laid out by slot (`slot_width` values each).
+Table tabulate(const Collected& c, int slot_width) {
+    const std::vector<int> unit_pos = c.units.sorted(), config_pos = c.configs.sorted(), slot_pos = c.slots.sorted();
+    const auto U = static_cast<std::size_t>(c.units.size()), C = static_cast<std::size_t>(c.configs.size()),
+               G = static_cast<std::size_t>(c.groups.size());
+    std::vector<char> seen(U * C * G, 0);
+    for (const Record& r : c.records)
+        seen[(static_cast<std::size_t>(unit_pos[static_cast<std::size_t>(r.unit)]) * C + static_cast<std::size_t>(config_pos[static_cast<std::size_t>(r.config)])) * G +
+             static_cast<std::size_t>(r.group)] = 1;
+    std::vector<int> kept(U, -1);
+    int n = 0;
+    for (std::size_t u = 0; u < U; ++u)
+        if (std::all_of(seen.begin() + static_cast<std::ptrdiff_t>(u * C * G), seen.begin() + static_cast<std::ptrdiff_t>((u + 1) * C * G), [](char s) { return s != 0; }))
+            kept[u] = n++;
+    Table t;
+    t.configs = c.configs.sorted_keys();
+    t.units = n;
+    t.width = c.slots.size() * slot_width;
+    t.unit_name = c.unit_name;
+    t.x.assign(static_cast<std::size_t>(n) * C * static_cast<std::size_t>(t.width), 0.0);
+    for (const Record& r : c.records) {
+        const int u = kept[static_cast<std::size_t>(unit_pos[static_cast<std::size_t>(r.unit)])];
+        if (u < 0) continue;
+        double* cell = const_cast<double*>(t.at(u, config_pos[static_cast<std::size_t>(r.config)])) +
+                       static_cast<std::ptrdiff_t>(slot_pos[static_cast<std::size_t>(r.slot)]) * slot_width;
+        for (int k = 0; k < slot_width; ++k) cell[k] += r.v[k];
+    }
+    return t;
+}
+
+// What a unit is: the names of its coordinates.
+std::string unit_name_of(const nlohmann::json& unit) {
+    std::string out;
+    for (const auto& [k, v] : unit.items()) out += (out.empty() ? "" : " x ") + k;
+    return out.empty() ? std::string("the one result") : out;
+}
+
+// The coordinates of a result without the ranking's own: its unit. The rows
+// of one job come together, so the last one is remembered.
+struct UnitOf {
+    explicit UnitOf(std::vector<std::string> d) : drop(std::move(d)) {}
+    std::vector<std::string> drop;
+    std::string last_coords, last_unit;
+    nlohmann::json last_json;
+    const std::string& operator()(const std::string& coords) {
+        if (coords == last_coords && !last_unit.empty()) return last_unit;
+        nlohmann::json j = nlohmann::json::parse(coords, nullptr, false);
+        if (!j.is_object()) j = nlohmann::json::object();
+        for (const auto& k : drop) j.erase(k);
+        last_coords = coords;
+        last_unit = j.dump();
+        last_json = std::move(j);
+        return last_unit;
+    }
+};
+
+void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>& stats, const ConfidenceOptions& o, std::vector<RankedConfig>& result) {
+    const int C = static_cast<int>(t.configs.size()), S = static_cast<int>(stats.size()), R = o.resamples, U = t.units;
+    if (U == 0 || C == 0) return;
+    const std::size_t W = static_cast<std::size_t>(t.width), row = static_cast<std::size_t>(C) * W;
+    // Point values: the sums over every unit.
+    std::vector<double> total(row, 0.0);
+    for (int u = 0; u < U; ++u)
+        for (std::size_t k = 0; k < row; ++k) total[k] += t.x[static_cast<std::size_t>(u) * row + k];
+    std::vector<double> point(static_cast<std::size_t>(S * C));
+    for (int s = 0; s < S; ++s)
+        for (int c = 0; c < C; ++c) point[static_cast<std::size_t>(s * C + c)] = stats[static_cast<std::size_t>(s)].of(total.data() + static_cast<std::size_t>(c) * W);
+    // The bootstrap distributions: values[(s * C + c) * R + r].
+    std::vector<double> values(static_cast<std::size_t>(S) * static_cast<std::size_t>(C) * static_cast<std::size_t>(R));
+    constexpr int kChunk = 32;
+    auto chunk = [&](int r0) {
+        const int r1 = std::min(R, r0 + kChunk);
+        std::vector<double> sums(static_cast<std::size_t>(r1 - r0) * row);
+        stats::resampled_sums(U, o.seed, r0, r1, t.x.data(), static_cast<int>(row), sums.data());
+        for (int r = r0; r < r1; ++r)
+            for (int s = 0; s < S; ++s)
+                for (int c = 0; c < C; ++c)
+                    values[(static_cast<std::size_t>(s * C + c)) * static_cast<std::size_t>(R) + static_cast<std::size_t>(r)] =
+                        stats[static_cast<std::size_t>(s)].of(sums.data() + static_cast<std::size_t>(r - r0) * row + static_cast<std::size_t>(c) * W);
+    };
+    {
+        tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+        arena.execute([&] { tbb::parallel_for(0, (R + kChunk - 1) / kChunk, [&](int k) { chunk(k * kChunk); }); });
+    }
+    auto better = [&](double a, double b) { return id.lower_is_better ? a < b : a > b; };
+    const std::vector<std::string> scopes = id.scopes ? std::vector<std::string>{"original", "normalised", "combined"} : std::vector<std::string>{"combined"};
+    // With one unit there is no spread to resample: no intervals, and no
+    // difference can be told from none (every configuration tied, p = 1).
+    const bool resampled = U >= 2;
+    std::vector<std::vector<RankedConfig>> per_statistic(static_cast<std::size_t>(S));
+    auto statistic = [&](int s) {
+        std::vector<RankedConfig>& out = per_statistic[static_cast<std::size_t>(s)];
+        const Statistic& st = stats[static_cast<std::size_t>(s)];
+        // Each configuration's interval (the same in every scope).
+        std::vector<stats::Interval> interval(static_cast<std::size_t>(C), {kNaN, kNaN});
+        if (resampled)
+            for (int c = 0; c < C; ++c) {
+                const double* vc = values.data() + static_cast<std::size_t>(s * C + c) * static_cast<std::size_t>(R);
+                interval[static_cast<std::size_t>(c)] = stats::percentile_interval(std::vector<double>(vc, vc + R), o.level);
+            }
+        // Each unit's own score, for the signed-rank test.
+        std::vector<double> own(static_cast<std::size_t>(C) * static_cast<std::size_t>(U));
+        for (int c = 0; c < C; ++c)
+            for (int u = 0; u < U; ++u) own[static_cast<std::size_t>(c) * static_cast<std::size_t>(U) + static_cast<std::size_t>(u)] = st.of(t.at(u, c));
+        for (const std::string& scope : scopes) {
+            std::vector<int> members;  // in name order
+            for (int c = 0; c < C; ++c) {
+                const bool norm = t.configs[static_cast<std::size_t>(c)].second;
+                if (scope == "original" && (norm || t.configs[static_cast<std::size_t>(c)].first == "none")) continue;
+                if (scope == "normalised" && !norm) continue;
+                if (std::isnan(point[static_cast<std::size_t>(s * C + c)])) continue;
+                members.push_back(c);
+            }
+            if (members.empty()) continue;
+            int best = members.front();
+            for (int c : members)
+                if (better(point[static_cast<std::size_t>(s * C + c)], point[static_cast<std::size_t>(s * C + best)])) best = c;
+            const double* vb = values.data() + static_cast<std::size_t>(s * C + best) * static_cast<std::size_t>(R);
+            const std::size_t first = out.size();
+            std::vector<double> p_boot, p_wil;
+            for (int c : members) {
+                RankedConfig r;
+                r.node = id.node, r.analysis = id.analysis, r.measure = st.measure, r.theta = id.theta, r.bins = id.bins;
+                r.scope = scope, r.subset = st.subset;
+                r.space = t.configs[static_cast<std::size_t>(c)].first, r.normalised = t.configs[static_cast<std::size_t>(c)].second;
+                r.label = space_label(r.space, r.normalised);
+                r.value = point[static_cast<std::size_t>(s * C + c)];
+                const double* vc = values.data() + static_cast<std::size_t>(s * C + c) * static_cast<std::size_t>(R);
+                r.lo = interval[static_cast<std::size_t>(c)].lo, r.hi = interval[static_cast<std::size_t>(c)].hi;
+                r.rank = 1;
+                for (int other : members) r.rank += better(point[static_cast<std::size_t>(s * C + other)], r.value);
+                r.best = space_label(t.configs[static_cast<std::size_t>(best)].first, t.configs[static_cast<std::size_t>(best)].second);
+                r.diff = r.value - point[static_cast<std::size_t>(s * C + best)];
+                std::vector<double> d(static_cast<std::size_t>(R));
+                for (int k = 0; k < R; ++k) d[static_cast<std::size_t>(k)] = vc[k] - vb[k];
+                const stats::Interval di = resampled ? stats::percentile_interval(d, o.level) : stats::Interval{kNaN, kNaN};
+                r.diff_lo = di.lo, r.diff_hi = di.hi;
+                std::vector<double> paired;
+                for (int u = 0; u < U; ++u) {
+                    const double a = own[static_cast<std::size_t>(c) * static_cast<std::size_t>(U) + static_cast<std::size_t>(u)],
+                                 b = own[static_cast<std::size_t>(best) * static_cast<std::size_t>(U) + static_cast<std::size_t>(u)];
+                    if (!std::isnan(a) && !std::isnan(b)) paired.push_back(a - b);
+                }
+                const stats::Wilcoxon w = stats::wilcoxon(paired);
+                r.wilcoxon = w.statistic;
+                if (c == best || !resampled) {
+                    r.p_bootstrap = r.p_wilcoxon = 1;
+                    p_boot.push_back(kNaN), p_wil.push_back(kNaN);  // not a test: out of Holm's count
+                } else {
+                    r.p_bootstrap = stats::bootstrap_p(d);
+                    if (std::isnan(r.p_bootstrap)) r.p_bootstrap = 1;
+                    r.p_wilcoxon = w.p;
+                    p_boot.push_back(r.p_bootstrap), p_wil.push_back(r.p_wilcoxon);
+                }
+                r.units = U;
+                r.unit = t.unit_name;
+                r.lower_is_better = id.lower_is_better;
+                out.push_back(std::move(r));
+            }
+            const std::vector<double> hb = stats::holm(p_boot), hw = stats::holm(p_wil);
+            for (std::size_t k = 0; k < members.size(); ++k) {
+                RankedConfig& r = out[first + k];
+                r.p_bootstrap_holm = std::isnan(hb[k]) ? 1.0 : hb[k];
+                r.p_wilcoxon_holm = std::isnan(hw[k]) ? 1.0 : hw[k];
+                r.tied = members[k] == best || r.p_bootstrap_holm >= 1 - o.level;
+            }
+        }
+    };
+    {
+        tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+        arena.execute([&] { tbb::parallel_for(0, S, statistic); });
+    }
+    for (auto& rows : per_statistic)
+        for (auto& r : rows) result.push_back(std::move(r));
+}
+
+// ---- detectability ----------------------------------------------------------
+
+enum class Score { Recall, Precision, F };
+
+// A measure of (tp, fp, fn) as the views compute it: recall undefined
+// without positives; precision and F 0 where undefined (nothing detected).
+double score(Score m, const double* v) {
+    const double tp = v[0], fp = v[1], fn = v[2];
+    switch (m) {
+        case Score::Recall: return tp + fn > 0 ? tp / (tp + fn) : kNaN;
+        case Score::Precision: return tp + fp > 0 ? tp / (tp + fp) : 0.0;
+        case Score::F: return 2 * tp + fp + fn > 0 ? 2 * tp / (2 * tp + fp + fn) : 0.0;
+    }
+    return kNaN;
+}
+
+// The mean of the defined values (SQL's avg); none: NaN.
+double mean_defined(double sum, int n) { return n ? sum / n : kNaN; }
+
+void detectability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
+    if (!has_table(d, "backproject_counts")) return;
+    std::map<std::pair<std::string, double>, Collected> blocks;  // (node, theta)
+    UnitOf unit_of({"space", "mode", "normalised", "bins", "theta"});
+    db::Statement st(d, "SELECT ej.node, ej.coords, r.theta, r.space, r.normalised, r.bins, r.colour, r.tp, r.fp, r.fn "
+                        "FROM experiment_jobs ej JOIN backproject_counts r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
+    st.bind(1, experiment_id);
+    // The bins and colours of a block: slot "bins colour" keeps them apart.
+    std::map<std::pair<std::string, double>, std::pair<std::map<std::int64_t, int>, std::map<std::string, int>>> dims;
+    while (st.step()) {
+        Collected& c = blocks[{st.column_text(0), st.column_double(2)}];
+        const std::string& unit = unit_of(st.column_text(1));
+        if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
+        const std::int64_t bins = st.column_int(5);
+        const std::string colour = st.column_text(6);
+        char slot[64];
+        std::snprintf(slot, sizeof slot, "%06lld %s", static_cast<long long>(bins), colour.c_str());
+        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(bins), c.slots(slot),
+                             {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9))}});
+    }
+    for (auto& [key, c] : blocks) {
+        // The slots in sorted order: by bins, then colour.
+        const std::vector<std::string> slots = c.slots.sorted_keys();
+        std::vector<std::string> colours;
+        std::vector<std::int64_t> bins;
+        std::vector<std::pair<int, int>> where;  // slot -> (bins index, colour index)
+        for (const std::string& s : slots) {
+            const std::int64_t b = std::stoll(s.substr(0, 6));
+            const std::string g = s.substr(7);
+            if (std::find(bins.begin(), bins.end(), b) == bins.end()) bins.push_back(b);
+            if (std::find(colours.begin(), colours.end(), g) == colours.end()) colours.push_back(g);
+        }
+        std::sort(colours.begin(), colours.end());
+        for (const std::string& s : slots) {
+            const auto b = std::find(bins.begin(), bins.end(), std::stoll(s.substr(0, 6))) - bins.begin();
+            const auto g = std::find(colours.begin(), colours.end(), s.substr(7)) - colours.begin();
+            where.push_back({static_cast<int>(b), static_cast<int>(g)});
+        }
+        const Table t = tabulate(c, 3);
+        c = Collected{};  // the rows are in the table now
+        // slot of (bins b, colour g): -1 where that pair has no rows
+        std::vector<int> slot_of(bins.size() * colours.size(), -1);
+        for (std::size_t s = 0; s < where.size(); ++s)
+            slot_of[static_cast<std::size_t>(where[s].first) * colours.size() + static_cast<std::size_t>(where[s].second)] = static_cast<int>(s);
+        const std::size_t B = bins.size(), G = colours.size();
+        // A colour's score: the mean over bin counts (recall: of the defined ones).
+        auto colour_score = [slot_of, B, G](Score m, std::size_t g, const double* x) {
+            double sum = 0;
+            int n = 0;
+            for (std::size_t b = 0; b < B; ++b) {
+                const int s = slot_of[b * G + g];
+                if (s < 0) continue;
+                const double v = score(m, x + 3 * s);
+                if (!std::isnan(v)) sum += v, ++n;
+            }
+            return mean_defined(sum, n);
+        };
+        std::vector<Statistic> stats;
+        for (auto [m, name] : {std::pair{Score::F, "f_measure"}, std::pair{Score::Recall, "recall"}, std::pair{Score::Precision, "precision"}}) {
+            stats.push_back({name, "", [colour_score, m = m, G](const double* x) {
+                                 double sum = 0;
+                                 int n = 0;
+                                 for (std::size_t g = 0; g < G; ++g) {
+                                     const double v = colour_score(m, g, x);
+                                     if (!std::isnan(v)) sum += v, ++n;
+                                 }
+                                 return mean_defined(sum, n);
+                             }});
+            for (std::size_t g = 0; g < G; ++g) stats.push_back({name, colours[g], [colour_score, m = m, g](const double* x) { return colour_score(m, g, x); }});
+        }
+        rank_block({"detectability", key.first, key.second, 0, false, true}, t, stats, o, out);
+    }
+}
+
+// ---- discriminability -------------------------------------------------------
+
+void discriminability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
+    if (!has_table(d, "cluster_scores")) return;
+    std::map<std::pair<std::string, std::int64_t>, Collected> blocks;  // (node, bins)
+    UnitOf unit_of({"space", "mode", "normalised", "bins"});
+    db::Statement st(d, "SELECT ej.node, ej.coords, r.bins, r.space, r.normalised, r.silhouette_em "
+                        "FROM experiment_jobs ej JOIN cluster_scores r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
+    st.bind(1, experiment_id);
+    while (st.step()) {
+        Collected& c = blocks[{st.column_text(0), st.column_int(2)}];
+        const std::string& unit = unit_of(st.column_text(1));
+        if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
+        const bool defined = !st.is_null(5);
+        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(0), c.slots(""),
+                             {defined ? st.column_double(5) : 0.0, defined ? 1.0 : 0.0, 0.0}});
+    }
+    for (auto& [key, c] : blocks) {
+        const Table t = tabulate(c, 2);
+        c = Collected{};
+        // The mean over images of the defined silhouettes.
+        std::vector<Statistic> stats{{"silhouette_em", "", [](const double* x) { return x[1] > 0 ? x[0] / x[1] : kNaN; }}};
+        rank_block({"discriminability", key.first, 0, key.second, false, true}, t, stats, o, out);
+    }
+}
+
+// ---- search -----------------------------------------------------------------
+
+void search(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
+    if (!has_table(d, "search_trials")) return;
+    std::map<std::string, Collected> blocks;  // node
+    UnitOf unit_of({"space", "normalised", "target"});
+    db::Statement st(d, "SELECT ej.node, ej.coords, r.target, r.space, r.normalised, r.time "
+                        "FROM experiment_jobs ej JOIN search_trials r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
+    st.bind(1, experiment_id);
+    while (st.step()) {
+        Collected& c = blocks[st.column_text(0)];
+        const std::string& unit = unit_of(st.column_text(1));
+        if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
+        const std::string target = st.column_text(2);
+        const int slot = c.slots(target);
+        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(slot), slot, {st.column_double(5), 1.0, 0.0}});
+    }
+    for (auto& [node, c] : blocks) {
+        const std::vector<std::string> names = c.slots.sorted_keys();
+        const Table t = tabulate(c, 2);
+        c = Collected{};
+        const std::size_t T = names.size();
+        // Each target's mean time; the whole ranking: their mean (each target counts once).
+        std::vector<Statistic> stats{{"time", "", [T](const double* x) {
+                                          double sum = 0;
+                                          int n = 0;
+                                          for (std::size_t k = 0; k < T; ++k)
+                                              if (x[2 * k + 1] > 0) sum += x[2 * k] / x[2 * k + 1], ++n;
+                                          return mean_defined(sum, n);
+                                      }}};
+        for (std::size_t k = 0; k < T; ++k) stats.push_back({"time", names[k], [k](const double* x) { return x[2 * k + 1] > 0 ? x[2 * k] / x[2 * k + 1] : kNaN; }});
+        rank_block({"search", node, 0, 0, true, false}, t, stats, o, out);
+    }
+}
+
+// The fixed order of rows (the order they are computed in, made explicit).
+bool row_order(const RankedConfig& a, const RankedConfig& b) {
+    return std::tie(a.node, a.analysis, a.theta, a.bins, a.measure, a.subset, a.scope, a.space, a.normalised) <
+           std::tie(b.node, b.analysis, b.theta, b.bins, b.measure, b.subset, b.scope, b.space, b.normalised);
+}
+
+std::int64_t experiment_id(db::Database& d, const std::string& experiment) {
+    db::Statement st(d, "SELECT id FROM experiments WHERE name = ?");
+    st.bind(1, experiment);
+    return st.step() ? st.column_int(0) : -1;
+}
+
+constexpr const char* kColumns =
+    "node, analysis, measure, theta, bins, scope, subset, space, normalised, label, value, lo, hi, rank, best, diff, diff_lo, diff_hi, "
+    "p_bootstrap, p_bootstrap_holm, wilcoxon, p_wilcoxon, p_wilcoxon_holm, tied, units, unit, lower_is_better";
+
+double nullable(const db::Statement& st, int i) { return st.is_null(i) ? kNaN : st.column_double(i); }
+
+}  // namespace
+
+std::vector<RankedConfig> compute_confidence(db::Database& d, const std::string& experiment, const ConfidenceOptions& o) {
+    if (o.resamples < 1) throw std::invalid_argument("resamples must be at least 1");
+    std::vector<RankedConfig> out;
+    const std::int64_t id = experiment_id(d, experiment);
+    if (id < 0) return out;
+    detectability(d, id, o, out);
+    discriminability(d, id, o, out);
+    search(d, id, o, out);
+    std::stable_sort(out.begin(), out.end(), row_order);
+    return out;
+}
+
+std::vector<RankedConfig> rank_unit_means(const std::vector<std::pair<std::string, bool>>& configs, int units, const std::vector<double>& values,
+                                          bool lower_is_better, const ConfidenceOptions& o) {
+    if (values.size() != configs.size() * static_cast<std::size_t>(units)) throw std::invalid_argument("rank_unit_means: values are not configs x units");
+    Collected c;
+    for (std::size_t k = 0; k < configs.size(); ++k)
+        for (int u = 0; u < units; ++u) {
+            char unit[16];
+            std::snprintf(unit, sizeof unit, "%09d", u);
+            const double v = values[k * static_cast<std::size_t>(units) + static_cast<std::size_t>(u)];
+            c.records.push_back({c.units(unit), c.configs(configs[k]), c.groups(0), c.slots(""), {std::isnan(v) ? 0.0 : v, std::isnan(v) ? 0.0 : 1.0, 0.0}});
+        }
+    c.unit_name = "unit";
+    std::vector<RankedConfig> out;
+    const std::vector<Statistic> stats{{"mean", "", [](const double* x) { return x[1] > 0 ? x[0] / x[1] : kNaN; }}};
+    rank_block({"", "", 0, 0, lower_is_better, true}, tabulate(c, 2), stats, o, out);
+    return out;
+}
+
+std::vector<RankedConfig> read_confidence(db::Database& d, const std::string& experiment) {
+    std::vector<RankedConfig> out;
+    if (!has_table(d, "rankings")) return out;
+    db::Statement st(d, std::string("SELECT ") + kColumns + " FROM rankings WHERE experiment_id = (SELECT id FROM experiments WHERE name = ?) ORDER BY seq");
+    st.bind(1, experiment);
+    while (st.step()) {
+        RankedConfig r;
+        r.node = st.column_text(0), r.analysis = st.column_text(1), r.measure = st.column_text(2);
+        r.theta = st.column_double(3), r.bins = st.column_int(4);
+        r.scope = st.column_text(5), r.subset = st.column_text(6), r.space = st.column_text(7), r.normalised = st.column_int(8) != 0;
+        r.label = st.column_text(9);
+        r.value = nullable(st, 10), r.lo = nullable(st, 11), r.hi = nullable(st, 12);
+        r.rank = st.column_int(13), r.best = st.column_text(14);
+        r.diff = nullable(st, 15), r.diff_lo = nullable(st, 16), r.diff_hi = nullable(st, 17);
+        r.p_bootstrap = nullable(st, 18), r.p_bootstrap_holm = nullable(st, 19);
+        r.wilcoxon = nullable(st, 20), r.p_wilcoxon = nullable(st, 21), r.p_wilcoxon_holm = nullable(st, 22);
+        r.tied = st.column_int(23) != 0, r.units = st.column_int(24), r.unit = st.column_text(25), r.lower_is_better = st.column_int(26) != 0;
+        out.push_back(std::move(r));
+    }
+    return out;
+}
+
+void store_confidence(db::Database& d, const std::string& experiment, const std::vector<RankedConfig>& rows, const ConfidenceOptions& o) {
+    const std::int64_t id = experiment_id(d, experiment);
+    if (id < 0) throw std::invalid_argument("no experiment '" + experiment + "' to store rankings for");
+    db::Transaction tx(d);
+    {
+        db::Statement del(d, "DELETE FROM rankings WHERE experiment_id = ?");
+        del.bind(1, id).run();
+    }
+    std::string marks;
+    for (int k = 1; k <= 32; ++k) marks += (k > 1 ? ", ?" : "?") + std::to_string(k);
+    db::Statement ins(d, std::string("INSERT INTO rankings(experiment_id, seq, ") + kColumns + ", resamples, seed, level) VALUES(" + marks + ")");
+    auto real = [&](int i, double v) {
+        if (std::isnan(v)) ins.bind_null(i);
+        else ins.bind(i, v);
+    };
+    std::int64_t seq = 0;
+    for (const RankedConfig& r : rows) {
+        ins.bind(1, id).bind(2, seq++).bind(3, r.node).bind(4, r.analysis).bind(5, r.measure).bind(6, r.theta).bind(7, r.bins).bind(8, r.scope);
+        ins.bind(9, r.subset).bind(10, r.space).bind(11, static_cast<std::int64_t>(r.normalised)).bind(12, r.label);
+        real(13, r.value), real(14, r.lo), real(15, r.hi);
+        ins.bind(16, r.rank).bind(17, r.best);
+        real(18, r.diff), real(19, r.diff_lo), real(20, r.diff_hi), real(21, r.p_bootstrap), real(22, r.p_bootstrap_holm);
+        real(23, r.wilcoxon), real(24, r.p_wilcoxon), real(25, r.p_wilcoxon_holm);
+        ins.bind(26, static_cast<std::int64_t>(r.tied)).bind(27, r.units).bind(28, r.unit).bind(29, static_cast<std::int64_t>(r.lower_is_better));
+        ins.bind(30, static_cast<std::int64_t>(o.resamples)).bind(31, static_cast<std::int64_t>(o.seed)).bind(32, o.level);
+        ins.run();
+        ins.reset();
+    }
+    tx.commit();
+}
+
+std::vector<RankedConfig> confidence_of(db::Database& d, const std::string& experiment) {
+    std::vector<RankedConfig> rows = read_confidence(d, experiment);
+    return rows.empty() ? compute_confidence(d, experiment) : rows;
+}
+
+std::vector<const RankedConfig*> ranking(const std::vector<RankedConfig>& all, const std::string& analysis, const std::string& node,
+                                         const std::string& measure, const std::string& scope, const std::string& subset, double theta,
+                                         std::int64_t bins) {
+    std::vector<const RankedConfig*> out;
+    for (const RankedConfig& r : all)
+        if (r.analysis == analysis && r.node == node && r.measure == measure && r.scope == scope && r.subset == subset && r.theta == theta && r.bins == bins)
+            out.push_back(&r);
+    return out;
+}
+
+std::vector<std::string> tied_group(const std::vector<const RankedConfig*>& rows) {
+    std::vector<std::string> out;
+    for (const RankedConfig* r : rows)
+        if (r->tied && r->label == r->best) out.insert(out.begin(), r->label);
+        else if (r->tied) out.push_back(r->label);
+    return out;
+}
+
+}  // namespace chromasweep::report

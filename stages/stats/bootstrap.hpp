@@ -1,0 +1,37 @@
+// The bootstrap over resampling units (docs/confidence.md): seeded draws of
+// units with replacement, kept as how often each unit is drawn, so that a
+// resampled sum is a weighted sum of per-unit aggregates (resample indices,
+// not rows); percentile intervals; the two-sided bootstrap p of a paired
+// difference.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace chromasweep::stats {
+
+// Resample r of `seed`: how often each of `units` units is drawn (out[u],
+// summing to `units`). Each resample has a stream of its own, so any subset
+// of resamples is drawn alike on every machine and thread (SplitMix64).
+void draw(int units, std::uint64_t seed, int r, std::uint32_t* out);
+
+// out[(r - first) * columns + k] = sum over units u of draw(r)[u] * x[u * columns + k]
+// for the resamples r in [first, last). Each sum is taken in unit order, so
+// the result does not depend on how resamples are split between threads.
+void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out);
+
+struct Interval {
+    double lo = 0, hi = 0;
+};
+
+// The central `level` interval of a bootstrap distribution: its quantiles
+// (1 - level) / 2 and (1 + level) / 2, interpolated linearly between order
+// statistics (numpy.quantile's default). NaN values are left out; none left:
+// NaN, NaN.
+Interval percentile_interval(std::vector<double> values, double level = 0.95);
+
+// Two-sided p of "the difference is 0" from its bootstrap distribution:
+// min(1, 2 min(share <= 0, share >= 0)). Every draw exactly 0: 1.
+double bootstrap_p(const std::vector<double>& differences);
+
+}  // namespace chromasweep::stats
