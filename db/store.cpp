@@ -305,10 +305,13 @@ Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& m
         throw DbError("'" + path + "' is an SQLite database but not a chromasweep one (it has tables and no chromasweep schema)", 0);
     if (mode == Mode::ReadOnly) {
         if (!has_meta) throw DbError("'" + path + "' is empty: no chromasweep schema", 0);
+        // An older schema is read as it is: each step so far only added
+        // tables (readers do without what is missing: a version-1 database
+        // has no rankings, which a report then computes). A newer one is not.
         const int v = schema_version();
-        if (v != current_schema_version(migrations))
-            throw DbError("'" + path + "' has schema version " + std::to_string(v) + "; this chromasweep reads version " +
-                              std::to_string(current_schema_version(migrations)) + " (open it read-write once to migrate)",
+        if (v > current_schema_version(migrations) || v < 1)
+            throw DbError("'" + path + "' has schema version " + std::to_string(v) + "; this chromasweep reads versions 1 to " +
+                              std::to_string(current_schema_version(migrations)) + (v > 1 ? " (it was written by a newer chromasweep)" : ""),
                           0);
         return;
     }

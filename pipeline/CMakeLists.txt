@@ -64,6 +64,7 @@ add_library(chromasweep_cli STATIC
   cli/table_output.cpp
   cli/export_command.cpp
   cli/silhouette_command.cpp
+  cli/stats_command.cpp
   cli/cluster_command.cpp
   cli/csv_points.cpp
   cli/office_command.cpp

@@ -65,6 +65,7 @@ chromasweep_optional_check(sklearn_average_precision check_sklearn_ap.py)     # 
 chromasweep_optional_check(sklearn_silhouette check_sklearn_silhouette.py)    # the silhouette against scikit-learn
 chromasweep_optional_check(sklearn_cluster check_sklearn_cluster.py)          # EM, silhouettes, ARI, NMI against scikit-learn
 chromasweep_optional_check(chromium_report check_report_browser.py)           # the HTML report opened in headless Chromium
+chromasweep_optional_check(scipy_stats check_stats_scipy.py)                   # Wilcoxon, Holm, bootstrap against SciPy and statsmodels
 
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current

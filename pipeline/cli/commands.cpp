@@ -27,6 +27,7 @@
 #include "pipeline/cli/silhouette_command.hpp"
 #include "pipeline/cli/stage_options.hpp"
 #include "pipeline/cli/stages_command.hpp"
+#include "pipeline/cli/stats_command.hpp"
 #include "pipeline/cli/table_output.hpp"
 #include "pipeline/executor.hpp"
 #include "pipeline/manifest.hpp"
@@ -402,13 +403,14 @@ int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
         for (const auto& u : t.unreadable) std::cout << "  job " << u << "; it runs again at the next submit or resume\n";
         if (t.dropped) std::cout << "  " << t.dropped << " rows of jobs that are not done were left out\n";
     }
-    if (rebuilt.empty()) std::cout << c.db << ": every result table is as this chromasweep declares it\n";
     // Rankings for the experiments that have none (a database made before them).
+    int ranked = 0;
     for (const db::ExperimentRow& e : store.experiments())
         if (report::read_confidence(store.db(), e.name).empty()) {
             update_rankings(store, e.name, c);
-            std::cout << "ranked " << e.name << "'s results with intervals\n";
+            if (!report::read_confidence(store.db(), e.name).empty()) std::cout << "ranked " << e.name << "'s results with intervals\n", ++ranked;
         }
+    if (rebuilt.empty() && ranked == 0) std::cout << c.db << ": every result table is as this chromasweep declares it, every ranking stored; nothing to do\n";
     return 0;
 }
 
@@ -625,6 +627,14 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     auto* silhouette = app.add_subcommand(
         "silhouette", "Mean silhouette coefficient of CSV rows f1,...,fd,label on standard input (scikit-learn's definition)");
 
+    StatsArgs stats_args;
+    auto* stats = app.add_subcommand("stats", "The rankings' statistics on numbers from standard input: wilcoxon (paired differences: signed-rank test), "
+                                              "holm (p-values: Holm-adjusted), bootstrap (values: percentile interval of the mean)");
+    stats->add_option("TEST", stats_args.test, "wilcoxon | holm | bootstrap")->required()->check(CLI::IsMember({"wilcoxon", "holm", "bootstrap"}));
+    stats->add_option("--resamples", stats_args.resamples, "bootstrap: resamples")->check(CLI::Range(1, 1000000))->capture_default_str();
+    stats->add_option("--seed", stats_args.seed, "bootstrap: seed")->capture_default_str();
+    stats->add_option("--level", stats_args.level, "bootstrap: interval level")->check(CLI::Range(0.5, 0.999))->capture_default_str();
+
     OfficeArgs oa;
     auto* office = app.add_subcommand("office", "The visual-search office of a seed and configuration: a summary, its map, a view, its scene");
     StageOptions office_options(office, stage("search"));
@@ -747,6 +757,7 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
         if (rend->parsed()) return cmd_render(ra, render_options);
         if (backproj->parsed()) return cmd_backproject(bp, backproject_options);
         if (silhouette->parsed()) return run_silhouette(std::cin, std::cout, std::cerr);
+        if (stats->parsed()) return run_stats(stats_args, std::cin, std::cout, std::cerr);
         if (cluster->parsed()) {
             ca.params = cluster_options.parse<ClusterParams>();
             return run_cluster(ca, std::cin, std::cout, std::cerr);

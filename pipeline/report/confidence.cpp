@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <numeric>
 #include <tuple>
 #include <unordered_map>
@@ -257,6 +258,7 @@ void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>&
                 r.units = U;
                 r.unit = t.unit_name;
                 r.lower_is_better = id.lower_is_better;
+                r.resamples = R, r.seed = o.seed, r.level = o.level;
                 out.push_back(std::move(r));
             }
             const std::vector<double> hb = stats::holm(p_boot), hw = stats::holm(p_wil);
@@ -483,7 +485,7 @@ std::vector<RankedConfig> rank_unit_means(const std::vector<std::pair<std::strin
 std::vector<RankedConfig> read_confidence(db::Database& d, const std::string& experiment) {
     std::vector<RankedConfig> out;
     if (!has_table(d, "rankings")) return out;
-    db::Statement st(d, std::string("SELECT ") + kColumns + " FROM rankings WHERE experiment_id = (SELECT id FROM experiments WHERE name = ?) ORDER BY seq");
+    db::Statement st(d, std::string("SELECT ") + kColumns + ", resamples, seed, level FROM rankings WHERE experiment_id = (SELECT id FROM experiments WHERE name = ?) ORDER BY seq");
     st.bind(1, experiment);
     while (st.step()) {
         RankedConfig r;
@@ -497,6 +499,7 @@ std::vector<RankedConfig> read_confidence(db::Database& d, const std::string& ex
         r.p_bootstrap = nullable(st, 18), r.p_bootstrap_holm = nullable(st, 19);
         r.wilcoxon = nullable(st, 20), r.p_wilcoxon = nullable(st, 21), r.p_wilcoxon_holm = nullable(st, 22);
         r.tied = st.column_int(23) != 0, r.units = st.column_int(24), r.unit = st.column_text(25), r.lower_is_better = st.column_int(26) != 0;
+        r.resamples = static_cast<int>(st.column_int(27)), r.seed = static_cast<std::uint64_t>(st.column_int(28)), r.level = st.column_double(29);
         out.push_back(std::move(r));
     }
     return out;
@@ -554,6 +557,53 @@ std::vector<std::string> tied_group(const std::vector<const RankedConfig*>& rows
         if (r->tied && r->label == r->best) out.insert(out.begin(), r->label);
         else if (r->tied) out.push_back(r->label);
     return out;
+}
+
+const RankedConfig* row_of(const std::vector<const RankedConfig*>& rows, const std::string& label) {
+    for (const RankedConfig* r : rows)
+        if (r->label == label) return r;
+    return nullptr;
+}
+
+std::string tied_with_text(const std::vector<const RankedConfig*>& rows) {
+    const std::vector<std::string> group = tied_group(rows);
+    if (group.size() < 2) return "";
+    std::string out;
+    for (std::size_t k = 1; k < group.size(); ++k) out += (k > 1 ? ", " : "") + group[k];
+    return "; tied with it: " + out + " (" + std::to_string(group.size()) + " of " + std::to_string(rows.size()) + " tied)";
+}
+
+std::string tied_text(const std::vector<const RankedConfig*>& rows) {
+    std::string out;
+    const std::vector<std::string> group = tied_group(rows);
+    for (const std::string& l : group) out += (out.empty() ? "" : ", ") + l;
+    return out + " (" + std::to_string(group.size()) + " of " + std::to_string(rows.size()) + ")";
+}
+
+std::string confidence_note(const RankedConfig& r) {
+    if (r.units < 2)
+        return "one unit (" + r.unit + ") a configuration: no intervals, and no difference can be told from chance; every configuration counts as tied";
+    return fixed(100 * r.level, 0) + " % intervals: bootstrap over " + std::to_string(r.units) + (r.units == 1 ? " unit (" : " units (") + r.unit + "), " +
+           std::to_string(r.resamples) + " resamples, seed " + std::to_string(r.seed) +
+           "; tied: not told apart from the best (Holm-adjusted paired bootstrap p >= " + fixed(1 - r.level, 2) + ")";
+}
+
+void print_ranking(const std::vector<const RankedConfig*>& rows, const std::string& score_name, int digits, std::ostream& out) {
+    std::vector<const RankedConfig*> v = rows;
+    std::stable_sort(v.begin(), v.end(), [](const RankedConfig* a, const RankedConfig* b) { return a->rank < b->rank; });
+    auto signed_fixed = [digits](double x) { return std::isnan(x) ? std::string("-") : (x >= 0 ? "+" : "") + fixed(x, digits); };
+    auto interval = [digits](double lo, double hi) {
+        return std::isnan(lo) ? std::string("-") : "[" + fixed(lo, digits) + ", " + fixed(hi, digits) + "]";
+    };
+    auto p_text = [](double p) { return p < 0.0005 ? std::string("<0.001") : fixed(p, 3); };
+    std::vector<std::vector<std::string>> table{{"rank", "space", score_name, "interval", "vs best", "its interval", "p Holm", "Wilcoxon Holm", ""}};
+    for (const RankedConfig* r : v) {
+        const bool best = r->label == r->best;
+        table.push_back({std::to_string(r->rank), r->label, fixed_or_dash(r->value, digits), interval(r->lo, r->hi), best ? "best" : signed_fixed(r->diff),
+                         best ? "" : interval(r->diff_lo, r->diff_hi), best ? "" : p_text(r->p_bootstrap_holm), best ? "" : p_text(r->p_wilcoxon_holm),
+                         best ? "" : r->tied ? "tied" : ""});
+    }
+    print_columns(table, out);
 }
 
 }  // namespace chromasweep::report

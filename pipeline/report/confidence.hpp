@@ -50,6 +50,9 @@ struct RankedConfig {
     std::int64_t units = 0;
     std::string unit;  // what a unit is: the coordinates that name it, e.g. "shape x camera x lighting"
     bool lower_is_better = false;
+    int resamples = 0;
+    std::uint64_t seed = 0;
+    double level = 0.95;
 };
 
 // Every ranking of the experiment's results, in a fixed order (node, analysis,
@@ -85,5 +88,26 @@ std::vector<const RankedConfig*> ranking(const std::vector<RankedConfig>& all, c
 
 // The labels tied with the best, best first, then by name.
 std::vector<std::string> tied_group(const std::vector<const RankedConfig*>& rows);
+
+// The row of a label in a ranking; none: nullptr.
+const RankedConfig* row_of(const std::vector<const RankedConfig*>& rows, const std::string& label);
+
+// ---- as text ----
+
+// "C1C2C3', Nopp' (2 of 21)": the labels tied with the best, best first.
+std::string tied_text(const std::vector<const RankedConfig*>& rows);
+
+// "; tied with it: Nopp', rg' (3 of 42 tied)" when others are tied with the
+// best, else "".
+std::string tied_with_text(const std::vector<const RankedConfig*>& rows);
+
+// How the intervals were made: "95 % intervals: bootstrap over 30 units
+// (camera x lighting x shape), 2000 resamples, seed 1; ...".
+std::string confidence_note(const RankedConfig& any);
+
+// A ranking, best first (equal scores by name): rank, label, score, its
+// interval, the paired difference from the best and its interval, the
+// Holm-adjusted p of the bootstrap and of Wilcoxon's test, and "tied".
+void print_ranking(const std::vector<const RankedConfig*>& rows, const std::string& score_name, int digits, std::ostream& out);
 
 }  // namespace chromasweep::report

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "pipeline/report/common.hpp"
+#include "pipeline/report/confidence.hpp"
 #include "pipeline/report/measures.hpp"
 #include "pipeline/report/page.hpp"
 #include "pipeline/report/sample_maps.hpp"
@@ -32,6 +33,30 @@ std::vector<Block> blocks_of(const std::vector<ColourScore>& all) {
     return out;
 }
 
+// Which differences are real: the tied-with-the-best groups, every
+// configuration with its interval, and each colour's tied group.
+void text_confidence(const std::vector<RankedConfig>& confidence, const Block& s, std::ostream& out) {
+    auto of = [&](const char* scope, std::string_view subset, const char* measure) {
+        return ranking(confidence, "detectability", s.node, measure, scope, std::string(subset), s.theta);
+    };
+    const auto combined = of("combined", "", "f_measure");
+    if (combined.empty()) return;
+    out << "\nWhich differences are real (" << confidence_note(*combined.front()) << ")\n";
+    for (const char* scope : {"original", "normalised", "combined"})
+        if (const auto r = of(scope, "", "f_measure"); !r.empty()) out << "  tied with the best by F, " << scope << ": " << tied_text(r) << '\n';
+    out << "\nEvery configuration by F-measure, with its interval and its paired difference from the best\n";
+    print_ranking(combined, "F", 3, out);
+    out << "\nPer colour group: the configurations tied with the best by F (how many by recall, by precision)\n";
+    std::vector<std::vector<std::string>> table{{"colour", "tied with the best by F", "recall", "precision"}};
+    for (const ColourGroup& g : kGroups) {
+        const auto f = of("combined", g.code, "f_measure");
+        if (f.empty()) continue;
+        table.push_back({std::string(g.code), tied_text(f), std::to_string(tied_group(of("combined", g.code, "recall")).size()),
+                         std::to_string(tied_group(of("combined", g.code, "precision")).size())});
+    }
+    print_columns(table, out);
+}
+
 // The study's Table 2 and rankings, as text.
 void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
     if (!has_view(d, "detectability_by_colour"))
@@ -41,6 +66,7 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
     // for the 9.6 M rows of the paper sweep); the rankings from its rows.
     const std::vector<ColourScore> all = read_detectability(d, experiment, a.node);
     if (all.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished backprojections" + of_node(a) + " yet");
+    const std::vector<RankedConfig> confidence = confidence_of(d, experiment);
     for (const Block& s : blocks_of(all)) {
         std::int64_t images = 0, bin_counts = 0;
         for (const ColourScore* r : s.rows)
@@ -94,6 +120,7 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
             }
             out << '\n';
         }
+        text_confidence(confidence, s, out);
         out << '\n';
     }
 }
@@ -113,6 +140,7 @@ bool html(HtmlContext& c) {
     const std::vector<ColourScore> all = read_detectability(d, e.name, "");
     if (all.empty()) return false;
     const std::vector<Block> blocks = blocks_of(all);
+    const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
     o << "<h3 id=\"" << h(slug(e.name)) << "-detectability\">Detectability: histogram backprojection</h3>\n"
          "<p>Recall, precision and F (micro: pixels summed over images, the four bin counts averaged, as the study does) of each colour's "
          "template backprojected over every image; a pixel is detected where h / max h &ge; &theta;. Scores averaged over the colours present.</p>\n";
@@ -148,11 +176,17 @@ bool html(HtmlContext& c) {
             if (pick.empty()) continue;
             if (group < 2)  // the study's Table 1 order (RGB first), as the spaces are numbered
                 std::sort(pick.begin(), pick.end(), [](const SpaceScore& a, const SpaceScore& b) { return space_order(a.space) < space_order(b.space); });
+            // F's 95 % interval as an error bar; the configurations tied with the best by F shaded.
+            const auto conf = ranking(confidence, "detectability", node, "f_measure", group == 0 ? "original" : group == 1 ? "normalised" : "combined", "", theta);
+            chart.marked_note = "tied with the best by F (95 %)";
             for (const auto& r : pick) {
                 chart.categories.push_back(r.label);
                 chart.series[0].values.push_back(r.recall);
                 chart.series[1].values.push_back(r.precision);
                 chart.series[2].values.push_back(r.f);
+                const RankedConfig* ci = row_of(conf, r.label);
+                chart.series[2].errors.push_back(ci ? std::array<double, 2>{ci->lo, ci->hi} : std::array<double, 2>{std::nan(""), std::nan("")});
+                chart.marked.push_back(ci && ci->tied);
             }
             if (group == 2) chart.width = 1400;
             o << "<figure>" << img(c.page.figure("detectability", "svg", render_svg(chart)), chart.title) << "</figure>\n";
@@ -164,13 +198,21 @@ bool html(HtmlContext& c) {
         std::sort(colours.begin(), colours.end(), [](const std::string& a, const std::string& b) { return wheel_position(a) < wheel_position(b); });
         {
             std::string line = "<b>Detectability</b> (node <code>" + h(node) + "</code>, &theta; = " + fixed(theta, 2) + "): best " + h(at.front().label) +
-                               " (F " + fixed(at.front().f, 3) + ")" + (colours.empty() ? "" : "; per colour: ");
-            for (const auto& code : colours)
-                line += "<span class=\"win\">" + swatch(code) + h(rank_for_colour(at_shown->rows, code, Measure::F).front()->label) + "</span> ";
+                               " (F " + fixed(at.front().f, 3) + ")" +
+                               h(tied_with_text(ranking(confidence, "detectability", node, "f_measure", "combined", "", theta))) +
+                               (colours.empty() ? "" : "; per colour (+n: others tied with it): ");
+            for (const auto& code : colours) {
+                const auto group = tied_group(ranking(confidence, "detectability", node, "f_measure", "combined", code, theta));
+                std::string names;
+                for (const auto& g : group) names += (names.empty() ? "" : ", ") + g;
+                line += "<span class=\"win\"" + (group.size() > 1 ? " title=\"tied: " + h(names) + "\"" : std::string()) + ">" + swatch(code) +
+                        h(rank_for_colour(at_shown->rows, code, Measure::F).front()->label) +
+                        (group.size() > 1 ? " <span class=\"minor\">+" + std::to_string(group.size() - 1) + "</span>" : std::string()) + "</span> ";
+            }
             c.glance.push_back(line);
         }
         o << "<table class=\"grid top3\"><caption>Per colour: the three best spaces by F, by recall and by precision (Table 2's shape)</caption>"
-             "<tr><th>colour</th><th>by F</th><th>by recall</th><th>by precision</th></tr>\n";
+             "<tr><th>colour</th><th>by F</th><th>by recall</th><th>by precision</th><th>tied with the best by F (95 %)</th></tr>\n";
         for (const auto& code : colours) {
             o << "<tr data-colour=\"" << h(code) << "\"><th>" << swatch(code) << h(colour_name(code)) << "</th>";
             for (Measure m : {Measure::F, Measure::Recall, Measure::Precision}) {
@@ -179,9 +221,14 @@ bool html(HtmlContext& c) {
                 for (std::size_t k = 0; k < v.size() && k < 3; ++k) o << (k ? "<br>" : "") << h(v[k]->label) << " <span class=\"v\">" << fixed(value(*v[k], m), 3) << "</span>";
                 o << "</td>";
             }
+            const auto tied = ranking(confidence, "detectability", node, "f_measure", "combined", code, theta);
+            o << "<td class=\"tied\">" << (tied.empty() ? std::string("-") : h(tied_text(tied))) << "</td>";
             o << "</tr>\n";
         }
         o << "</table>\n";
+        if (const auto comb = ranking(confidence, "detectability", node, "f_measure", "combined", "", theta); !comb.empty())
+            o << "<p class=\"minor\">Error bars: " << h(confidence_note(*comb.front())) << ". Every configuration's interval and paired difference: "
+              << "<code>chromasweep report --db DB detectability</code> or the view <code>detectability_confidence</code>.</p>\n";
         // Sample images with their maps in the best and the worst space of each colour.
         std::vector<ColourPick> picks;
         for (const auto& code : colours) {

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "pipeline/report/common.hpp"
+#include "pipeline/report/confidence.hpp"
 #include "pipeline/report/measures.hpp"
 #include "pipeline/report/page.hpp"
 #include "pipeline/report/sections.hpp"
@@ -27,6 +28,7 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
     const std::string experiment = resolve_experiment(d, a, "cluster", "discriminability");
     const std::vector<Separation> all = read_discriminability(d, experiment, a.node);
     if (all.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished cluster jobs" + of_node(a) + " yet");
+    const std::vector<RankedConfig> confidence = confidence_of(d, experiment);
     for (const auto& rows : blocks_of(all)) {
         const Separation& b = *rows.front();
         std::int64_t images = 0;
@@ -63,6 +65,14 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
                 line += (line.empty() ? "" : ", ") + top[c][k]->label + " " + fixed(top[c][k]->em, 4);
             out << "  " << std::left << std::setw(11) << names[c] << (line.empty() ? "-" : line) << '\n';
         }
+        if (const auto combined = ranking(confidence, "discriminability", b.node, "silhouette_em", "combined", "", 0, b.bins); !combined.empty()) {
+            out << "\nWhich differences are real (" << confidence_note(*combined.front()) << ")\n";
+            for (const char* scope : {"original", "normalised", "combined"})
+                if (const auto r = ranking(confidence, "discriminability", b.node, "silhouette_em", scope, "", 0, b.bins); !r.empty())
+                    out << "  tied with the best, " << scope << ": " << tied_text(r) << '\n';
+            out << "\nEvery configuration by the EM clustering's silhouette, with its interval and its paired difference from the best\n";
+            print_ranking(combined, "silhouette", 4, out);
+        }
         out << '\n';
     }
 }
@@ -75,6 +85,7 @@ bool html(HtmlContext& c) {
     if (!has_view(d, "discriminability")) return false;
     const std::vector<Separation> all = read_discriminability(d, e.name, "");
     if (all.empty()) return false;
+    const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
     o << "<h3 id=\"" << h(slug(e.name)) << "-discriminability\">Discriminability: EM clustering</h3>\n<p>Each image's object colours clustered by EM into as many clusters as colours present; "
          "the silhouette of that clustering (EM) and of the true colour groups (ground truth), means over images.</p>\n";
     for (const auto& rows : blocks_of(all)) {
@@ -90,14 +101,22 @@ bool html(HtmlContext& c) {
         chart.y_max = 1;
         chart.width = 1400;
         chart.series = {{"EM clustering", palette(0), {}}, {"ground truth", palette(1), {}}};
+        const auto conf = ranking(confidence, "discriminability", first.node, "silhouette_em", "combined", "", 0, first.bins);
+        chart.marked_note = "tied with the best (95 %)";
         for (const Separation* r : rows) {
             chart.categories.push_back(r->label);
             chart.series[0].values.push_back(r->em);
             chart.series[1].values.push_back(r->gt);
+            const RankedConfig* ci = row_of(conf, r->label);
+            chart.series[0].errors.push_back(ci ? std::array<double, 2>{ci->lo, ci->hi} : std::array<double, 2>{std::nan(""), std::nan("")});
+            chart.marked.push_back(ci && ci->tied);
         }
         o << "<figure>" << img(c.page.figure("discriminability", "svg", render_svg(chart)), chart.title) << "</figure>\n";
+        if (!conf.empty())
+            o << "<p class=\"minor\">Error bars on the EM silhouettes: " << h(confidence_note(*conf.front())) << "; tied with the best: "
+              << h(tied_text(conf)) << ".</p>\n";
         c.glance.push_back("<b>Discriminability</b> (node <code>" + h(first.node) + "</code>, " + std::to_string(first.bins) + " bins): best " + h(first.label) +
-                           " (silhouette " + fixed(first.em, 3) + ")");
+                           " (silhouette " + fixed(first.em, 3) + ")" + h(tied_with_text(conf)));
         o << "<table class=\"grid top3\"><caption>The three best spaces by the EM clustering's silhouette (Table 3's shape), with ARI and NMI"
              "</caption><tr><th>rank</th><th>original</th><th>normalised</th><th>combined</th></tr>\n";
         std::vector<const Separation*> orig, norm;  // and rows: combined

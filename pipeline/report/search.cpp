@@ -3,6 +3,7 @@
 #include <iomanip>
 
 #include "pipeline/report/common.hpp"
+#include "pipeline/report/confidence.hpp"
 #include "pipeline/report/measures.hpp"
 #include "pipeline/report/page.hpp"
 #include "pipeline/report/sections.hpp"
@@ -34,6 +35,7 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
     const std::vector<TargetTime> all = read_search(d, experiment, a.node);
     if (all.empty()) throw ReportError(a.db + ": experiment '" + experiment + "' has no finished search trials" + report::of_node(a) + " yet");
     const std::vector<SpaceTime> by_space = read_search_by_space(d, experiment, a.node);
+    const std::vector<RankedConfig> confidence = confidence_of(d, experiment);
     for (const std::string& node : nodes_of(all)) {
         const auto rows = of_node(all, node);
         std::int64_t trials = 0, found = 0;
@@ -75,6 +77,15 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
                 out << "  " << std::left << std::setw(10) << p.label << std::right << " " << (p.mean >= 0 ? "+" : "") << fixed(p.mean, 1) << " s +- "
                     << fixed(p.half_width, 1) << " (" << p.trials << " trials: " << p.slower << " slower, " << p.faster << " faster)\n";
         }
+        if (const auto all_targets = ranking(confidence, "search", node, "time", "combined", ""); !all_targets.empty()) {
+            out << "\nWhich differences are real (" << confidence_note(*all_targets.front()) << ")\n";
+            out << "  tied with the fastest, averaged over targets: " << tied_text(all_targets) << '\n';
+            for (const auto& info : search::target_infos())
+                if (const auto r = ranking(confidence, "search", node, "time", "combined", info.name); !r.empty())
+                    out << "  tied with the fastest for the " << info.name << ": " << tied_text(r) << '\n';
+            out << "\nEvery configuration by mean time over targets, with its interval and its paired difference from the fastest\n";
+            print_ranking(all_targets, "seconds", 1, out);
+        }
         out << '\n';
     }
 }
@@ -88,6 +99,7 @@ bool html(HtmlContext& c) {
     const std::vector<TargetTime> all = read_search(d, e.name, "");
     if (all.empty()) return false;
     const std::vector<SpaceTime> by_space = read_search_by_space(d, e.name, "");
+    const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
     o << "<h3 id=\"" << h(slug(e.name)) << "-search\">Active visual search</h3>\n<p>Time for the simulated robot to find each target (travel, turning and 1 s a look; a trial not found "
          "counts its time cap), guided by the target's colour in each space; <i>no colour</i> is the unguided baseline.</p>\n";
     for (const std::string& node : nodes_of(all)) {
@@ -101,7 +113,14 @@ bool html(HtmlContext& c) {
         chart.y_label = "seconds";
         chart.width = 700;
         chart.series = {{"mean time", palette(0), {}}};
-        for (const SpaceTime* s : ranked) chart.categories.push_back(s->label), chart.series[0].values.push_back(s->mean);
+        const auto conf = ranking(confidence, "search", node, "time", "combined", "");
+        chart.marked_note = "tied with the fastest (95 %)";
+        for (const SpaceTime* s : ranked) {
+            chart.categories.push_back(s->label), chart.series[0].values.push_back(s->mean);
+            const RankedConfig* ci = row_of(conf, s->label);
+            chart.series[0].errors.push_back(ci ? std::array<double, 2>{ci->lo, ci->hi} : std::array<double, 2>{std::nan(""), std::nan("")});
+            chart.marked.push_back(ci && ci->tied);
+        }
         o << "<figure class=\"half\">" << img(c.page.figure("search", "svg", render_svg(chart)), chart.title) << "</figure>";
         BarChart t;
         t.title = "Mean search time per target (node " + node + ")";
@@ -146,7 +165,10 @@ bool html(HtmlContext& c) {
         if (g.best) {
             o << (g.worst || g.none ? ". " : "<p>") << "Paired intervals: <code>chromasweep report --db DB search</code>.</p>\n";
             c.glance.push_back("<b>Visual search</b> (node <code>" + h(node) + "</code>): fastest " + h(g.best->label) + " (" + fixed(g.best->mean, 1) +
-                               " s on average" + (g.none ? ", " + fixed(g.against_none, 0) + " % less than no colour" : std::string()) + ")");
+                               " s on average" + (g.none ? ", " + fixed(g.against_none, 0) + " % less than no colour" : std::string()) + ")" +
+                               h(tied_with_text(conf)));
+            if (!conf.empty())
+                o << "<p class=\"minor\">Error bars: " << h(confidence_note(*conf.front())) << "; tied with the fastest: " << h(tied_text(conf)) << ".</p>\n";
         }
     }
     return true;

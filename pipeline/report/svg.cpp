@@ -87,7 +87,8 @@ std::string render_svg(const BarChart& c) {
     std::size_t longest = 0;
     for (const auto& cat : c.categories) longest = std::max(longest, cat.size());
     const bool turn = longest * 7.0 * c.categories.size() > c.width - 90.0;
-    const double left = 64, right = 16, top_px = c.series.size() > 1 ? 58 : 38;
+    const bool note = !c.marked_note.empty() && std::find(c.marked.begin(), c.marked.end(), true) != c.marked.end();
+    const double left = 64, right = 16, top_px = c.series.size() > 1 || note ? 58 : 38;
     const double bottom = turn ? 26 + 6.2 * static_cast<double>(longest) : 44;
     const double pw = c.width - left - right, ph = c.height - top_px - bottom;
     auto y_of = [&](double v) { return top_px + ph * (1 - (std::clamp(v, c.y_min, top) - c.y_min) / (top - c.y_min)); };
@@ -101,6 +102,10 @@ std::string render_svg(const BarChart& c) {
               << "<text x=\"" << num(lx + 16) << "\" y=\"42\" font-size=\"12\" " << kFont << '>' << escape_xml(s.name) << "</text>\n";
             lx += 28 + 7.0 * static_cast<double>(s.name.size());
         }
+    if (note) {
+        o << "<rect x=\"" << num(lx) << "\" y=\"32\" width=\"12\" height=\"12\" fill=\"#fff1c1\" stroke=\"#ccc\"/>"
+          << "<text x=\"" << num(lx + 16) << "\" y=\"42\" font-size=\"12\" " << kFont << '>' << escape_xml(c.marked_note) << "</text>\n";
+    }
     // Axes and grid.
     const std::vector<double> ticks = nice_ticks(c.y_min, top);
     const double tick_step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1;
@@ -116,6 +121,10 @@ std::string render_svg(const BarChart& c) {
     const double bar = slot * 0.8 / std::max<std::size_t>(1, c.series.size());
     for (std::size_t i = 0; i < c.categories.size(); ++i) {
         const double x0 = left + slot * static_cast<double>(i) + slot * 0.1;
+        const bool marked = i < c.marked.size() && c.marked[i];
+        if (marked)
+            o << "<rect class=\"marked\" x=\"" << num(left + slot * static_cast<double>(i)) << "\" y=\"" << num(top_px) << "\" width=\"" << num(slot)
+              << "\" height=\"" << num(ph) << "\" fill=\"#fff1c1\"/>\n";
         for (std::size_t s = 0; s < c.series.size(); ++s) {
             const double v = i < c.series[s].values.size() ? c.series[s].values[i] : std::nan("");
             if (std::isnan(v)) continue;
@@ -125,10 +134,17 @@ std::string render_svg(const BarChart& c) {
             o << "<rect x=\"" << num(x0 + bar * static_cast<double>(s)) << "\" y=\"" << num(std::min(y, base)) << "\" width=\"" << num(std::max(bar - 1, 1.0))
               << "\" height=\"" << num(std::abs(base - y)) << "\" fill=\"" << c.series[s].colour << "\"><title>" << escape_xml(c.categories[i]) << ", "
               << escape_xml(c.series[s].name) << ": " << value << "</title></rect>\n";
+            if (i < c.series[s].errors.size() && !std::isnan(c.series[s].errors[i][0]) && !std::isnan(c.series[s].errors[i][1])) {
+                const double ex = x0 + bar * (static_cast<double>(s) + 0.5) - 0.5, y0 = y_of(c.series[s].errors[i][0]), y1 = y_of(c.series[s].errors[i][1]);
+                const double cap = std::min(4.0, bar * 0.3);
+                o << "<path class=\"error\" d=\"M" << num(ex) << ' ' << num(y0) << 'V' << num(y1) << "M" << num(ex - cap) << ' ' << num(y0) << 'H' << num(ex + cap)
+                  << "M" << num(ex - cap) << ' ' << num(y1) << 'H' << num(ex + cap) << "\" stroke=\"#222\" stroke-width=\"1\" fill=\"none\"/>\n";
+            }
         }
         const double cx = left + slot * (static_cast<double>(i) + 0.5), cy = top_px + ph + 14;
         o << "<text x=\"" << num(cx) << "\" y=\"" << num(cy) << "\" font-size=\"11\" " << kFont
-          << (turn ? " text-anchor=\"end\" transform=\"rotate(-45 " + num(cx) + ' ' + num(cy) + ")\"" : std::string(" text-anchor=\"middle\"")) << '>'
+          << (turn ? " text-anchor=\"end\" transform=\"rotate(-45 " + num(cx) + ' ' + num(cy) + ")\"" : std::string(" text-anchor=\"middle\""))
+          << (marked ? " font-weight=\"bold\"" : "") << '>'
           << escape_xml(c.categories[i]) << "</text>\n";
     }
     o << "<line x1=\"" << left << "\" y1=\"" << num(top_px + ph) << "\" x2=\"" << num(left + pw) << "\" y2=\"" << num(top_px + ph)

@@ -23,12 +23,15 @@ std::vector<double> nice_ticks(double lo, double hi, int count = 5);
 struct Series {
     std::string name, colour;
     std::vector<double> values;  // one a category; NaN: no bar
+    std::vector<std::array<double, 2>> errors = {};  // optional, one a category: an error bar from [0] to [1] (NaN: none)
 };
 
 struct BarChart {
     std::string title, y_label;
     std::vector<std::string> categories;  // along x, labels turned 45 degrees when long
     std::vector<Series> series;           // bars side by side in each category
+    std::vector<bool> marked;             // optional, one a category: shaded behind, its label bold (e.g. tied with the best)
+    std::string marked_note;              // what the shading means, in the legend
     double y_min = 0, y_max = std::numeric_limits<double>::quiet_NaN();  // NaN: from the data
     int width = 1100, height = 380;
 };

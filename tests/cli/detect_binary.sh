@@ -45,7 +45,8 @@ check "bins that do not divide the conversion's fail their jobs (exit 1), naming
 check "and the stored results are untouched" "[ \"$before\" = \"\$(\"$bin\" query --db \"$d/m.sqlite\" 'SELECT count(*) FROM backproject_counts')\" ]"
 out=$("$bin" report --db "$d/m.sqlite" detectability --experiment mini 2>&1); st=$?
 check "report exits 0" "[ $st = 0 ]"
-check "report has a row per colour group" "[ \$(echo \"$out\" | grep -cE '^(bg|b|g|gy|o|or|r|rv|vb|v|yo|y) ') = 12 ]"
+check "report has a row per colour group" "[ \$(echo \"$out\" | sed '/^Which differences/,\$d' | grep -cE '^(bg|b|g|gy|o|or|r|rv|vb|v|yo|y) ') = 12 ]"
+check "and each colour's group tied with the best" "[ \$(echo \"$out\" | sed -n '/^Per colour group: the configurations tied/,\$p' | grep -cE '^(bg|b|g|gy|o|or|r|rv|vb|v|yo|y) .* of [0-9]+\\)') = 12 ]"
 check "report ranks original, normalised and combined" "[[ \"$out\" == *'original'*'normalised'*'combined'* ]]"
 check "report names the bin counts it averages" "[[ \"$out\" == *'averaged over 16/32 bins a channel'* ]]"
 top_view=$("$bin" query --db "$d/m.sqlite" "SELECT label || ' ' || printf('%.3f', f_measure) FROM detectability_ranking WHERE experiment = 'mini' ORDER BY f_measure DESC, space, normalised LIMIT 1" | tail -1)

@@ -42,4 +42,16 @@ check "one worker and two give every view alike, byte for byte ($views views)" "
 check "and so does the run killed and resumed" "diff -r $d/one $d/killed > /dev/null"
 ties=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM detectability_ranking a JOIN detectability_ranking b ON a.node = b.node AND a.theta = b.theta AND a.space = b.space AND a.normalised = 0 AND b.normalised = 1 WHERE a.space IN ('rg', 'Nopp') AND a.f_measure = b.f_measure AND a.rank_combined = b.rank_combined" | tail -1)
 check "exact ties (rg and rg', Nopp and Nopp') rank equal in every threshold ($ties of 6)" "[ \"$ties\" = 6 ]"
+# The rankings' intervals (table rankings, its views exported above) are part of that.
+n=$("$bin" query --db "$d/one.sqlite" "SELECT (SELECT count(*) FROM detectability_confidence) || ' ' || (SELECT count(*) FROM discriminability_confidence) || ' ' || (SELECT count(DISTINCT units) FROM detectability_confidence)" | tail -1)
+check "the rankings carry intervals for every configuration (detectability, discriminability rows; one unit count: $n)" "[[ \"$n\" =~ ^[1-9][0-9]*\ [1-9][0-9]*\ 1$ ]] && [ -s $d/one/detectability_confidence.csv ]"
+same=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM detectability_confidence a JOIN detectability_confidence b ON a.node = b.node AND a.theta = b.theta AND a.measure = b.measure AND a.scope = 'combined' AND b.scope = 'combined' AND a.colour = b.colour AND a.space = b.space AND a.normalised = 0 AND b.normalised = 1 WHERE a.space IN ('rg', 'Nopp') AND a.value = b.value AND a.lo = b.lo AND a.hi = b.hi AND a.rank = b.rank AND a.tied = b.tied" | tail -1)
+all=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM detectability_confidence WHERE scope = 'combined' AND space IN ('rg', 'Nopp') AND normalised = 0" | tail -1)
+check "exact ties have the same interval, rank and tie flag in every ranking ($same of $all)" "[ \"$same\" = \"$all\" ] && [ \"$all\" -gt 0 ]"
+"$bin" rankings --db "$d/two.sqlite" --jobs 1 > /dev/null 2>&1
+"$bin" export --db "$d/two.sqlite" --format csv --out "$d/again" > /dev/null; rm -f "$d/again/job_overview.csv"
+check "recomputed on one thread, the rankings are the same bytes" "diff -r $d/one $d/again > /dev/null"
+"$bin" rankings --db "$d/two.sqlite" --confidence-seed 7 > /dev/null 2>&1
+"$bin" export --db "$d/two.sqlite" --format csv --out "$d/seed7" > /dev/null
+check "another seed gives other intervals" "! diff -q $d/one/detectability_confidence.csv $d/seed7/detectability_confidence.csv > /dev/null"
 exit $fail

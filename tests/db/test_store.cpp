@@ -29,9 +29,18 @@ TEST(Store, MigratesForwardKeepingData) {
         Store s(p.string());
         s.upsert_experiment("old", "{}", "m.json", "/", RunStatus::Complete);
     }
-    const std::vector<Migration> v2 = {{1, "ALTER TABLE experiments ADD COLUMN owner TEXT NOT NULL DEFAULT 'nobody';"}};
-    Store s(p.string(), Store::Mode::ReadWrite, v2);
-    EXPECT_EQ(s.schema_version(), 2);
+    // Schema 1 as it was made by the first version, then this build's steps and one more.
+    {
+        Database raw(p.string());
+        raw.exec("DROP VIEW detectability_confidence; DROP VIEW discriminability_confidence; DROP VIEW search_confidence; DROP TABLE rankings; "
+                 "UPDATE meta SET value = '1' WHERE key = 'schema_version'");
+    }
+    std::vector<Migration> next = schema_migrations();
+    const int last = current_schema_version();
+    next.push_back({last, "ALTER TABLE experiments ADD COLUMN owner TEXT NOT NULL DEFAULT 'nobody';"});
+    Store s(p.string(), Store::Mode::ReadWrite, next);
+    EXPECT_EQ(s.schema_version(), last + 1);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 'rankings'"), 1);  // version 1 -> 2 ran too
     Statement st(s.db(), "SELECT name, owner FROM experiments");
     ASSERT_TRUE(st.step());
     EXPECT_EQ(st.column_text(0), "old");

@@ -163,7 +163,9 @@ TEST(Confidence, ScoresAreTheViews) {
         if (sql.find("?4") != std::string::npos) st.bind(4, r.bins);
         ASSERT_TRUE(st.step()) << r.analysis << " " << r.label << " " << r.subset;
         EXPECT_NEAR(r.value, st.column_double(0), 1e-12) << r.analysis << " " << r.measure << " " << r.label << " " << r.subset;
-        if (!st.is_null(1) && (r.analysis != "detectability" || r.measure == "f_measure")) EXPECT_EQ(r.rank, st.column_int(1)) << r.analysis << " " << r.measure << " " << r.label;
+        if (!st.is_null(1) && (r.analysis != "detectability" || r.measure == "f_measure")) {
+            EXPECT_EQ(r.rank, st.column_int(1)) << r.analysis << " " << r.measure << " " << r.label;
+        }
         ++checked;
     }
     EXPECT_GT(checked, 400);

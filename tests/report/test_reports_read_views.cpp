@@ -189,7 +189,12 @@ TEST_F(Reports, DetectabilityPagePrintsTheViewsNumbers) {
         const std::string& row = colour_rows[r];
         const std::string& code = codes[r];
         const auto cells = elements(row, "<td", "</td>");
-        ASSERT_EQ(cells.size(), 3u) << row;
+        ASSERT_EQ(cells.size(), 4u) << row;
+        // The group tied with the best by F: the best first, out of every configuration with a score.
+        const auto first = top3(db_, label_sql(), code, "f_measure").at(0);
+        const auto configs = rows(db_, "SELECT count(*) FROM detectability_by_colour WHERE colour = '" + code + "' AND f_measure IS NOT NULL").at(0);
+        EXPECT_EQ(cells[3].rfind(html_escaped(first.substr(0, first.find('|'))), 0), 0u) << cells[3];
+        EXPECT_NE(cells[3].find(" of " + configs + ")"), std::string::npos) << cells[3];
         const char* order[] = {"f_measure", "recall", "precision"};
         for (int m = 0; m < 3; ++m) {
             std::string want;
