@@ -172,6 +172,8 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
     if (!c.quiet)
         std::cerr << "chromasweep: experiment " << m.experiment << ": " << plan.jobs.size() << " jobs, --jobs " << c.jobs << ", database "
                   << store.path() << '\n';
+    // Rankings current before a run that changes no result stay current.
+    const bool current = report::confidence_is_current(store.db(), m.experiment, &c.confidence);
     const pipeline::RunSummary s = pipeline::run_plan(plan, store, row.id, run_options(c));
     std::cout << m.experiment << ": " << s.line() << " in " << std::fixed << std::setprecision(1) << s.seconds << " s\n";
     std::cout.unsetf(std::ios::floatfield);
@@ -180,7 +182,8 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
         std::cerr << "chromasweep: interrupted; finished work is kept. Continue with: chromasweep resume --db " << store.path() << '\n';
         return exit_status(s);
     }
-    update_rankings(store, m.experiment, c);
+    if (current && s.counts.executed == 0 && s.counts.failed == 0 && s.counts.skipped == 0) report::confirm_confidence(store.db(), m.experiment);
+    else update_rankings(store, m.experiment, c);
     return exit_status(s);
 }
 
@@ -406,9 +409,9 @@ int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
     // Rankings for the experiments that have none (a database made before them).
     int ranked = 0;
     for (const db::ExperimentRow& e : store.experiments())
-        if (report::read_confidence(store.db(), e.name).empty()) {
+        if (!report::confidence_is_current(store.db(), e.name)) {
             update_rankings(store, e.name, c);
-            if (!report::read_confidence(store.db(), e.name).empty()) std::cout << "ranked " << e.name << "'s results with intervals\n", ++ranked;
+            std::cout << "ranked " << e.name << "'s results with intervals\n", ++ranked;
         }
     if (rebuilt.empty() && ranked == 0) std::cout << c.db << ": every result table is as this chromasweep declares it, every ranking stored; nothing to do\n";
     return 0;

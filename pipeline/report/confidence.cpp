@@ -444,6 +444,17 @@ std::int64_t experiment_id(db::Database& d, const std::string& experiment) {
     return st.step() ? st.column_int(0) : -1;
 }
 
+std::int64_t latest_run(db::Database& d, std::int64_t experiment_id) {
+    db::Statement st(d, "SELECT coalesce(max(id), 0) FROM runs WHERE experiment_id = ?");
+    st.bind(1, experiment_id);
+    return st.step() ? st.column_int(0) : 0;
+}
+
+void record_run(db::Database& d, std::int64_t experiment_id) {
+    db::Statement st(d, "INSERT INTO meta(key, value) VALUES(?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+    st.bind(1, "rankings_run:" + std::to_string(experiment_id)).bind(2, std::to_string(latest_run(d, experiment_id))).run();
+}
+
 constexpr const char* kColumns =
     "node, analysis, measure, theta, bins, scope, subset, space, normalised, label, value, lo, hi, rank, best, diff, diff_lo, diff_hi, "
     "p_bootstrap, p_bootstrap_holm, wilcoxon, p_wilcoxon, p_wilcoxon_holm, tied, units, unit, lower_is_better";
@@ -533,12 +544,30 @@ void store_confidence(db::Database& d, const std::string& experiment, const std:
         ins.run();
         ins.reset();
     }
+    record_run(d, id);
     tx.commit();
 }
 
+bool confidence_is_current(db::Database& d, const std::string& experiment, const ConfidenceOptions* o) {
+    const std::int64_t id = experiment_id(d, experiment);
+    if (id < 0 || !has_table(d, "rankings")) return false;
+    db::Statement st(d, "SELECT value FROM meta WHERE key = ?");
+    st.bind(1, "rankings_run:" + std::to_string(id));
+    if (!st.step() || st.column_text(0) != std::to_string(latest_run(d, id))) return false;
+    if (!o) return true;
+    db::Statement opts(d, "SELECT count(*) FROM rankings WHERE experiment_id = ? AND (resamples != ? OR seed != ? OR level != ?)");
+    opts.bind(1, id).bind(2, static_cast<std::int64_t>(o->resamples)).bind(3, static_cast<std::int64_t>(o->seed)).bind(4, o->level);
+    return opts.step() && opts.column_int(0) == 0;
+}
+
+void confirm_confidence(db::Database& d, const std::string& experiment) {
+    const std::int64_t id = experiment_id(d, experiment);
+    if (id >= 0) record_run(d, id);
+}
+
 std::vector<RankedConfig> confidence_of(db::Database& d, const std::string& experiment) {
-    std::vector<RankedConfig> rows = read_confidence(d, experiment);
-    return rows.empty() ? compute_confidence(d, experiment) : rows;
+    if (confidence_is_current(d, experiment)) return read_confidence(d, experiment);
+    return compute_confidence(d, experiment);
 }
 
 std::vector<const RankedConfig*> ranking(const std::vector<RankedConfig>& all, const std::string& analysis, const std::string& node,

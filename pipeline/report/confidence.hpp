@@ -73,11 +73,21 @@ std::vector<RankedConfig> rank_unit_means(const std::vector<std::pair<std::strin
 // run), in the order above; none: empty.
 std::vector<RankedConfig> read_confidence(db::Database& d, const std::string& experiment);
 
-// Replaces the experiment's stored rows, in one transaction.
+// Replaces the experiment's stored rows, in one transaction, and records
+// them as computed from its latest run (meta `rankings_run:<experiment id>`).
 void store_confidence(db::Database& d, const std::string& experiment, const std::vector<RankedConfig>& rows, const ConfidenceOptions& o);
 
-// Stored rows if there are any, else computed (a database made before the
-// rankings table, or one whose rankings were never computed).
+// Whether the stored rows were computed from the experiment's latest run
+// (with these options, when given): a run since (even one killed) makes
+// them stale.
+bool confidence_is_current(db::Database& d, const std::string& experiment, const ConfidenceOptions* o = nullptr);
+
+// Records the stored rows as current for the latest run, which changed no
+// result (every job cached).
+void confirm_confidence(db::Database& d, const std::string& experiment);
+
+// The stored rows if they are current, else computed (never written): a
+// database made before the rankings table, or after a run that was stopped.
 std::vector<RankedConfig> confidence_of(db::Database& d, const std::string& experiment);
 
 // The rows of one ranking: analysis, node, measure, scope, subset, and theta

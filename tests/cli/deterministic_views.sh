@@ -33,6 +33,8 @@ kill -9 $pid 2> /dev/null
 wait $pid 2> /dev/null
 done_at_kill=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'" | tail -1)
 check "the kill landed half-way ($done_at_kill of $total jobs done)" "[ \"$done_at_kill\" -gt 0 ] && [ \"$done_at_kill\" -lt \"$total\" ]"
+current="SELECT count(*) FROM meta WHERE key = 'rankings_run:1' AND value = (SELECT CAST(max(id) AS TEXT) FROM runs)"
+check "a killed run leaves no current rankings (a report computes them from what is there)" "[ \"\$(\"$bin\" query --db \"$d/killed.sqlite\" \"$current\" | tail -1)\" = 0 ]"
 out=$("$bin" resume --db "$d/killed.sqlite" --quiet 2>&1); st=$?
 check "resume finishes it" "[ $st = 0 ] && [[ \"\$out\" == *'failed 0, skipped 0'* ]]"
 
@@ -42,6 +44,9 @@ check "one worker and two give every view alike, byte for byte ($views views)" "
 check "and so does the run killed and resumed" "diff -r $d/one $d/killed > /dev/null"
 ties=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM detectability_ranking a JOIN detectability_ranking b ON a.node = b.node AND a.theta = b.theta AND a.space = b.space AND a.normalised = 0 AND b.normalised = 1 WHERE a.space IN ('rg', 'Nopp') AND a.f_measure = b.f_measure AND a.rank_combined = b.rank_combined" | tail -1)
 check "exact ties (rg and rg', Nopp and Nopp') rank equal in every threshold ($ties of 6)" "[ \"$ties\" = 6 ]"
+check "the resumed run's rankings are current" "[ \"\$(\"$bin\" query --db \"$d/killed.sqlite\" \"$current\" | tail -1)\" = 1 ]"
+out=$("$bin" submit "$d/m.json" --db "$d/killed.sqlite" 2>&1)
+check "a cached rerun keeps them (nothing recomputed) and they stay current" "[[ \"\$out\" == *'executed 0'* ]] && [[ \"\$out\" != *'ranked configurations'* ]] && [ \"\$(\"$bin\" query --db \"$d/killed.sqlite\" \"$current\" | tail -1)\" = 1 ]"
 # The rankings' intervals (table rankings, its views exported above) are part of that.
 n=$("$bin" query --db "$d/one.sqlite" "SELECT (SELECT count(*) FROM detectability_confidence) || ' ' || (SELECT count(*) FROM discriminability_confidence) || ' ' || (SELECT count(DISTINCT units) FROM detectability_confidence)" | tail -1)
 check "the rankings carry intervals for every configuration (detectability, discriminability rows; one unit count: $n)" "[[ \"$n\" =~ ^[1-9][0-9]*\ [1-9][0-9]*\ 1$ ]] && [ -s $d/one/detectability_confidence.csv ]"
