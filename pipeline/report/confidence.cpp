@@ -194,6 +194,12 @@ void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>&
     auto statistic = [&](int s) {
         std::vector<RankedConfig>& out = per_statistic[static_cast<std::size_t>(s)];
         const Statistic& st = stats[static_cast<std::size_t>(s)];
+        struct Paired {
+            stats::Interval interval;
+            double p = 1;
+            stats::Wilcoxon wilcoxon;
+        };
+        std::map<std::pair<int, int>, Paired> paired_with;  // (configuration, best)
         // Each configuration's interval (the same in every scope).
         std::vector<stats::Interval> interval(static_cast<std::size_t>(C), {kNaN, kNaN});
         if (resampled)
@@ -234,25 +240,32 @@ void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>&
                 for (int other : members) r.rank += better(point[static_cast<std::size_t>(s * C + other)], r.value);
                 r.best = space_label(t.configs[static_cast<std::size_t>(best)].first, t.configs[static_cast<std::size_t>(best)].second);
                 r.diff = r.value - point[static_cast<std::size_t>(s * C + best)];
-                std::vector<double> d(static_cast<std::size_t>(R));
-                for (int k = 0; k < R; ++k) d[static_cast<std::size_t>(k)] = vc[k] - vb[k];
-                const stats::Interval di = resampled ? stats::percentile_interval(d, o.level) : stats::Interval{kNaN, kNaN};
-                r.diff_lo = di.lo, r.diff_hi = di.hi;
-                std::vector<double> paired;
-                for (int u = 0; u < U; ++u) {
-                    const double a = own[static_cast<std::size_t>(c) * static_cast<std::size_t>(U) + static_cast<std::size_t>(u)],
-                                 b = own[static_cast<std::size_t>(best) * static_cast<std::size_t>(U) + static_cast<std::size_t>(u)];
-                    if (!std::isnan(a) && !std::isnan(b)) paired.push_back(a - b);
+                // The paired comparison with the best: the same in every
+                // scope with that best, so computed once.
+                auto [hit, fresh] = paired_with.try_emplace({c, best});
+                Paired& pc = hit->second;
+                if (fresh) {
+                    std::vector<double> d(static_cast<std::size_t>(R));
+                    for (int k = 0; k < R; ++k) d[static_cast<std::size_t>(k)] = vc[k] - vb[k];
+                    pc.interval = resampled ? stats::percentile_interval(d, o.level) : stats::Interval{kNaN, kNaN};
+                    pc.p = stats::bootstrap_p(d);
+                    if (std::isnan(pc.p)) pc.p = 1;
+                    std::vector<double> paired;
+                    for (int u = 0; u < U; ++u) {
+                        const double a = own[static_cast<std::size_t>(c) * static_cast<std::size_t>(U) + static_cast<std::size_t>(u)],
+                                     b = own[static_cast<std::size_t>(best) * static_cast<std::size_t>(U) + static_cast<std::size_t>(u)];
+                        if (!std::isnan(a) && !std::isnan(b)) paired.push_back(a - b);
+                    }
+                    pc.wilcoxon = stats::wilcoxon(paired);
                 }
-                const stats::Wilcoxon w = stats::wilcoxon(paired);
-                r.wilcoxon = w.statistic;
+                r.diff_lo = pc.interval.lo, r.diff_hi = pc.interval.hi;
+                r.wilcoxon = pc.wilcoxon.statistic;
                 if (c == best || !resampled) {
                     r.p_bootstrap = r.p_wilcoxon = 1;
                     p_boot.push_back(kNaN), p_wil.push_back(kNaN);  // not a test: out of Holm's count
                 } else {
-                    r.p_bootstrap = stats::bootstrap_p(d);
-                    if (std::isnan(r.p_bootstrap)) r.p_bootstrap = 1;
-                    r.p_wilcoxon = w.p;
+                    r.p_bootstrap = pc.p;
+                    r.p_wilcoxon = pc.wilcoxon.p;
                     p_boot.push_back(r.p_bootstrap), p_wil.push_back(r.p_wilcoxon);
                 }
                 r.units = U;
