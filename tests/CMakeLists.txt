@@ -106,6 +106,8 @@ add_test(NAME cli.migrate_binary
 add_test(NAME cli.adding_a_stage_doc
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/adding_a_stage_doc.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 # The views are the same however the database was written: one worker, two, or killed and resumed.
+add_test(NAME cli.stats_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/stats_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.deterministic_views
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/deterministic_views.sh" "$<TARGET_FILE:chromasweep>")
 # Hostile and careless input to the command line: handled, named, bounded.

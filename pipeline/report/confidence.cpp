@@ -135,7 +135,7 @@ Table tabulate(const Collected& c, int slot_width) {
 std::string unit_name_of(const nlohmann::json& unit) {
     std::string out;
     for (const auto& [k, v] : unit.items()) out += (out.empty() ? "" : " x ") + k;
-    return out.empty() ? std::string("the one result") : out;
+    return out.empty() ? std::string("result") : out;  // no coordinates of its own: one unit
 }
 
 // The coordinates of a result without the ranking's own: its unit. The rows
@@ -608,6 +608,7 @@ const RankedConfig* row_of(const std::vector<const RankedConfig*>& rows, const s
 }
 
 std::string tied_with_text(const std::vector<const RankedConfig*>& rows) {
+    if (!rows.empty() && rows.front()->units < 2) return "; one " + rows.front()->unit + " a configuration: no difference can be told from chance";
     const std::vector<std::string> group = tied_group(rows);
     if (group.size() < 2) return "";
     std::string out;
