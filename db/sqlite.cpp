@@ -213,6 +213,11 @@ std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(st
 
 double Statement::column_double(int i) const { return sqlite3_column_double(stmt_, i); }
 
+std::string_view Statement::column_view(int i) const {
+    const auto* p = sqlite3_column_text(stmt_, i);
+    return p ? std::string_view(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i))) : std::string_view();
+}
+
 std::string Statement::column_text(int i) const {
     const auto* p = sqlite3_column_text(stmt_, i);
     return p ? std::string(reinterpret_cast<const char*>(p),

@@ -104,6 +104,8 @@ public:
     std::int64_t column_int(int i) const;
     double column_double(int i) const;
     std::string column_text(int i) const;
+    // The same without a copy: valid until the next step, reset or column call on this column.
+    std::string_view column_view(int i) const;
     std::vector<std::uint8_t> column_blob(int i) const;
     ColumnType column_type(int i) const;
 

@@ -55,6 +55,7 @@ struct Interner {
 };
 
 using ConfigKey = std::pair<std::string, bool>;  // space, normalised
+using Slot = std::pair<std::int64_t, std::string>;
 
 // One result row: its unit, configuration, group (what the unit must have
 // for each configuration: a bin count, a target; 0 if one), slot (the
@@ -69,7 +70,7 @@ struct Collected {
     Interner<std::string> units;
     Interner<ConfigKey> configs;
     Interner<std::int64_t> groups;
-    Interner<std::string> slots;  // the slot's name (detectability: "bins/colour")
+    Interner<Slot> slots;  // what the components are of: (bins, colour) for detectability, ("", target) for the search
     std::vector<Record> records;
     std::string unit_name;
 };
@@ -145,12 +146,14 @@ struct UnitOf {
     std::vector<std::string> drop;
     std::string last_coords, last_unit;
     nlohmann::json last_json;
-    const std::string& operator()(const std::string& coords) {
-        if (coords == last_coords && !last_unit.empty()) return last_unit;
+    bool fresh = false;  // whether the last call parsed new coordinates
+    const std::string& operator()(std::string_view coords) {
+        fresh = !(coords == last_coords && !last_unit.empty());
+        if (!fresh) return last_unit;
         nlohmann::json j = nlohmann::json::parse(coords, nullptr, false);
         if (!j.is_object()) j = nlohmann::json::object();
         for (const auto& k : drop) j.erase(k);
-        last_coords = coords;
+        last_coords.assign(coords);
         last_unit = j.dump();
         last_json = std::move(j);
         return last_unit;
@@ -317,35 +320,42 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     db::Statement st(d, "SELECT ej.node, ej.coords, r.theta, r.space, r.normalised, r.bins, r.colour, r.tp, r.fp, r.fn "
                         "FROM experiment_jobs ej JOIN backproject_counts r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
     st.bind(1, experiment_id);
-    // The bins and colours of a block: slot "bins colour" keeps them apart.
-    std::map<std::pair<std::string, double>, std::pair<std::map<std::int64_t, int>, std::map<std::string, int>>> dims;
+    // One job's rows come together: its block, unit and configuration are
+    // looked up once a job; a row's slot is its (bins, colour).
+    Collected* c = nullptr;
+    int unit = -1, config = -1;
+    std::string node, space;
+    double theta = kNaN;
     while (st.step()) {
-        Collected& c = blocks[{st.column_text(0), st.column_double(2)}];
-        const std::string& unit = unit_of(st.column_text(1));
-        if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
+        const std::string_view n = st.column_view(0);
+        const double th = st.column_double(2);
+        const std::string& u = unit_of(st.column_view(1));
+        if (!c || n != node || th != theta || unit_of.fresh) {
+            node.assign(n), theta = th;
+            c = &blocks[{node, theta}];
+            if (c->unit_name.empty()) c->unit_name = unit_name_of(unit_of.last_json);
+            unit = c->units(u);
+            space.assign(st.column_view(3));
+            config = c->configs({space, st.column_int(4) != 0});
+        }
         const std::int64_t bins = st.column_int(5);
-        const std::string colour = st.column_text(6);
-        char slot[64];
-        std::snprintf(slot, sizeof slot, "%06lld %s", static_cast<long long>(bins), colour.c_str());
-        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(bins), c.slots(slot),
-                             {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9))}});
+        c->records.push_back({unit, config, c->groups(bins), c->slots({bins, std::string(st.column_view(6))}),
+                              {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9))}});
     }
     for (auto& [key, c] : blocks) {
         // The slots in sorted order: by bins, then colour.
-        const std::vector<std::string> slots = c.slots.sorted_keys();
+        const std::vector<Slot> slots = c.slots.sorted_keys();
         std::vector<std::string> colours;
         std::vector<std::int64_t> bins;
         std::vector<std::pair<int, int>> where;  // slot -> (bins index, colour index)
-        for (const std::string& s : slots) {
-            const std::int64_t b = std::stoll(s.substr(0, 6));
-            const std::string g = s.substr(7);
-            if (std::find(bins.begin(), bins.end(), b) == bins.end()) bins.push_back(b);
-            if (std::find(colours.begin(), colours.end(), g) == colours.end()) colours.push_back(g);
+        for (const Slot& s : slots) {
+            if (std::find(bins.begin(), bins.end(), s.first) == bins.end()) bins.push_back(s.first);
+            if (std::find(colours.begin(), colours.end(), s.second) == colours.end()) colours.push_back(s.second);
         }
         std::sort(colours.begin(), colours.end());
-        for (const std::string& s : slots) {
-            const auto b = std::find(bins.begin(), bins.end(), std::stoll(s.substr(0, 6))) - bins.begin();
-            const auto g = std::find(colours.begin(), colours.end(), s.substr(7)) - colours.begin();
+        for (const Slot& s : slots) {
+            const auto b = std::find(bins.begin(), bins.end(), s.first) - bins.begin();
+            const auto g = std::find(colours.begin(), colours.end(), s.second) - colours.begin();
             where.push_back({static_cast<int>(b), static_cast<int>(g)});
         }
         const Table t = tabulate(c, 3);
@@ -398,7 +408,7 @@ void discriminability(db::Database& d, std::int64_t experiment_id, const Confide
         const std::string& unit = unit_of(st.column_text(1));
         if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
         const bool defined = !st.is_null(5);
-        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(0), c.slots(""),
+        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(0), c.slots({0, ""}),
                              {defined ? st.column_double(5) : 0.0, defined ? 1.0 : 0.0, 0.0}});
     }
     for (auto& [key, c] : blocks) {
@@ -424,11 +434,12 @@ void search(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions
         const std::string& unit = unit_of(st.column_text(1));
         if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
         const std::string target = st.column_text(2);
-        const int slot = c.slots(target);
+        const int slot = c.slots({0, target});
         c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(slot), slot, {st.column_double(5), 1.0, 0.0}});
     }
     for (auto& [node, c] : blocks) {
-        const std::vector<std::string> names = c.slots.sorted_keys();
+        std::vector<std::string> names;
+        for (const Slot& k : c.slots.sorted_keys()) names.push_back(k.second);
         const Table t = tabulate(c, 2);
         c = Collected{};
         const std::size_t T = names.size();
@@ -497,7 +508,7 @@ std::vector<RankedConfig> rank_unit_means(const std::vector<std::pair<std::strin
             char unit[16];
             std::snprintf(unit, sizeof unit, "%09d", u);
             const double v = values[k * static_cast<std::size_t>(units) + static_cast<std::size_t>(u)];
-            c.records.push_back({c.units(unit), c.configs(configs[k]), c.groups(0), c.slots(""), {std::isnan(v) ? 0.0 : v, std::isnan(v) ? 0.0 : 1.0, 0.0}});
+            c.records.push_back({c.units(unit), c.configs(configs[k]), c.groups(0), c.slots({0, ""}), {std::isnan(v) ? 0.0 : v, std::isnan(v) ? 0.0 : 1.0, 0.0}});
         }
     c.unit_name = "unit";
     std::vector<RankedConfig> out;
