@@ -26,6 +26,7 @@ echo "  results database: $db   (chromasweep status --db $db; chromasweep query 
 echo "  detectability report (the study's Table 2 and rankings): $report"
 echo "  discriminability report (silhouettes of EM clustering, ARI, NMI): $separation"
 echo "  visual search report (time to find each target by space, the study's Table 4): $searching"
+echo "  which differences are real (95 % intervals, tied with the best): the reports' last blocks; chromasweep query --db $db \"SELECT * FROM detectability_confidence\""
 echo "  every view as CSV: chromasweep export --db $db --format csv --out results/quick-csv"
 echo "  spaces and their exact channel ranges: results/spaces.txt"
 echo "  run it again: only what changed is computed (try adding a lighting to $manifest)"

@@ -40,14 +40,16 @@ void declare_cluster(Catalogue& c) {
     // Per (experiment, node, space, normalised, bins): images, the means over
     // images of silhouette_em, silhouette_gt, ari and nmi (images where a
     // score is undefined left out of its mean), and ranks by silhouette_em
-    // within original / normalised and combined.
+    // within original / normalised and combined. Ranked on 12 decimals: a
+    // mean over images depends in its last bits on the order it is summed
+    // in, so exact ties (rg and rg', identical image by image) rank equal.
     d.view("discriminability",
            std::string("SELECT experiment, node, space, normalised, ") + report::kSpaceLabelSql +
                " AS label, bins, count(*) AS images, count(silhouette_em) AS scored, "
                "avg(silhouette_em) AS silhouette_em, avg(silhouette_gt) AS silhouette_gt, avg(ari) AS ari, avg(nmi) AS nmi, "
                "avg(pixels) AS pixels, avg(points) AS points, "
-               "RANK() OVER (PARTITION BY experiment, node, bins, normalised ORDER BY avg(silhouette_em) DESC) AS rank_within, "
-               "RANK() OVER (PARTITION BY experiment, node, bins ORDER BY avg(silhouette_em) DESC) AS rank_combined "
+               "RANK() OVER (PARTITION BY experiment, node, bins, normalised ORDER BY round(avg(silhouette_em), 12) DESC) AS rank_within, "
+               "RANK() OVER (PARTITION BY experiment, node, bins ORDER BY round(avg(silhouette_em), 12) DESC) AS rank_combined "
                "FROM cluster_scores_by_experiment GROUP BY experiment, node, space, normalised, bins");
     c.add(d.build());
     c.add(report::discriminability_section());

@@ -90,7 +90,7 @@ std::vector<const ColourScore*> rank_for_colour(const std::vector<const ColourSc
 std::vector<Separation> read_discriminability(db::Database& d, const std::string& experiment, const std::string& node) {
     std::vector<Separation> out;
     db::Statement st(d, "SELECT node, bins, label, normalised, images, scored, silhouette_em, silhouette_gt, ari, nmi FROM discriminability "
-                        "WHERE experiment=? AND (?2 = '' OR node = ?2) ORDER BY node, bins, silhouette_em DESC, space, normalised");
+                        "WHERE experiment=? AND (?2 = '' OR node = ?2) ORDER BY node, bins, round(silhouette_em, 12) DESC, space, normalised");
     st.bind(1, experiment).bind(2, node);
     while (st.step()) {
         Separation r;

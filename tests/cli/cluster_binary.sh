@@ -34,7 +34,7 @@ check "report exits 0" "[ $st = 0 ]"
 check "report ranks original, normalised and combined" "[[ \"$out\" == *'rank'*'original'*'normalised'*'combined'* ]]"
 check "report has the 8 configurations" '[ $(echo "$out" | sed "/^Which differences/,\$d" | grep -cE "^[1-8]  ") = 8 ]'
 check "and says which differences are real: the tied group, every configuration with its interval" "[[ \"\$out\" == *'tied with the best, combined: '*'of 8)'* ]] && [ \$(echo \"\$out\" | sed -n '/^Every configuration/,\$p' | grep -cE '^[1-8] +[^ ]+ +[-0-9.]+ +\\[') = 8 ]"
-top_view=$("$bin" query --db "$d/one.sqlite" "SELECT label || ' ' || printf('%.4f', silhouette_em) FROM discriminability ORDER BY silhouette_em DESC, space, normalised LIMIT 1" | tail -1)
+top_view=$("$bin" query --db "$d/one.sqlite" "SELECT label || ' ' || printf('%.4f', silhouette_em) FROM discriminability ORDER BY round(silhouette_em, 12) DESC, space, normalised LIMIT 1" | tail -1)
 check "report's combined first place is the view's ($top_view)" "[[ \"$out\" == *\"combined   $top_view\"* ]]"
 check "report states the features" "[[ \"$out\" == *'3 images; features the centres of 128 bins a channel'* ]]"
 

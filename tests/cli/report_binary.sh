@@ -43,7 +43,7 @@ q="SELECT space || CASE normalised WHEN 1 THEN '''' ELSE '' END || ' <span class
 best=$("$bin" query --db "$d/r.sqlite" "$q" | tail -1 | sed 's/^"//; s/"$//; s/""/"/g')
 row=$(grep '<tr data-colour="r">' "$d/rep/index.html" | head -1)
 check "red's best space by F is the database's ($best)" "[ -n \"\$best\" ] && [[ \"\$row\" == *\"<td>\$best\"* ]]"
-q="SELECT label || ' <span class=\"v\">' || printf('%.3f', silhouette_em) FROM discriminability ORDER BY silhouette_em DESC LIMIT 1"
+q="SELECT label || ' <span class=\"v\">' || printf('%.3f', silhouette_em) FROM discriminability ORDER BY round(silhouette_em, 12) DESC, space, normalised LIMIT 1"
 top=$("$bin" query --db "$d/r.sqlite" "$q" | tail -1 | sed 's/^"//; s/"$//; s/""/"/g')
 check "the best silhouette is the database's ($top)" "[ -n \"\$top\" ] && grep -qF \"\$top\" $d/rep/index.html"
 q="SELECT label || ' <span class=\"v\">' || printf('%.1f', mean_time) FROM search_by_space ORDER BY mean_time LIMIT 1"

@@ -212,7 +212,7 @@ TEST_F(Reports, DiscriminabilityTextAndPagePrintTheViewsNumbers) {
     const auto lines = lines_of(text("discriminability"));
     const auto ranking = block_after(lines, "rank  original");
     const auto want = rows(db_, "SELECT label, silhouette_em AS v3, silhouette_gt AS v3, ari AS v2, nmi AS v2, silhouette_em AS v4 FROM discriminability "
-                                "ORDER BY silhouette_em DESC, space, normalised");
+                                "ORDER BY round(silhouette_em, 12) DESC, space, normalised");
     ASSERT_EQ(ranking.size(), want.size());
     ASSERT_GE(want.size(), 3u);
     std::string top;
@@ -230,7 +230,7 @@ TEST_F(Reports, DiscriminabilityTextAndPagePrintTheViewsNumbers) {
     auto ranks = elements(tables[0], "<tr><th>", "</tr>");
     ranks.erase(ranks.begin());  // the heading
     const auto html_want = rows(db_, "SELECT label, silhouette_em AS v3, silhouette_gt AS v3, ari AS v3, nmi AS v3 "
-                                     "FROM discriminability ORDER BY silhouette_em DESC, space, normalised LIMIT 3");
+                                     "FROM discriminability ORDER BY round(silhouette_em, 12) DESC, space, normalised LIMIT 3");
     ASSERT_EQ(ranks.size(), 3u);
     for (std::size_t k = 0; k < 3; ++k) {
         const auto cells = elements(ranks[k], "<td", "</td>");
