@@ -57,3 +57,7 @@ set_source_files_properties(colour/detail/kernel_baseline.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 set_source_files_properties(colour/detail/kernel_avx2.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma;-ffp-contract=fast;-fno-trapping-math")
+# The resampled sums are compiled for AVX-512, AVX2 and the baseline (target
+# clones): no fused multiply-add in any of them, so a sum is the same bits on
+# every machine (docs/confidence.md).
+set_source_files_properties(stats/bootstrap.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -174,6 +174,7 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
                   << store.path() << '\n';
     // Rankings current before a run that changes no result stay current.
     const bool current = report::confidence_is_current(store.db(), m.experiment, &c.confidence);
+    const std::uint64_t jobs_before = current ? report::membership_digest(store.db(), m.experiment) : 0;
     const pipeline::RunSummary s = pipeline::run_plan(plan, store, row.id, run_options(c));
     std::cout << m.experiment << ": " << s.line() << " in " << std::fixed << std::setprecision(1) << s.seconds << " s\n";
     std::cout.unsetf(std::ios::floatfield);
@@ -182,7 +183,9 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
         std::cerr << "chromasweep: interrupted; finished work is kept. Continue with: chromasweep resume --db " << store.path() << '\n';
         return exit_status(s);
     }
-    if (current && s.counts.executed == 0 && s.counts.failed == 0 && s.counts.skipped == 0) report::confirm_confidence(store.db(), m.experiment);
+    if (current && s.counts.executed == 0 && s.counts.failed == 0 && s.counts.skipped == 0 &&
+        report::membership_digest(store.db(), m.experiment) == jobs_before)
+        report::confirm_confidence(store.db(), m.experiment);
     else update_rankings(store, m.experiment, c);
     return exit_status(s);
 }
@@ -540,7 +543,7 @@ int cmd_backproject(const BackprojectArgs& a, const StageOptions& stage) {
 // The rankings' bootstrap (docs/confidence.md).
 void add_confidence(CLI::App* cmd, Common& c) {
     cmd->add_option("--resamples", c.confidence.resamples, "Bootstrap resamples for the rankings' intervals")
-        ->check(CLI::Range(1, 1000000))
+        ->check(CLI::Range(100, 20000))
         ->capture_default_str();
     cmd->add_option("--confidence-seed", c.confidence.seed, "Seed of the rankings' bootstrap")->capture_default_str();
 }
@@ -634,7 +637,7 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     auto* stats = app.add_subcommand("stats", "The rankings' statistics on numbers from standard input: wilcoxon (paired differences: signed-rank test), "
                                               "holm (p-values: Holm-adjusted), bootstrap (values: percentile interval of the mean)");
     stats->add_option("TEST", stats_args.test, "wilcoxon | holm | bootstrap")->required()->check(CLI::IsMember({"wilcoxon", "holm", "bootstrap"}));
-    stats->add_option("--resamples", stats_args.resamples, "bootstrap: resamples")->check(CLI::Range(1, 1000000))->capture_default_str();
+    stats->add_option("--resamples", stats_args.resamples, "bootstrap: resamples")->check(CLI::Range(100, 1000000))->capture_default_str();
     stats->add_option("--seed", stats_args.seed, "bootstrap: seed")->capture_default_str();
     stats->add_option("--level", stats_args.level, "bootstrap: interval level")->check(CLI::Range(0.5, 0.999))->capture_default_str();
 

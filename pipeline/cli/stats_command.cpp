@@ -1,6 +1,8 @@
 #include "pipeline/cli/stats_command.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -20,14 +22,12 @@ bool read_numbers(std::istream& in, const std::string& test, std::vector<double>
     char ch;
     auto flush = [&]() {
         if (word.empty()) return true;
-        std::size_t used = 0;
-        double v = 0;
-        try {
-            v = std::stod(word, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        if (used != word.size() || !std::isfinite(v)) {
+        // strtod, not stod: a subnormal number (underflow) is a number.
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(word.c_str(), &end);
+        const bool overflow = errno == ERANGE && std::abs(v) == HUGE_VAL;
+        if (end != word.c_str() + word.size() || overflow || !std::isfinite(v)) {
             err << "chromasweep stats " << test << ": line " << line << ": '" << word << "' is not a finite number\n";
             return false;
         }
@@ -76,6 +76,10 @@ int run_stats(const StatsArgs& a, std::istream& in, std::ostream& out, std::ostr
         return 0;
     }
     if (a.test == "bootstrap") {
+        if (!(a.level >= 0.5 && a.level < 1)) {
+            err << "chromasweep stats bootstrap: --level must be in [0.5, 1)\n";
+            return 2;
+        }
         const int n = static_cast<int>(x.size());
         std::vector<double> sums(static_cast<std::size_t>(a.resamples));
         stats::resampled_sums(n, a.seed, 0, a.resamples, x.data(), 1, sums.data());
@@ -84,6 +88,10 @@ int run_stats(const StatsArgs& a, std::istream& in, std::ostream& out, std::ostr
         double mean = 0;
         for (double v : x) mean += v;
         mean /= n;
+        if (!std::isfinite(mean) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) {
+            err << "chromasweep stats bootstrap: the values' sums overflow (their magnitude is too large to average)\n";
+            return 2;
+        }
         out << "{\"mean\": " << g17(mean) << ", \"lo\": " << g17(iv.lo) << ", \"hi\": " << g17(iv.hi) << ", \"units\": " << n
             << ", \"resamples\": " << a.resamples << ", \"seed\": " << a.seed << "}\n";
         return 0;

@@ -21,6 +21,7 @@ namespace chromasweep::report {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMinResamples = 100, kMaxResamples = 20000;
 
 bool has_table(db::Database& d, const char* name) {
     db::Statement st(d, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name=?");
@@ -101,8 +102,10 @@ struct BlockId {
     bool scopes = true;  // original / normalised / combined; else combined only
 };
 
-// Units with every configuration in every group, in sorted order; their
-// components laid out by slot (`slot_width` values each).
+// The configurations with results on the most units (a configuration with
+// fewer, e.g. some of its jobs failed, is left out of the ranking rather than
+// shrinking it), and the units where each of those has every group, in
+// sorted order; their components laid out by slot (`slot_width` values each).
 Table tabulate(const Collected& c, int slot_width) {
     const std::vector<int> unit_pos = c.units.sorted(), config_pos = c.configs.sorted(), slot_pos = c.slots.sorted();
     const auto U = static_cast<std::size_t>(c.units.size()), C = static_cast<std::size_t>(c.configs.size()),
@@ -111,23 +114,37 @@ Table tabulate(const Collected& c, int slot_width) {
     for (const Record& r : c.records)
         seen[(static_cast<std::size_t>(unit_pos[static_cast<std::size_t>(r.unit)]) * C + static_cast<std::size_t>(config_pos[static_cast<std::size_t>(r.config)])) * G +
              static_cast<std::size_t>(r.group)] = 1;
+    auto complete = [&](std::size_t u, std::size_t k) {
+        const auto from = seen.begin() + static_cast<std::ptrdiff_t>((u * C + k) * G);
+        return std::all_of(from, from + static_cast<std::ptrdiff_t>(G), [](char v) { return v != 0; });
+    };
+    std::vector<std::size_t> coverage(C, 0);
+    for (std::size_t u = 0; u < U; ++u)
+        for (std::size_t k = 0; k < C; ++k) coverage[k] += complete(u, k);
+    const std::size_t most = C ? *std::max_element(coverage.begin(), coverage.end()) : 0;
+    const std::vector<ConfigKey> keys = c.configs.sorted_keys();
+    std::vector<int> config_kept(C, -1);  // sorted position -> column in the table
+    Table t;
+    for (std::size_t k = 0; k < C; ++k)
+        if (most > 0 && coverage[k] == most) config_kept[k] = static_cast<int>(t.configs.size()), t.configs.push_back(keys[k]);
     std::vector<int> kept(U, -1);
     int n = 0;
-    for (std::size_t u = 0; u < U; ++u)
-        if (std::all_of(seen.begin() + static_cast<std::ptrdiff_t>(u * C * G), seen.begin() + static_cast<std::ptrdiff_t>((u + 1) * C * G), [](char s) { return s != 0; }))
-            kept[u] = n++;
-    Table t;
-    t.configs = c.configs.sorted_keys();
+    for (std::size_t u = 0; u < U; ++u) {
+        bool all = !t.configs.empty();
+        for (std::size_t k = 0; k < C && all; ++k)
+            if (config_kept[k] >= 0) all = complete(u, k);
+        if (all) kept[u] = n++;
+    }
     t.units = n;
     t.width = c.slots.size() * slot_width;
     t.unit_name = c.unit_name;
-    t.x.assign(static_cast<std::size_t>(n) * C * static_cast<std::size_t>(t.width), 0.0);
+    t.x.assign(static_cast<std::size_t>(n) * t.configs.size() * static_cast<std::size_t>(t.width), 0.0);
     for (const Record& r : c.records) {
         const int u = kept[static_cast<std::size_t>(unit_pos[static_cast<std::size_t>(r.unit)])];
-        if (u < 0) continue;
-        double* cell = const_cast<double*>(t.at(u, config_pos[static_cast<std::size_t>(r.config)])) +
-                       static_cast<std::ptrdiff_t>(slot_pos[static_cast<std::size_t>(r.slot)]) * slot_width;
-        for (int k = 0; k < slot_width; ++k) cell[k] += r.v[k];
+        const int k = config_kept[static_cast<std::size_t>(config_pos[static_cast<std::size_t>(r.config)])];
+        if (u < 0 || k < 0) continue;
+        double* cell = const_cast<double*>(t.at(u, k)) + static_cast<std::ptrdiff_t>(slot_pos[static_cast<std::size_t>(r.slot)]) * slot_width;
+        for (int j = 0; j < slot_width; ++j) cell[j] += r.v[j];
     }
     return t;
 }
@@ -282,7 +299,7 @@ void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>&
                 RankedConfig& r = out[first + k];
                 r.p_bootstrap_holm = std::isnan(hb[k]) ? 1.0 : hb[k];
                 r.p_wilcoxon_holm = std::isnan(hw[k]) ? 1.0 : hw[k];
-                r.tied = members[k] == best || r.p_bootstrap_holm >= 1 - o.level;
+                r.tied = members[k] == best || r.p_bootstrap_holm >= 1 - o.level - 1e-12;  // p exactly 0.05 is tied (1 - 0.95 is 0.05000000000000004)
             }
         }
     };
@@ -322,7 +339,7 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     st.bind(1, experiment_id);
     // One job's rows come together: its block, unit and configuration are
     // looked up once a job; a row's slot is its (bins, colour).
-    Collected* c = nullptr;
+    Collected* block = nullptr;
     int unit = -1, config = -1;
     std::string node, space;
     double theta = kNaN;
@@ -330,16 +347,16 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         const std::string_view n = st.column_view(0);
         const double th = st.column_double(2);
         const std::string& u = unit_of(st.column_view(1));
-        if (!c || n != node || th != theta || unit_of.fresh) {
+        if (!block || n != node || th != theta || unit_of.fresh) {
             node.assign(n), theta = th;
-            c = &blocks[{node, theta}];
-            if (c->unit_name.empty()) c->unit_name = unit_name_of(unit_of.last_json);
-            unit = c->units(u);
+            block = &blocks[{node, theta}];
+            if (block->unit_name.empty()) block->unit_name = unit_name_of(unit_of.last_json);
+            unit = block->units(u);
             space.assign(st.column_view(3));
-            config = c->configs({space, st.column_int(4) != 0});
+            config = block->configs({space, st.column_int(4) != 0});
         }
         const std::int64_t bins = st.column_int(5);
-        c->records.push_back({unit, config, c->groups(bins), c->slots({bins, std::string(st.column_view(6))}),
+        block->records.push_back({unit, config, block->groups(bins), block->slots({bins, std::string(st.column_view(6))}),
                               {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9))}});
     }
     for (auto& [key, c] : blocks) {
@@ -468,6 +485,12 @@ std::int64_t experiment_id(db::Database& d, const std::string& experiment) {
     return st.step() ? st.column_int(0) : -1;
 }
 
+void check_options(const ConfidenceOptions& o) {
+    if (o.resamples < kMinResamples || o.resamples > kMaxResamples)
+        throw std::invalid_argument("resamples must be from " + std::to_string(kMinResamples) + " to " + std::to_string(kMaxResamples));
+    if (!(o.level >= 0.5 && o.level < 1)) throw std::invalid_argument("the interval level must be in [0.5, 1)");
+}
+
 std::int64_t latest_run(db::Database& d, std::int64_t experiment_id) {
     db::Statement st(d, "SELECT coalesce(max(id), 0) FROM runs WHERE experiment_id = ?");
     st.bind(1, experiment_id);
@@ -488,7 +511,7 @@ double nullable(const db::Statement& st, int i) { return st.is_null(i) ? kNaN : 
 }  // namespace
 
 std::vector<RankedConfig> compute_confidence(db::Database& d, const std::string& experiment, const ConfidenceOptions& o) {
-    if (o.resamples < 1) throw std::invalid_argument("resamples must be at least 1");
+    check_options(o);
     std::vector<RankedConfig> out;
     const std::int64_t id = experiment_id(d, experiment);
     if (id < 0) return out;
@@ -501,6 +524,7 @@ std::vector<RankedConfig> compute_confidence(db::Database& d, const std::string&
 
 std::vector<RankedConfig> rank_unit_means(const std::vector<std::pair<std::string, bool>>& configs, int units, const std::vector<double>& values,
                                           bool lower_is_better, const ConfidenceOptions& o) {
+    check_options(o);
     if (values.size() != configs.size() * static_cast<std::size_t>(units)) throw std::invalid_argument("rank_unit_means: values are not configs x units");
     Collected c;
     for (std::size_t k = 0; k < configs.size(); ++k)
@@ -591,7 +615,26 @@ void confirm_confidence(db::Database& d, const std::string& experiment) {
 
 std::vector<RankedConfig> confidence_of(db::Database& d, const std::string& experiment) {
     if (confidence_is_current(d, experiment)) return read_confidence(d, experiment);
-    return compute_confidence(d, experiment);
+    // Stale: recomputed with the options they were stored with, if any.
+    ConfidenceOptions o;
+    if (has_table(d, "rankings")) {
+        db::Statement st(d, "SELECT resamples, seed, level FROM rankings WHERE experiment_id = ? ORDER BY seq LIMIT 1");
+        st.bind(1, experiment_id(d, experiment));
+        if (st.step()) o.resamples = static_cast<int>(st.column_int(0)), o.seed = static_cast<std::uint64_t>(st.column_int(1)), o.level = st.column_double(2);
+    }
+    return compute_confidence(d, experiment, o);
+}
+
+std::uint64_t membership_digest(db::Database& d, const std::string& experiment) {
+    std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a over every (node, coords, job key), in key order
+    auto add = [&h](std::string_view text) {
+        for (unsigned char ch : text) h = (h ^ ch) * 0x100000001b3ull;
+        h = (h ^ 0xff) * 0x100000001b3ull;
+    };
+    db::Statement st(d, "SELECT node, coords, job_key FROM experiment_jobs WHERE experiment_id = ? ORDER BY node, coords");
+    st.bind(1, experiment_id(d, experiment));
+    while (st.step()) add(st.column_view(0)), add(st.column_view(1)), add(st.column_view(2));
+    return h;
 }
 
 std::vector<const RankedConfig*> ranking(const std::vector<RankedConfig>& all, const std::string& analysis, const std::string& node,

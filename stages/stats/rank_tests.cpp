@@ -26,11 +26,13 @@ std::vector<double> null_counts(int n) {
 
 Wilcoxon wilcoxon(const std::vector<double>& differences) {
     std::vector<double> d;
-    for (double v : differences)
-        if (v != 0 && !std::isnan(v)) d.push_back(v);
+    bool had_zeros = false;  // NaN values are left out, not counted as zeros
+    for (double v : differences) {
+        if (v == 0) had_zeros = true;
+        else if (!std::isnan(v)) d.push_back(v);
+    }
     Wilcoxon out;
     out.n = static_cast<int>(d.size());
-    const bool had_zeros = d.size() != differences.size();
     if (d.empty()) return out;
     // Ranks of |d|, ties averaged.
     std::vector<std::size_t> order(d.size());

@@ -49,6 +49,10 @@ out=$("$bin" submit "$d/m.json" --db "$d/killed.sqlite" 2>&1)
 check "a cached rerun keeps them (nothing recomputed) and they stay current" "[[ \"\$out\" == *'executed 0'* ]] && [[ \"\$out\" != *'ranked configurations'* ]] && [ \"\$(\"$bin\" query --db \"$d/killed.sqlite\" \"$current\" | tail -1)\" = 1 ]"
 ties=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM discriminability a JOIN discriminability b ON a.node = b.node AND a.bins = b.bins AND a.space = b.space AND a.normalised = 0 AND b.normalised = 1 WHERE a.space IN ('rg', 'Nopp', 'C1C2C3') AND a.rank_combined = b.rank_combined" | tail -1)
 check "and so do they by silhouette, whose means differ in their last bits with the order summed ($ties of 3)" "[ \"$ties\" = 3 ]"
+sed 's/, 110]}/]}/' "$d/m.json" > "$d/fewer.json"
+out=$("$bin" submit "$d/fewer.json" --db "$d/killed.sqlite" 2>&1)
+units=$("$bin" query --db "$d/killed.sqlite" "SELECT group_concat(DISTINCT units) FROM detectability_confidence" | tail -1)
+check "a changed manifest whose jobs are all cached ranks again, on its own units (12 lightings -> $units)" "[[ \"\$out\" == *'executed 0'* ]] && [[ \"\$out\" == *'ranked configurations'* ]] && [ \"$units\" = 11 ]"
 # The rankings' intervals (table rankings, its views exported above) are part of that.
 n=$("$bin" query --db "$d/one.sqlite" "SELECT (SELECT count(*) FROM detectability_confidence) || ' ' || (SELECT count(*) FROM discriminability_confidence) || ' ' || (SELECT count(DISTINCT units) FROM detectability_confidence)" | tail -1)
 check "the rankings carry intervals for every configuration (detectability, discriminability rows; one unit count: $n)" "[[ \"$n\" =~ ^[1-9][0-9]*\ [1-9][0-9]*\ 1$ ]] && [ -s $d/one/detectability_confidence.csv ]"

@@ -19,6 +19,12 @@ out=$(echo "0.5 1.5" | "$bin" stats holm 2>&1); st=$?
 check "a p-value outside [0, 1] is refused" "[ $st = 2 ] && [[ \"$out\" == *'1.5 is outside [0, 1]'* ]]"
 out=$(echo "nan" | "$bin" stats bootstrap 2>&1); st=$?
 check "NaN is refused" "[ $st = 2 ] && [[ \"$out\" == *'not a finite number'* ]]"
+out=$(echo "1 2 3" | "$bin" stats bootstrap --level nan 2>&1); st=$?
+check "--level nan is refused" "[ $st = 2 ]"
+out=$(echo "1e308 1e308 1e308" | "$bin" stats bootstrap 2>&1); st=$?
+check "values whose sums overflow are refused, not printed as inf (exit 2)" "[ $st = 2 ] && [[ \"$out\" == *'overflow'* ]]"
+out=$(echo "1e-310 3e-310" | "$bin" stats bootstrap 2>&1); st=$?
+check "subnormal numbers are numbers" "[ $st = 0 ]"
 out=$("$bin" stats bootstrap < /dev/null 2>&1); st=$?
 check "no numbers: said, exit 2" "[ $st = 2 ] && [[ \"$out\" == *'no numbers'* ]]"
 out=$(echo 1 | "$bin" stats anova 2>&1); st=$?
@@ -30,8 +36,8 @@ echo '{"experiment": "tiny", "nodes": {"img": {"stage": "swatches", "params": {"
 "$bin" submit "$d/t.json" --db "$d/t.sqlite" --quiet > /dev/null 2>&1
 out=$("$bin" rankings --db "$d/t.sqlite" --experiment other 2>&1); st=$?
 check "rankings of an experiment the database does not have: named, exit 2" "[ $st = 2 ] && [[ \"$out\" == *\"no experiment 'other'\"* ]]"
-out=$("$bin" rankings --db "$d/t.sqlite" --resamples 0 2>&1); st=$?
-check "--resamples 0 is refused before anything is done" "[ $st = 2 ] && [[ \"$out\" == *'resamples'* ]]"
+out=$("$bin" rankings --db "$d/t.sqlite" --resamples 99 2>&1); st=$?
+check "fewer than 100 resamples are refused before anything is done" "[ $st = 2 ] && [[ \"$out\" == *'resamples'* ]]"
 out=$("$bin" rankings --db "$d/t.sqlite" 2>&1); st=$?
 check "an experiment without rankable results has none (exit 0)" "[ $st = 0 ] && [[ \"$out\" == *'tiny: 0 ranked configurations'* ]]"
 exit $fail

@@ -176,5 +176,34 @@ TEST(Confidence, ScoresAreTheViews) {
     for (std::size_t k = 0; k < rows.size(); ++k) EXPECT_TRUE(same(rows[k], back[k])) << k;
 }
 
+// A configuration with results on fewer units (a failed job) is left out of
+// its rankings; the others keep every unit.
+TEST(Confidence, AConfigurationMissingAUnitIsLeftOutNotTheUnit) {
+    const testing::TempDir dir("confidence_missing");
+    db::Store store(testing::previous_version_copy(dir));
+    registry::Catalogue c;
+    registry::register_stages(c);
+    store.sync_result_tables(c.stages.result_tables());
+    const auto before = compute_confidence(store.db(), "fixture");
+    const auto all = ranking(before, "detectability", "backproject", "f_measure", "combined", "", 0.1);
+    ASSERT_GT(all.size(), 2u);
+    const std::int64_t units = all.front()->units;
+    ASSERT_GE(units, 2);
+    // Drop one unit's detections of the first configuration.
+    store.db().exec("DELETE FROM backproject_counts WHERE job_key = (SELECT b.job_key FROM backproject_counts_by_experiment b WHERE b.space = '" +
+                    all.front()->space + "' AND b.normalised = " + std::to_string(static_cast<int>(all.front()->normalised)) + " LIMIT 1)");
+    const auto after = compute_confidence(store.db(), "fixture");
+    const auto some = ranking(after, "detectability", "backproject", "f_measure", "combined", "", 0.1);
+    EXPECT_EQ(some.size(), all.size() - 1);
+    EXPECT_EQ(row_of(some, all.front()->label), nullptr);
+    for (const RankedConfig* r : some) EXPECT_EQ(r->units, units) << r->label;
+}
+
+TEST(Confidence, TooFewResamplesAreRefused) {
+    ConfidenceOptions o;
+    o.resamples = 99;
+    EXPECT_THROW(rank_unit_means({{"HSV", false}}, 3, {0.1, 0.2, 0.3}, false, o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace chromasweep::report
