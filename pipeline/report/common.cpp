@@ -7,11 +7,18 @@
 
 namespace chromasweep::report {
 
-bool has_view(db::Database& d, const std::string& name) {
-    db::Statement st(d, "SELECT 1 FROM sqlite_master WHERE type='view' AND name=?");
-    st.bind(1, name);
+namespace {
+
+bool has_object(db::Database& d, const char* type, const std::string& name) {
+    db::Statement st(d, "SELECT 1 FROM sqlite_master WHERE type=? AND name=?");
+    st.bind(1, std::string_view(type)).bind(2, name);
     return st.step();
 }
+
+}  // namespace
+
+bool has_view(db::Database& d, const std::string& name) { return has_object(d, "view", name); }
+bool has_table(db::Database& d, const std::string& name) { return has_object(d, "table", name); }
 
 std::string space_label(std::string_view space, bool normalised) {
     return space == "none" ? std::string("no colour") : display_name(space, normalised);

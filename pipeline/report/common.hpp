@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdio>
+#include <limits>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -22,8 +23,13 @@ inline std::string fixed(double v, int digits = 3) {
 // The same, or "-" for an undefined value (NaN: SQL's NULL).
 inline std::string fixed_or_dash(double v, int digits = 3) { return v != v ? std::string("-") : fixed(v, digits); }
 
-// Whether the database has this view (an experiment's results create it).
+// Whether the database has this view (an experiment's results create it),
+// or this table.
 bool has_view(db::Database& d, const std::string& name);
+bool has_table(db::Database& d, const std::string& name);
+
+// A nullable REAL column: NaN for SQL's NULL.
+inline double nullable(const db::Statement& st, int i) { return st.is_null(i) ? std::numeric_limits<double>::quiet_NaN() : st.column_double(i); }
 
 // How a configuration is named in every table, figure and view: "XYZ",
 // "XYZ'" for the normalised space, "no colour" for the search's baseline.

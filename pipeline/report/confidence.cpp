@@ -23,11 +23,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMinResamples = 100, kMaxResamples = 20000;
 
-bool has_table(db::Database& d, const char* name) {
-    db::Statement st(d, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name=?");
-    st.bind(1, std::string_view(name));
-    return st.step() && st.column_int(0) > 0;
-}
 
 // Ids in first-seen order, renumbered by sorted key once everything is read,
 // so nothing depends on the order rows come from the database.
@@ -506,7 +501,6 @@ constexpr const char* kColumns =
     "node, analysis, measure, theta, bins, scope, subset, space, normalised, label, value, lo, hi, rank, best, diff, diff_lo, diff_hi, "
     "p_bootstrap, p_bootstrap_holm, wilcoxon, p_wilcoxon, p_wilcoxon_holm, tied, units, unit, lower_is_better";
 
-double nullable(const db::Statement& st, int i) { return st.is_null(i) ? kNaN : st.column_double(i); }
 
 }  // namespace
 

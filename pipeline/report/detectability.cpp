@@ -140,7 +140,7 @@ bool html(HtmlContext& c) {
     const std::vector<ColourScore> all = read_detectability(d, e.name, "");
     if (all.empty()) return false;
     const std::vector<Block> blocks = blocks_of(all);
-    const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
+    const std::vector<RankedConfig>& confidence = c.confidence;
     o << "<h3 id=\"" << h(slug(e.name)) << "-detectability\">Detectability: histogram backprojection</h3>\n"
          "<p>Recall, precision and F (micro: pixels summed over images, the four bin counts averaged, as the study does) of each colour's "
          "template backprojected over every image; a pixel is detected where h / max h &ge; &theta;. Scores averaged over the colours present.</p>\n";

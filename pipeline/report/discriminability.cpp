@@ -85,7 +85,7 @@ bool html(HtmlContext& c) {
     if (!has_view(d, "discriminability")) return false;
     const std::vector<Separation> all = read_discriminability(d, e.name, "");
     if (all.empty()) return false;
-    const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
+    const std::vector<RankedConfig>& confidence = c.confidence;
     o << "<h3 id=\"" << h(slug(e.name)) << "-discriminability\">Discriminability: EM clustering</h3>\n<p>Each image's object colours clustered by EM into as many clusters as colours present; "
          "the silhouette of that clustering (EM) and of the true colour groups (ground truth), means over images.</p>\n";
     for (const auto& rows : blocks_of(all)) {

@@ -112,7 +112,8 @@ HtmlReportResult write_html_report(const HtmlReportArgs& a, const std::vector<Se
         Page page(a.out, e.name);
         std::ostringstream parts;
         std::vector<std::string> glance;
-        HtmlContext context{store, e, page, parts, glance};
+        const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
+        HtmlContext context{store, e, page, parts, glance, confidence};
         for (const Section& s : sections)
             if (s.html && s.html(context)) result.sections.push_back(e.name + ": " + s.name);
         header_section(d, e, glance, body);

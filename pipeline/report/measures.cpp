@@ -11,7 +11,6 @@
 namespace chromasweep::report {
 namespace {
 
-double nullable(const db::Statement& st, int i) { return st.is_null(i) ? std::nan("") : st.column_double(i); }
 
 // Mean of the defined values, as SQL's avg (NaN: none).
 struct Mean {

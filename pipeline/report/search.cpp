@@ -99,7 +99,7 @@ bool html(HtmlContext& c) {
     const std::vector<TargetTime> all = read_search(d, e.name, "");
     if (all.empty()) return false;
     const std::vector<SpaceTime> by_space = read_search_by_space(d, e.name, "");
-    const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
+    const std::vector<RankedConfig>& confidence = c.confidence;
     o << "<h3 id=\"" << h(slug(e.name)) << "-search\">Active visual search</h3>\n<p>Time for the simulated robot to find each target (travel, turning and 1 s a look; a trial not found "
          "counts its time cap), guided by the target's colour in each space; <i>no colour</i> is the unguided baseline.</p>\n";
     for (const std::string& node : nodes_of(all)) {

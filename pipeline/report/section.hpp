@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "db/store.hpp"
+#include "pipeline/report/confidence.hpp"
 
 namespace chromasweep::report {
 
@@ -45,6 +46,7 @@ struct HtmlContext {
     Page& page;                        // its figures, beside index.html
     std::ostream& out;                 // the section's HTML
     std::vector<std::string>& glance;  // headlines (HTML) shown under the experiment's name
+    const std::vector<RankedConfig>& confidence;  // the experiment's rankings with their intervals (confidence_of, once)
 };
 
 struct Section {

@@ -134,13 +134,19 @@ TEST(Confidence, OneUnitGivesNoIntervalAndNoDifference) {
     }
 }
 
-// On the fixture: the scores and ranks are the views'.
-TEST(Confidence, ScoresAreTheViews) {
-    const testing::TempDir dir("confidence");
+// A copy of the fixture database, its result tables in this build's layout.
+db::Store fixture_store(const testing::TempDir& dir) {
     db::Store store(testing::previous_version_copy(dir));
     registry::Catalogue c;
     registry::register_stages(c);
     store.sync_result_tables(c.stages.result_tables());
+    return store;
+}
+
+// On the fixture: the scores and ranks are the views'.
+TEST(Confidence, ScoresAreTheViews) {
+    const testing::TempDir dir("confidence");
+    db::Store store = fixture_store(dir);
     const auto rows = compute_confidence(store.db(), "fixture");
     int checked = 0;
     for (const RankedConfig& r : rows) {
@@ -180,10 +186,7 @@ TEST(Confidence, ScoresAreTheViews) {
 // its rankings; the others keep every unit.
 TEST(Confidence, AConfigurationMissingAUnitIsLeftOutNotTheUnit) {
     const testing::TempDir dir("confidence_missing");
-    db::Store store(testing::previous_version_copy(dir));
-    registry::Catalogue c;
-    registry::register_stages(c);
-    store.sync_result_tables(c.stages.result_tables());
+    db::Store store = fixture_store(dir);
     const auto before = compute_confidence(store.db(), "fixture");
     const auto all = ranking(before, "detectability", "backproject", "f_measure", "combined", "", 0.1);
     ASSERT_GT(all.size(), 2u);
