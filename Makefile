@@ -8,7 +8,7 @@
 #   make bench-sweep the study's 4752 renders, their detectability and discriminability through the pipeline (~25 min)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
 #   make fuzz        the libFuzzer targets (manifests and plans; artifact decoders), FUZZ_SECONDS each (600), side by side
-#   make deps-optional  scikit-image, scikit-learn, POV-Ray and Chromium for the optional cross-checks
+#   make deps-optional  scikit-image, scikit-learn, POV-Ray, Chromium and Slurm for the optional checks
 #   make regen-ranges   recompute stages/colour/cube_ranges.inc over the whole 8-bit cube
 
 SHELL := /bin/bash
@@ -22,7 +22,7 @@ DEPS := cmake make g++ pkg-config python3 \
 	libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
 	libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libsqlite3-dev \
 	libgtest-dev libgmock-dev libbenchmark-dev
-OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn python3-scipy python3-statsmodels povray chromium
+OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn python3-scipy python3-statsmodels povray chromium slurmctld slurmd slurm-client
 
 define install_missing
 	@missing=$$(for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \

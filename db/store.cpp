@@ -285,12 +285,13 @@ Database open_checked(const std::string& path, Store::Mode mode) {
             throw DbError("'" + path + "' is an SQLite database but not a chromasweep one (" + f.what + "); nothing was changed", 0);
         case FileKind::Missing:
         case FileKind::Empty:
-            if (mode == Store::Mode::ReadOnly) throw DbError("'" + path + "' is empty: no chromasweep schema", 0);
+            if (mode != Store::Mode::ReadWrite) throw DbError("'" + path + "' is empty: no chromasweep schema", 0);
             break;
         case FileKind::Chromasweep: break;
     }
     OpenOptions o;
     o.read_only = mode == Store::Mode::ReadOnly;
+    o.untouched = mode == Store::Mode::Immutable;
     o.create = mode == Store::Mode::ReadWrite;
     return Database(path, o);
 }
@@ -303,7 +304,7 @@ Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& m
     const auto tables = query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table'").value_or(0);
     if (!has_meta && tables > 0)
         throw DbError("'" + path + "' is an SQLite database but not a chromasweep one (it has tables and no chromasweep schema)", 0);
-    if (mode == Mode::ReadOnly) {
+    if (mode != Mode::ReadWrite) {
         if (!has_meta) throw DbError("'" + path + "' is empty: no chromasweep schema", 0);
         // An older schema is read as it is: each step so far only added
         // tables (readers do without what is missing: a version-1 database

@@ -149,7 +149,9 @@ FileCheck check_database_file(const std::string& path);
 
 class Store {
 public:
-    enum class Mode { ReadWrite, ReadOnly };
+    // Immutable: a file no one changes any more (a published shard): read
+    // without locks and nothing made beside it (safe on a network filesystem).
+    enum class Mode { ReadWrite, ReadOnly, Immutable };
     // Opens (and creates, in ReadWrite) the database and brings its schema to
     // this build's version. First decides, reading the file and touching
     // nothing, whether it is a chromasweep database: throws DbError naming

@@ -6,7 +6,11 @@ add_library(chromasweep_pipeline STATIC
   manifest.cpp
   plan.cpp
   progress.cpp
-  executor.cpp)
+  executor.cpp
+  scaleout/shard.cpp
+  scaleout/run_folder.cpp
+  scaleout/process.cpp
+  scaleout/slurm.cpp)
 target_include_directories(chromasweep_pipeline PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(chromasweep_pipeline
   PUBLIC chromasweep_db nlohmann_json::nlohmann_json TBB::tbb
@@ -75,7 +79,8 @@ add_library(chromasweep_cli STATIC
   cli/csv_points.cpp
   cli/office_command.cpp
   cli/stages_command.cpp
-  cli/scene_json.cpp)
+  cli/scene_json.cpp
+  cli/scaleout_command.cpp)
 target_link_libraries(chromasweep_cli
   PUBLIC chromasweep_registry CLI11::CLI11
   PRIVATE chromasweep_warnings)

@@ -126,6 +126,7 @@ private:
     void execute(std::uint32_t j, tbb::task_group& tg);
     void finish_job(std::uint32_t j, bool ok, tbb::task_group& tg);
     Value obtain(std::uint32_t j);
+    std::optional<std::vector<std::uint8_t>> read_input(std::uint32_t j);
     Value compute(std::uint32_t j);
     db::Store& reader();
     db::FinishedJob record(std::uint32_t j, db::JobStatus status, std::string reason, double started, double seconds);
@@ -141,6 +142,7 @@ private:
     std::unique_ptr<Slot[]> slots_;
     std::vector<std::uint32_t> consumer_start_, consumers_;  // CSR: consumers that run
     tbb::enumerable_thread_specific<std::unique_ptr<db::Store>> readers_;
+    tbb::enumerable_thread_specific<std::vector<std::unique_ptr<db::Store>>> input_readers_;
     std::atomic<bool> stop_all_{false};
     std::mutex failures_m_, log_m_;
     std::vector<std::string> failures_;
@@ -152,6 +154,16 @@ db::Store& Execution::reader() {
     auto& r = readers_.local();
     if (!r) r = std::make_unique<db::Store>(store_.path(), db::Store::Mode::ReadOnly);
     return *r;
+}
+
+// A stored job from elsewhere (a shard's inputs); nullopt if it is not there.
+std::optional<std::vector<std::uint8_t>> Execution::read_input(std::uint32_t j) {
+    const std::int32_t src = (*opt_.input_source)[j];
+    auto& rs = input_readers_.local();
+    if (rs.empty()) rs.resize(opt_.input_databases.size());
+    auto& r = rs.at(static_cast<std::size_t>(src));
+    if (!r) r = std::make_unique<db::Store>(opt_.input_databases[static_cast<std::size_t>(src)], db::Store::Mode::Immutable);
+    return r->read_artifact(plan_.jobs[j].key.hex());
 }
 
 db::FinishedJob Execution::record(std::uint32_t j, db::JobStatus status, std::string reason, double started, double seconds) {
@@ -209,12 +221,18 @@ Value Execution::obtain(std::uint32_t j) {
         return s.value = compute(j);
     }
     std::string problem;
+    const bool elsewhere = opt_.input_source && (*opt_.input_source)[j] >= 0;
     try {
-        if (auto bytes = reader().read_artifact(job.key.hex())) return s.value = Value{st.output->decode(*bytes), st.output};
+        if (auto bytes = elsewhere ? read_input(j) : reader().read_artifact(job.key.hex()))
+            return s.value = Value{st.output->decode(*bytes), st.output};
         problem = "the artifact of job " + job.key.hex() + " is missing";
     } catch (const db::CorruptArtifact& e) {
         problem = e.what();
     }
+    if (elsewhere || (opt_.only && !(*opt_.only)[j]))
+        throw std::runtime_error(plan_.node_of(job).name + " [" + plan_.coords_text(job) + "], an input: " + problem + " in " +
+                                 (elsewhere ? opt_.input_databases[static_cast<std::size_t>((*opt_.input_source)[j])] : store_.path()) +
+                                 " (it is not computed here)");
     {
         // Workers repair in parallel; the log is one stream.
         std::lock_guard<std::mutex> log_guard(log_m_);
@@ -408,11 +426,8 @@ std::vector<JobDecision> decide(const Plan& plan, const std::unordered_map<std::
     return d;
 }
 
-RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt) {
+std::vector<JobDecision> record_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt) {
     std::ostream& log = opt.log ? *opt.log : std::cerr;
-    const double t0 = steady_now();
-    RunSummary summary;
-    summary.planned = static_cast<std::int64_t>(plan.jobs.size());
 
     // Result tables exist, as declared, before any row is written.
     std::set<const StageDef*> tables;
@@ -425,12 +440,16 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
 
     const auto states = store.job_states();
     const auto previous = store.membership(experiment_id);
-    const std::vector<JobDecision> dec = decide(plan, states, previous);
+    std::vector<JobDecision> dec = decide(plan, states, previous);
+    if (opt.only)
+        for (std::size_t j = 0; j < dec.size(); ++j)
+            if (!(*opt.only)[j]) dec[j].run = false;
 
     std::vector<db::MembershipRow> rows;
     rows.reserve(plan.jobs.size());
-    bool same = previous.size() == plan.jobs.size();
+    bool same = !opt.only && previous.size() == plan.jobs.size();
     for (const Job& job : plan.jobs) {
+        if (opt.only && !(*opt.only)[static_cast<std::size_t>(&job - plan.jobs.data())]) continue;
         rows.push_back({plan.node_of(job).name, coords_json(plan, job), job.key.hex(), plan.stage_of(job).name});
         if (same) {
             const auto it = previous.find(rows.back().node + '\n' + rows.back().coords);
@@ -439,6 +458,15 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
     }
     if (!same) store.replace_membership(experiment_id, rows);  // unchanged on a plain rerun: no rewrite
     store.set_experiment_status(experiment_id, db::RunStatus::Running);
+    return dec;
+}
+
+RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt) {
+    std::ostream& log = opt.log ? *opt.log : std::cerr;
+    const double t0 = steady_now();
+    RunSummary summary;
+    summary.planned = static_cast<std::int64_t>(plan.jobs.size());
+    const std::vector<JobDecision> dec = record_plan(plan, store, experiment_id, opt);
     const std::int64_t run_id = store.begin_run(experiment_id, opt.jobs, summary.planned);
 
     ProgressCounters counters;

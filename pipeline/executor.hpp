@@ -29,6 +29,14 @@ struct RunOptions {
     std::size_t batch_jobs = 512;  // most finished jobs in one transaction
     double batch_seconds = 0.05;   // longest a finished job waits to be written
     std::size_t max_queued = 4096; // finished jobs waiting for the writer before workers wait
+    // A shard's run (pipeline/scaleout/): only the jobs `only` marks run and
+    // are the experiment's members here; every other stored job is read from
+    // input_databases[input_source[j]] (opened as immutable files) and is
+    // never recomputed here (its own inputs are elsewhere): a missing or
+    // corrupt one fails the jobs that read it. Views are rebuilt as always.
+    const std::vector<char>* only = nullptr;
+    std::vector<std::string> input_databases;
+    const std::vector<std::int32_t>* input_source = nullptr;  // -1: the run's own database
 };
 
 struct RunSummary {
@@ -54,6 +62,12 @@ struct JobDecision {
 // `previous` is the experiment's membership before this plan.
 std::vector<JobDecision> decide(const Plan& plan, const std::unordered_map<std::string, db::JobState>& states,
                                 const std::unordered_map<std::string, std::string>& previous);
+
+// What run_plan does before it runs anything: the result tables made as
+// declared, the plan recorded as the experiment's membership (with
+// opt.only, only those jobs), the experiment marked running. Returns which
+// jobs must run, and why.
+std::vector<JobDecision> record_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt);
 
 // Records the plan as the experiment's membership, then runs it.
 RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt);

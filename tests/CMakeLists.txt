@@ -43,7 +43,7 @@ target_link_libraries(chromasweep_toy_stages PUBLIC chromasweep_pipeline PRIVATE
 add_executable(chromasweep_toy pipeline/toy_cli.cpp)
 target_link_libraries(chromasweep_toy PRIVATE chromasweep_cli chromasweep_toy_stages chromasweep_warnings)
 chromasweep_test(test_pipeline
-  SOURCES pipeline/test_manifest.cpp pipeline/test_plan.cpp pipeline/test_executor.cpp pipeline/test_declare.cpp
+  SOURCES pipeline/test_manifest.cpp pipeline/test_plan.cpp pipeline/test_executor.cpp pipeline/test_declare.cpp pipeline/test_shard.cpp
   LIBS chromasweep_toy_stages)
 chromasweep_test(test_processes SOURCES pipeline/test_processes.cpp LIBS chromasweep_db)
 add_dependencies(test_processes chromasweep_toy)

@@ -20,6 +20,8 @@
 #include "db/store.hpp"
 #include "pipeline/cli/cluster_command.hpp"
 #include "pipeline/cli/colour_command.hpp"
+#include "pipeline/cli/command_support.hpp"
+#include "pipeline/cli/scaleout_command.hpp"
 #include "pipeline/cli/export_command.hpp"
 #include "pipeline/cli/image_files.hpp"
 #include "pipeline/cli/office_command.hpp"
@@ -35,6 +37,7 @@
 #include "pipeline/report/confidence.hpp"
 #include "pipeline/report/html_report.hpp"
 #include "pipeline/report/text_report.hpp"
+#include "pipeline/scaleout/run_folder.hpp"
 #include "stages/backproject.hpp"
 #include "stages/colour/space.hpp"
 #include "stages/render/renderer.hpp"
@@ -47,8 +50,6 @@ namespace fs = std::filesystem;
 using pipeline::Manifest;
 using pipeline::ManifestError;
 
-constexpr int kBadInput = 2, kBusy = 3, kInterrupted = 130;
-
 std::atomic<bool> g_stop{false};
 
 extern "C" void on_signal(int) {
@@ -56,6 +57,22 @@ extern "C" void on_signal(int) {
     static const char msg[] = "\nchromasweep: stopping: what runs is finished, nothing more is started (again to abort)\n";
     [[maybe_unused]] auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
 }
+
+// The first 50 problems, then how many more.
+void print_manifest_error(const ManifestError& e) {
+    constexpr std::size_t kShown = 50;
+    const auto& issues = e.issues();
+    for (std::size_t k = 0; k < issues.size() && k < kShown; ++k)
+        std::cerr << "chromasweep: " << e.file() << ": " << (issues[k].pointer.empty() ? "" : issues[k].pointer + ": ") << issues[k].message << '\n';
+    if (issues.size() > kShown) std::cerr << "chromasweep: ... and " << issues.size() - kShown << " more\n";
+    std::cerr << "chromasweep: " << issues.size() << (issues.size() == 1 ? " problem" : " problems") << " in the manifest; nothing was run or written\n";
+}
+
+}  // namespace
+
+// Shared with the other command files (pipeline/cli/command_support.hpp).
+
+bool stop_requested() { return g_stop.load(); }
 
 void install_signal_handlers() {
     struct sigaction sa{};
@@ -65,16 +82,6 @@ void install_signal_handlers() {
     sigaction(SIGTERM, &sa, nullptr);
 }
 
-struct Common {
-    std::string db;
-    std::uint64_t max_jobs = pipeline::PlanOptions{}.max_jobs;
-    int jobs = 2;
-    bool quiet = false;
-    bool fail_fast = false;
-    bool wait = false;
-    std::string progress = "auto";
-    report::ConfidenceOptions confidence;
-};
 
 pipeline::PlanOptions plan_options(const Common& c) {
     pipeline::PlanOptions o;
@@ -94,16 +101,6 @@ pipeline::RunOptions run_options(const Common& c) {
                  : c.progress == "none" ? pipeline::ProgressMode::None
                                         : pipeline::ProgressMode::Auto;
     return o;
-}
-
-// The first 50 problems, then how many more.
-void print_manifest_error(const ManifestError& e) {
-    constexpr std::size_t kShown = 50;
-    const auto& issues = e.issues();
-    for (std::size_t k = 0; k < issues.size() && k < kShown; ++k)
-        std::cerr << "chromasweep: " << e.file() << ": " << (issues[k].pointer.empty() ? "" : issues[k].pointer + ": ") << issues[k].message << '\n';
-    if (issues.size() > kShown) std::cerr << "chromasweep: ... and " << issues.size() - kShown << " more\n";
-    std::cerr << "chromasweep: " << issues.size() << (issues.size() == 1 ? " problem" : " problems") << " in the manifest; nothing was run or written\n";
 }
 
 // The writer lock of a database file, whatever its name.
@@ -214,6 +211,8 @@ std::string resolve_db(const Common& c, const Manifest* m) {
     if (!c.db.empty()) return c.db;
     return m ? m->database : std::string();
 }
+
+namespace {
 
 // ---- submit ---------------------------------------------------------------
 
@@ -361,6 +360,7 @@ int cmd_status(const Common& c) {
                       << std::setw(9) << st.column_int(4) << std::setw(9) << st.column_int(5) << std::setw(12) << secs << '\n';
         }
     }
+    print_cluster_status(c.db, std::cout);
     return 0;
 }
 
@@ -591,22 +591,56 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     std::string manifest, sql, format = "csv", experiment;
     bool queue = false, dot = false, vacuum = false;
 
-    auto* submit = app.add_subcommand("submit", "Record an experiment manifest and run it (only what is not cached)");
+    auto* submit = app.add_subcommand("submit", "Record an experiment manifest and run it (only what is not cached), here or on a Slurm cluster");
     submit->add_option("MANIFEST", manifest, "Experiment manifest (JSON)")->required();
     submit->add_flag("--queue", queue, "Only record it; `worker` runs it");
     add_common(submit, common, true, false, true);
+    ClusterOptions cluster_opt;
+    std::string backend = "local";
+    auto add_cluster = [&](CLI::App* cmd, bool resuming) {
+        cmd->add_option("--backend", backend, resuming ? "auto (as the experiment's last run) | local | slurm" : "local (here, under oneTBB) | slurm (job arrays of shards, docs/cluster.md)")
+            ->check(CLI::IsMember(resuming ? std::vector<std::string>{"auto", "local", "slurm"} : std::vector<std::string>{"local", "slurm"}))
+            ->capture_default_str();
+        cmd->add_option("--shards", cluster_opt.shards, "slurm: cut the largest wave into this many shards, the others in proportion (default 16)")
+            ->check(CLI::Range(std::size_t{1}, std::size_t{10'000'000}));
+        cmd->add_option("--shard-minutes", cluster_opt.shard_minutes, "slurm: or as many shards as make each take about this long")
+            ->check(CLI::Range(0.01, 1e6));
+        cmd->add_option("--max-running", cluster_opt.max_running, "slurm: at most this many tasks of an array at once (--array=0-N%K)")
+            ->check(CLI::Range(std::size_t{1}, std::size_t{1'000'000}));
+        cmd->add_option("--cpus-per-task", cluster_opt.cpus_per_task, "slurm: CPUs of each task (its oneTBB threads)")->check(CLI::Range(1, 1024))->capture_default_str();
+        cmd->add_option("--partition", cluster_opt.partition, "slurm: the partition");
+        cmd->add_option("--time", cluster_opt.time, "slurm: each task's time limit (sbatch --time)");
+        cmd->add_option("--account", cluster_opt.account, "slurm: the account to charge");
+        cmd->add_option("--sbatch-arg", cluster_opt.sbatch_args, "slurm: one more sbatch option for every script, as it is (repeatable)");
+        cmd->add_option("--scratch", cluster_opt.scratch, "slurm: node-local directory for the tasks' databases (default $TMPDIR, else /tmp)");
+        cmd->add_option("--poll-seconds", cluster_opt.poll_seconds, "slurm --wait: how often to ask squeue")->check(CLI::Range(0.1, 3600.0))->capture_default_str();
+    };
+    add_cluster(submit, false);
 
     auto* plan = app.add_subcommand("plan", "Show the jobs a manifest expands to and what is cached, running nothing");
     plan->add_option("MANIFEST", manifest, "Experiment manifest (JSON)")->required();
     plan->add_flag("--dot", dot, "Print the DAG in Graphviz DOT");
     add_common(plan, common, false, false, true);
 
-    auto* resume = app.add_subcommand("resume", "Finish interrupted experiments in a database");
+    auto* resume = app.add_subcommand("resume", "Finish interrupted experiments in a database (a cluster run: merge what finished, resubmit what is missing)");
     resume->add_option("--experiment", experiment, "Only this experiment (runs it whatever its status)");
     add_common(resume, common, true, true, true);
+    add_cluster(resume, true);
 
-    auto* worker = app.add_subcommand("worker", "Run queued experiments, oldest first, until none is left");
-    add_common(worker, common, true, true, true);
+    std::string shard, scratch;
+    auto* worker = app.add_subcommand("worker", "Run queued experiments, oldest first, until none is left; or, with --shard, one shard of a cluster run");
+    add_common(worker, common, true, false, true);
+    worker->add_option("--shard", shard, "Run this shard file of a cluster run and publish its database beside it (what an array task does)");
+    worker->add_option("--scratch", scratch, "--shard: directory for the shard's database while it runs (default $TMPDIR, else /tmp)");
+
+    std::optional<std::int64_t> merge_run;
+    std::vector<std::string> merge_files;
+    auto* merge = app.add_subcommand("merge", "Union shard databases of a cluster run into the database by job key (idempotent, order-free)");
+    merge->add_option("SHARD", merge_files, "Shard databases (.sqlite)");
+    merge->add_option("--run", merge_run, "Every shard cluster run ID published (DB.runs/ID)");
+    add_common(merge, common, false, true);
+    add_confidence(merge, common);
+    merge->add_flag("--quiet,-q", common.quiet, "Only the summary");
 
     auto* status = app.add_subcommand("status", "Experiments and their per-stage job counts and time");
     add_common(status, common, false, true);
@@ -752,10 +786,33 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
             }
             return run_colour(colour, std::cin, std::cout, std::cerr);
         }
-        if (submit->parsed()) return cmd_submit(manifest, queue, common, registry);
+        cluster_opt.wait = common.wait;
+        if (submit->parsed()) {
+            if (backend == "slurm") {
+                if (queue) throw std::runtime_error("--queue records an experiment for a local worker; it does not go with --backend slurm");
+                return submit_cluster(manifest, cluster_opt, common, registry);
+            }
+            return cmd_submit(manifest, queue, common, registry);
+        }
         if (plan->parsed()) return cmd_plan(manifest, dot, common, registry);
-        if (resume->parsed()) return cmd_resume(experiment, common, registry);
-        if (worker->parsed()) return cmd_worker(common, registry);
+        if (resume->parsed()) {
+            if (backend == "slurm" || (backend == "auto" && !experiment.empty() && last_run_was_cluster(common.db, experiment)))
+                return resume_cluster(experiment, cluster_opt, common, registry);
+            if (backend == "auto" && experiment.empty()) {
+                // Unfinished experiments whose last run went to the cluster go back to it (and only they).
+                int st = 0;
+                const auto onto_cluster = unfinished_cluster_experiments(common.db);
+                for (const auto& e : onto_cluster) st = std::max(st, resume_cluster(e, cluster_opt, common, registry));
+                if (!onto_cluster.empty()) return st;
+            }
+            return cmd_resume(experiment, common, registry);
+        }
+        if (worker->parsed()) {
+            if (!shard.empty()) return run_shard(shard, scratch, common, registry);
+            if (common.db.empty()) throw std::runtime_error("worker: --db DB (queued experiments) or --shard FILE (one shard of a cluster run) is required");
+            return cmd_worker(common, registry);
+        }
+        if (merge->parsed()) return merge_command(merge_run, merge_files, common, registry);
         if (status->parsed()) return cmd_status(common);
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common, registry);
