@@ -133,3 +133,9 @@ foreach(target manifest artifacts)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()
+
+# The cluster backend against a real single-node Slurm (scripts/slurm-local.sh
+# starts it; make deps-optional installs it); skipped (77) without it.
+add_test(NAME cli.slurm_cluster
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_cluster.sh" "$<TARGET_FILE:chromasweep>" "$<TARGET_FILE:chromasweep_toy>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(cli.slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)

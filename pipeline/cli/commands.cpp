@@ -596,9 +596,9 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     submit->add_flag("--queue", queue, "Only record it; `worker` runs it");
     add_common(submit, common, true, false, true);
     ClusterOptions cluster_opt;
-    std::string backend = "local";
+    std::string backend = "local", resume_backend = "auto";
     auto add_cluster = [&](CLI::App* cmd, bool resuming) {
-        cmd->add_option("--backend", backend, resuming ? "auto (as the experiment's last run) | local | slurm" : "local (here, under oneTBB) | slurm (job arrays of shards, docs/cluster.md)")
+        cmd->add_option("--backend", resuming ? resume_backend : backend, resuming ? "auto (as the experiment's last run) | local | slurm" : "local (here, under oneTBB) | slurm (job arrays of shards, docs/cluster.md)")
             ->check(CLI::IsMember(resuming ? std::vector<std::string>{"auto", "local", "slurm"} : std::vector<std::string>{"local", "slurm"}))
             ->capture_default_str();
         cmd->add_option("--shards", cluster_opt.shards, "slurm: cut the largest wave into this many shards, the others in proportion (default 16)")
@@ -796,9 +796,10 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
         }
         if (plan->parsed()) return cmd_plan(manifest, dot, common, registry);
         if (resume->parsed()) {
-            if (backend == "slurm" || (backend == "auto" && !experiment.empty() && last_run_was_cluster(common.db, experiment)))
+            const std::string& backend_ = resume_backend;
+            if (backend_ == "slurm" || (backend_ == "auto" && !experiment.empty() && last_run_was_cluster(common.db, experiment)))
                 return resume_cluster(experiment, cluster_opt, common, registry);
-            if (backend == "auto" && experiment.empty()) {
+            if (backend_ == "auto" && experiment.empty()) {
                 // Unfinished experiments whose last run went to the cluster go back to it (and only they).
                 int st = 0;
                 const auto onto_cluster = unfinished_cluster_experiments(common.db);
