@@ -613,6 +613,9 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
         cmd->add_option("--account", cluster_opt.account, "slurm: the account to charge");
         cmd->add_option("--sbatch-arg", cluster_opt.sbatch_args, "slurm: one more sbatch option for every script, as it is (repeatable)");
         cmd->add_option("--scratch", cluster_opt.scratch, "slurm: node-local directory for the tasks' databases (default $TMPDIR, else /tmp)");
+        cmd->add_option("--publish-minutes", cluster_opt.publish_minutes, "slurm: each task publishes a snapshot of what it has done this often")
+            ->check(CLI::Range(0.0, 1e6))
+            ->capture_default_str();
         cmd->add_option("--poll-seconds", cluster_opt.poll_seconds, "slurm --wait: how often to ask squeue")->check(CLI::Range(0.1, 3600.0))->capture_default_str();
     };
     add_cluster(submit, false);
@@ -632,6 +635,10 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     add_common(worker, common, true, false, true);
     worker->add_option("--shard", shard, "Run this shard file of a cluster run and publish its database beside it (what an array task does)");
     worker->add_option("--scratch", scratch, "--shard: directory for the shard's database while it runs (default $TMPDIR, else /tmp)");
+    double publish_minutes = 5;
+    worker->add_option("--publish-minutes", publish_minutes, "--shard: publish a snapshot of what is done this often (0: only at the end)")
+        ->check(CLI::Range(0.0, 1e6))
+        ->capture_default_str();
 
     std::optional<std::int64_t> merge_run;
     std::vector<std::string> merge_files;
@@ -809,7 +816,7 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
             return cmd_resume(experiment, common, registry);
         }
         if (worker->parsed()) {
-            if (!shard.empty()) return run_shard(shard, scratch, common, registry);
+            if (!shard.empty()) return run_shard(shard, scratch, publish_minutes, common, registry);
             if (common.db.empty()) throw std::runtime_error("worker: --db DB (queued experiments) or --shard FILE (one shard of a cluster run) is required");
             return cmd_worker(common, registry);
         }

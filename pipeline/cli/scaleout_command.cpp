@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -169,6 +172,7 @@ std::optional<Submitted> submit_manifest(const pipeline::Manifest& m, const std:
     so_slurm.sbatch_args = o.sbatch_args;
     so_slurm.chromasweep = own_binary();
     so_slurm.scratch = o.scratch;
+    so_slurm.publish_minutes = o.publish_minutes;
 
     Json rec;
     rec["run"] = id;
@@ -185,7 +189,8 @@ std::optional<Submitted> submit_manifest(const pipeline::Manifest& m, const std:
     rec["sizing"] = shards.timed ? "the stages' recorded CPU times" : "job counts";
     rec["options"] = {{"shards", o.shards},           {"shard_minutes", o.shard_minutes}, {"max_running", o.max_running},
                       {"cpus_per_task", o.cpus_per_task}, {"partition", o.partition},     {"time", o.time},
-                      {"account", o.account},         {"scratch", o.scratch},             {"sbatch_args", o.sbatch_args}};
+                      {"account", o.account},         {"scratch", o.scratch},             {"sbatch_args", o.sbatch_args},
+                      {"publish_minutes", o.publish_minutes}};
     rec["waves"] = Json::array();
     for (std::size_t w = 0; w < shards.waves.size(); ++w) {
         std::size_t jobs = 0;
@@ -254,6 +259,58 @@ int wait_for_run(const std::string& db_path, std::int64_t id, const ClusterOptio
     const Json merged = read_json(run / "merged.json");
     return merged.value("complete", false) ? 0 : 1;
 }
+
+// While a shard runs: a snapshot of its database published as the shard's
+// partial database every `period` seconds, so a task killed at once (its
+// node lost, SIGKILL) loses only what finished since the last one.
+class PartialPublisher {
+public:
+    PartialPublisher(fs::path scratch, fs::path to, double period) : scratch_(std::move(scratch)), to_(std::move(to)), period_(period) {
+        if (period_ > 0) thread_ = std::thread([this] { loop(); });
+    }
+    ~PartialPublisher() { stop(); }
+    void stop() {
+        {
+            std::lock_guard<std::mutex> g(m_);
+            done_ = true;
+        }
+        cv_.notify_all();
+        if (thread_.joinable()) thread_.join();
+    }
+    int published() const { return published_; }
+
+private:
+    void loop() {
+        std::unique_lock<std::mutex> lk(m_);
+        while (!cv_.wait_for(lk, std::chrono::duration<double>(period_), [this] { return done_; })) {
+            lk.unlock();
+            try {
+                // VACUUM INTO reads one snapshot while the writer goes on.
+                const fs::path tmp = to_.string() + ".tmp." + std::to_string(::getpid());
+                std::error_code ec;
+                fs::remove(tmp, ec);
+                db::OpenOptions ro;
+                ro.read_only = true;
+                db::Database snap(scratch_.string(), ro);
+                std::string quoted;
+                for (char ch : tmp.string()) quoted += ch == '\'' ? std::string("''") : std::string(1, ch);
+                snap.exec("VACUUM INTO '" + quoted + "'");
+                fs::rename(tmp, to_);
+                ++published_;
+            } catch (const std::exception& e) {
+                std::cerr << "chromasweep: warning: could not publish a partial snapshot: " << e.what() << '\n';
+            }
+            lk.lock();
+        }
+    }
+    fs::path scratch_, to_;
+    double period_;
+    std::mutex m_;
+    std::condition_variable cv_;
+    bool done_ = false;
+    std::atomic<int> published_{0};
+    std::thread thread_;
+};
 
 // ---- shard states -----------------------------------------------------------
 
@@ -453,7 +510,8 @@ int submit_cluster(const std::string& path, const ClusterOptions& o, const Commo
     return o.wait ? wait_for_run(dbp, s->run, o) : 0;
 }
 
-int run_shard(const std::string& shard_path, const std::string& scratch_opt, const Common& c, const pipeline::StageRegistry& reg) {
+int run_shard(const std::string& shard_path, const std::string& scratch_opt, double publish_minutes, const Common& c,
+              const pipeline::StageRegistry& reg) {
     install_signal_handlers();
     const so::LoadedShard s = so::load_shard(shard_path, reg);
     std::string dir = scratch_opt;
@@ -478,7 +536,10 @@ int run_shard(const std::string& shard_path, const std::string& scratch_opt, con
         ro.only = &s.only;
         ro.input_databases = s.databases;
         ro.input_source = &s.source;
+        PartialPublisher snapshots(scratch, so::shard_database(s.run, static_cast<std::size_t>(s.wave), static_cast<std::size_t>(s.shard), true),
+                                   publish_minutes * 60);
         summary = pipeline::run_plan(s.plan, store, row.id, ro);
+        snapshots.stop();
         store.db().exec("PRAGMA wal_checkpoint(TRUNCATE)");
         store.db().exec("PRAGMA journal_mode=DELETE");
     } catch (...) {
@@ -491,6 +552,10 @@ int run_shard(const std::string& shard_path, const std::string& scratch_opt, con
     const fs::path to = so::shard_database(s.run, static_cast<std::size_t>(s.wave), static_cast<std::size_t>(s.shard), partial);
     so::publish_file(scratch, to);
     remove_scratch();
+    if (!partial) {
+        std::error_code ec;  // a snapshot of it made while it ran is out of date
+        fs::remove(so::shard_database(s.run, static_cast<std::size_t>(s.wave), static_cast<std::size_t>(s.shard), true), ec);
+    }
     std::cout << "published " << to.string() << std::endl;
     return exit_status(summary);
 }

@@ -19,6 +19,7 @@ struct ClusterOptions {
     std::size_t max_running = 0;   // --max-running K: %K on every array
     int cpus_per_task = 1;         // --cpus-per-task
     std::string partition, time, account, scratch;
+    double publish_minutes = 5;    // --publish-minutes: the tasks' partial snapshots
     std::vector<std::string> sbatch_args;
     bool wait = false;             // --wait: until the run is merged; its outcome is the exit status
     double poll_seconds = 5;       // how often --wait asks squeue (one call a run)
@@ -30,8 +31,10 @@ struct ClusterOptions {
 int submit_cluster(const std::string& manifest_path, const ClusterOptions& o, const Common& c, const pipeline::StageRegistry& reg);
 
 // worker --shard FILE: runs one shard into a database of its own on
-// scratch, then publishes it into the run folder.
-int run_shard(const std::string& shard_path, const std::string& scratch, const Common& c, const pipeline::StageRegistry& reg);
+// scratch, then publishes it into the run folder; while it runs, a snapshot
+// every publish_minutes (0: none) as its partial database.
+int run_shard(const std::string& shard_path, const std::string& scratch, double publish_minutes, const Common& c,
+              const pipeline::StageRegistry& reg);
 
 // merge --db DB (--run ID | SHARD.sqlite...): unions shards into the
 // database by job key, then brings the experiment's status and rankings up

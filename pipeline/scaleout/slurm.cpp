@@ -88,7 +88,9 @@ fs::path write_wave_script(const fs::path& run, std::size_t wave, std::size_t sh
     s += "#SBATCH --output=" + (dir / "shard-%a.log").string() + "\n";
     s += "exec " + quoted(o.chromasweep) + " worker --shard " + quoted(dir.string()) + "/shard-\"$SLURM_ARRAY_TASK_ID\".json --jobs \"${SLURM_CPUS_PER_TASK:-1}\"";
     if (!o.scratch.empty()) s += " --scratch " + quoted(o.scratch);
-    s += "\n";
+    std::ostringstream minutes;
+    minutes << o.publish_minutes;
+    s += " --publish-minutes " + minutes.str() + "\n";
     const fs::path to = dir / "submit.sh";
     write_script(to, s);
     return to;

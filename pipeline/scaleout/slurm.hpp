@@ -36,6 +36,7 @@ struct Options {
     std::vector<std::string> sbatch_args;  // given as they are, one #SBATCH line each
     std::string chromasweep;      // the binary the tasks run (absolute)
     std::string scratch;          // --scratch for the tasks ("": $TMPDIR, else /tmp)
+    double publish_minutes = 5;   // --publish-minutes for the tasks
 };
 
 // wave-W/submit.sh: an array of `shards` tasks, task i running

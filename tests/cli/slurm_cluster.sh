@@ -160,6 +160,24 @@ views "$s/local.sqlite" "$s/v-local"
 check "and then every view equals a local run's" "diff -r $s/v-local $s/v-cluster > /dev/null && [ \$(ls $s/v-local | wc -l) -ge 3 ]"
 check "status says the first run was resumed as the second" "\"$bin\" status --db $s/c.sqlite | grep -q 'resumed as run 2'"
 
+# ---- 3b. SIGKILL (a node lost): the last snapshot a task published counts ----
+k=$d/k
+mkdir -p "$k"
+"$bin" submit "$s/m.json" --db "$k/c.sqlite" --backend slurm --shards 1 --publish-minutes 0.01 > "$k/submit.out" 2>&1
+array=$(run_json "$k/c.sqlite.runs/1/run.json" "r['waves'][-1]['job_id']")
+snap=$k/c.sqlite.runs/1/wave-0/shard-0.partial.sqlite
+for _ in $(seq 1 600); do
+    [ -f "$snap" ] && [ "$(q1 "$snap" "SELECT count(*) FROM jobs WHERE status = 'done'" 2> /dev/null)" -ge 2 ] 2> /dev/null && break
+    sleep 0.1
+done
+scancel --signal=KILL --full "${array}_0"
+wait_run "$k/c.sqlite" 1
+kept=$(q1 "$snap" "SELECT count(*) FROM jobs WHERE status = 'done'")
+merged=$(q1 "$k/c.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'")
+check "a task killed at once leaves its last snapshot ($kept jobs), and the merge keeps them ($merged)" "[ \"$kept\" -ge 2 ] && [ \"$kept\" -lt 24 ] && [ \"$merged\" = \"$kept\" ]"
+"$bin" status --db "$k/c.sqlite" > "$k/status.out" 2>&1
+check "status calls it stopped, naming what was kept" "grep -q 'shard 0: stopped: $kept jobs finished, kept in shard-0.partial.sqlite' $k/status.out"
+
 # ---- 4. a stage failing on one input -----------------------------------------
 f=$d/f
 mkdir -p "$f"
