@@ -414,6 +414,7 @@ int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::str
     for (const auto& f : files) items.push_back({f});
 
     MergeReport total;
+    const auto t0 = std::chrono::steady_clock::now();
     std::set<std::string> experiments;
     if (run_id) experiments.insert(rec.at("experiment").get<std::string>());
     for (const Item& it : items) {
@@ -452,6 +453,12 @@ int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::str
         summary.push_back(entry);
     }
 
+    const double merge_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "merged " << total.merged << " shards (" << total.taken << " jobs taken, " << total.present << " already here) in " << std::fixed
+              << std::setprecision(2) << merge_seconds << " s (" << std::setprecision(0)
+              << (merge_seconds > 0 ? static_cast<double>(total.taken + total.present) / merge_seconds : 0.0) << " jobs/s)\n";
+    std::cout.unsetf(std::ios::floatfield);
+    std::cout << std::setprecision(6);
     // Each experiment merged into: its status from its jobs, a run row for
     // the merge, its rankings when results came in.
     bool complete = total.refused == 0 && !experiments.empty();
@@ -475,7 +482,7 @@ int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::str
     }
     if (run_id) {
         Json merged = {{"merged_at", db::now_iso8601()}, {"complete", complete}, {"missing_jobs", missing}, {"shards", summary},
-                       {"taken", total.taken}, {"refused", total.refused}};
+                       {"taken", total.taken}, {"refused", total.refused}, {"seconds", merge_seconds}};
         write_json(run / "merged.json", merged);
     }
     if (total.refused > 0) return kBadInput;
