@@ -2,6 +2,8 @@
 
 #include <xxhash.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <memory>
 #include <unordered_map>
@@ -26,11 +28,19 @@ std::string layout(Database& d, const std::string& schema, const std::string& ta
     return out;
 }
 
+// The result tables a database records having made from their declarations.
 std::vector<std::string> result_tables(Database& d) {
     std::vector<std::string> out;
-    Statement st(d, "SELECT substr(key, 14) FROM meta WHERE key LIKE 'result_table:%' ORDER BY key");
+    Statement st(d, "SELECT substr(key, 14) FROM meta WHERE substr(key, 1, 13) = 'result_table:' ORDER BY key");
     while (st.step()) out.push_back(st.column_text(0));
     return out;
+}
+
+bool is_identifier(const std::string& s) {
+    if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+    for (char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+    return true;
 }
 
 void bind_value(Statement& to, int i, const Statement& from, int c) {
@@ -112,12 +122,20 @@ MergeOutcome merge_shard(Store& into, const std::string& path, const std::string
     if (rec->manifest_digest != digest)
         throw Refused(path, "was planned from another manifest of experiment '" + experiment + "' than the one '" + into.path() +
                                 "' holds (manifest digest " + rec->manifest_digest + ", not " + digest + ")");
-    std::vector<std::pair<std::string, std::string>> tables;  // result tables both have, by name
-    for (const std::string& t : result_tables(shard->db())) {
+    // The result tables: the target's own (made from this build's
+    // declarations), never a name the shard alone gives (it could name any
+    // table). A result table the shard has and the target has not is refused.
+    std::vector<std::pair<std::string, std::string>> tables;
+    const std::vector<std::string> ours_list = result_tables(into.db());
+    for (const std::string& t : result_tables(shard->db()))
+        if (std::find(ours_list.begin(), ours_list.end(), t) == ours_list.end() && !layout(shard->db(), "main", t).empty())
+            throw Refused(path, "has result table '" + t + "', which '" + into.path() + "' has not");
+    for (const std::string& t : ours_list) {
+        if (!is_identifier(t)) continue;
         const std::string theirs = layout(shard->db(), "main", t);
         if (theirs.empty()) continue;
         const std::string ours = layout(into.db(), "main", t);
-        if (ours.empty()) throw Refused(path, "has result table " + t + ", which '" + into.path() + "' has not");
+        if (ours.empty()) continue;
         if (ours != theirs) throw Refused(path, "has result table " + t + " with other columns than '" + into.path() + "' (" + theirs + "against " + ours + ")");
         tables.emplace_back(t, ours);
     }
@@ -141,7 +159,8 @@ MergeOutcome merge_shard(Store& into, const std::string& path, const std::string
             const bool done = status == "done";
             have.bind(1, key);
             const bool known = have.step();
-            const bool known_done = known && have.column_text(0) == "done";
+            // Done there with its artifact, or done and the shard brings none (a view).
+            const bool known_done = known && have.column_text(0) == "done" && (have.column_int(1) != 0 || read.is_null(13));
             have.reset();
             if (known_done) {
                 ++out.present;
@@ -194,7 +213,7 @@ MergeOutcome merge_shard(Store& into, const std::string& path, const std::string
     return out;
 }
 
-void copy_jobs(Store& into, const std::string& from, const std::vector<std::string>& keys) {
+std::vector<std::string> copy_jobs(Store& into, const std::string& from, const std::vector<std::string>& keys) {
     Store src(from, Store::Mode::ReadOnly);
     Database& to = into.db();
     Transaction tx(to);
@@ -205,9 +224,20 @@ void copy_jobs(Store& into, const std::string& from, const std::vector<std::stri
                   "INSERT OR REPLACE INTO jobs(key, stage, version, params, inputs, status, reason, error, started_at, seconds, run_id) "
                   "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, NULL)");
     Statement put_artifact(to, "INSERT OR REPLACE INTO artifacts(job_key, type, size, checksum, data) VALUES(?, ?, ?, ?, ?)");
+    std::vector<std::string> bad;
     for (const std::string& key : keys) {
         read.bind(1, key);
-        if (!read.step()) throw DbError("'" + from + "' has no done job " + key + " with its artifact", 0);
+        bool good = read.step();
+        if (good) {
+            const std::vector<std::uint8_t> data = read.column_blob(13);
+            good = static_cast<std::int64_t>(data.size()) == read.column_int(11) &&
+                   static_cast<std::int64_t>(XXH3_64bits(data.data(), data.size())) == read.column_int(12);
+        }
+        if (!good) {
+            bad.push_back(key);
+            read.reset();
+            continue;
+        }
         for (int c = 0; c < 10; ++c) bind_value(put, c + 1, read, c);
         put.run();
         put.reset();
@@ -218,6 +248,7 @@ void copy_jobs(Store& into, const std::string& from, const std::vector<std::stri
         read.reset();
     }
     tx.commit();
+    return bad;
 }
 
 }  // namespace chromasweep::db

@@ -50,9 +50,10 @@ MergeOutcome merge_shard(Store& into, const std::string& shard_path, const std::
 
 // Copies the given done jobs (their rows and artifacts, not result rows)
 // from the database at `from` into `into`, in one transaction: the cached
-// inputs a cluster run's shards read. Throws DbError naming a key `from`
-// does not have done with its artifact.
-void copy_jobs(Store& into, const std::string& from, const std::vector<std::string>& keys);
+// inputs a cluster run's shards read. Returns the keys it did not copy:
+// `from` has them not done, without an artifact, or with one that does not
+// match its checksum (they must be computed again).
+std::vector<std::string> copy_jobs(Store& into, const std::string& from, const std::vector<std::string>& keys);
 
 // The digest merge_shard compares: 32 hex digits of the manifest text.
 std::string manifest_digest(const std::string& manifest_text);

@@ -73,6 +73,10 @@ Database& Database::operator=(Database&& other) noexcept {
     return *this;
 }
 
+void Database::interrupt() {
+    if (db_) sqlite3_interrupt(db_);
+}
+
 bool Database::checkpoint_restart(int wait_ms) {
     sqlite3_busy_timeout(db_, wait_ms);
     const int rc = sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_RESTART, nullptr, nullptr);

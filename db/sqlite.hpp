@@ -62,6 +62,10 @@ public:
     // it a writer with readers always open grows the WAL without bound.
     bool checkpoint_restart(int wait_ms);
 
+    // Makes the statement running on this connection (in another thread)
+    // stop soon with SQLITE_INTERRUPT; safe to call from any thread.
+    void interrupt();
+
     // Throws DbError unless rc is SQLITE_OK / SQLITE_ROW / SQLITE_DONE.
     void check(int rc, std::string_view context = {}) const;
 

@@ -69,6 +69,21 @@ std::string count_text(std::uint64_t n) {
 
 }  // namespace
 
+Json key_params_of(const StageDef& st, const Json& params) {
+    Json kp = params;
+    // A convention at its default, or where it changes nothing, is left
+    // out: keys stay as they were before it, and jobs it cannot change are shared.
+    for (const auto& spec : st.params)
+        if (spec.convention && kp.contains(spec.name) &&
+            (kp[spec.name] == spec.default_value || (spec.convention_applies && !spec.convention_applies(params))))
+            kp.erase(spec.name);
+    Json revised = Json::array();
+    for (const auto& r : st.revisions)
+        if (r.applies(params)) revised.push_back(r.tag);
+    if (!revised.empty()) kp["$revisions"] = std::move(revised);
+    return kp;
+}
+
 Plan make_plan(const Manifest& m, const PlanOptions& o) {
     Plan p;
     p.manifest = &m;
@@ -114,19 +129,7 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
                     v.coords.push_back({dim_ids(node.dims[d].params[k]), value_ids(val.dump())});
                 }
             std::sort(v.coords.begin(), v.coords.end(), [](const Coord& a, const Coord& b) { return a.dim < b.dim; });
-            v.key_params = v.params;
-            // A convention at its default, or where it changes nothing, is left
-            // out: keys stay as they were before it, and jobs it cannot change are shared.
-            for (const auto& spec : st.params)
-                if (spec.convention && v.key_params.contains(spec.name) &&
-                    (v.key_params[spec.name] == spec.default_value || (spec.convention_applies && !spec.convention_applies(v.params))))
-                    v.key_params.erase(spec.name);
-            {
-                Json revised = Json::array();
-                for (const auto& r : st.revisions)
-                    if (r.applies(v.params)) revised.push_back(r.tag);
-                if (!revised.empty()) v.key_params["$revisions"] = std::move(revised);
-            }
+            v.key_params = key_params_of(st, v.params);
             // A file counts by its content ("content:<hash>"), each read once
             // a plan; an unreadable one is an issue at `pointer`.
             auto content = [&](const std::string& path, const std::string& pointer, const std::string& context) -> std::optional<std::string> {

@@ -66,6 +66,13 @@ struct PlanOptions {
     const std::atomic<bool>* stop = nullptr;
 };
 
+// What a job's key hashes of its canonical parameters, source files aside:
+// the parameters without the conventions at their default (or where they
+// do not apply), with the stage's revisions that apply ("$revisions").
+// make_plan then puts every source file in by its content hash: a Path
+// parameter's value becomes "content:<hash>", key_files' go in "$files".
+Json key_params_of(const StageDef& st, const Json& params);
+
 // Expands a validated manifest. Throws ManifestError for parameter
 // combinations a stage rejects, a source file it cannot read, and a plan of
 // more than o.max_jobs jobs; Interrupted when *o.stop is set.

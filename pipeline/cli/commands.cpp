@@ -10,6 +10,7 @@
 #include <iomanip>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <unistd.h>
 
@@ -280,7 +281,8 @@ int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline:
 
 // ---- resume / worker ------------------------------------------------------
 
-int cmd_resume(const std::string& experiment, const Common& c, const pipeline::StageRegistry& reg) {
+// `skip`: experiments resumed elsewhere (on the cluster), left alone here.
+int cmd_resume(const std::string& experiment, const Common& c, const pipeline::StageRegistry& reg, const std::set<std::string>& skip = {}) {
     if (!database_exists(c.db)) return kBadInput;
     install_signal_handlers();
     auto lock = lock_db(c.db, c.wait);
@@ -290,11 +292,13 @@ int cmd_resume(const std::string& experiment, const Common& c, const pipeline::S
     for (const auto& row : store.experiments()) {
         const bool unfinished = row.status == db::RunStatus::Running || row.status == db::RunStatus::Interrupted;
         if (experiment.empty() ? !unfinished : row.name != experiment) continue;
+        if (skip.count(row.name)) continue;
         ++ran;
         const Manifest m = manifest_from_row(row, reg);
         status = std::max(status, run_experiment(m, store, row, c));
         if (g_stop) break;
     }
+    if (ran == 0 && !skip.empty()) return 0;
     if (ran == 0) {
         if (!experiment.empty()) {
             std::cerr << "chromasweep: no experiment '" << experiment << "' in " << c.db << '\n';
@@ -645,7 +649,9 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     auto* merge = app.add_subcommand("merge", "Union shard databases of a cluster run into the database by job key (idempotent, order-free)");
     merge->add_option("SHARD", merge_files, "Shard databases (.sqlite)");
     merge->add_option("--run", merge_run, "Every shard cluster run ID published (DB.runs/ID)");
-    add_common(merge, common, false, true);
+    std::string merge_into;
+    merge->add_option("--into", merge_into, "Instead of --db: merge the shards into this new shard database (a level of a merge tree)");
+    add_common(merge, common, false, false);
     add_confidence(merge, common);
     merge->add_flag("--quiet,-q", common.quiet, "Only the summary");
 
@@ -811,7 +817,8 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
                 int st = 0;
                 const auto onto_cluster = unfinished_cluster_experiments(common.db);
                 for (const auto& e : onto_cluster) st = std::max(st, resume_cluster(e, cluster_opt, common, registry));
-                if (!onto_cluster.empty()) return st;
+                if (!onto_cluster.empty())
+                    return std::max(st, cmd_resume("", common, registry, std::set<std::string>(onto_cluster.begin(), onto_cluster.end())));
             }
             return cmd_resume(experiment, common, registry);
         }
@@ -820,7 +827,15 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
             if (common.db.empty()) throw std::runtime_error("worker: --db DB (queued experiments) or --shard FILE (one shard of a cluster run) is required");
             return cmd_worker(common, registry);
         }
-        if (merge->parsed()) return merge_command(merge_run, merge_files, common, registry);
+        if (merge->parsed()) {
+            if (!merge_into.empty()) {
+                if (!common.db.empty() || merge_run)
+                    throw std::runtime_error("merge --into makes a new shard database; it does not go with --db or --run");
+                return merge_into_shard(merge_into, merge_files, common, registry);
+            }
+            if (common.db.empty()) throw std::runtime_error("merge: --db DB is required (or --into FILE)");
+            return merge_command(merge_run, merge_files, common, registry);
+        }
         if (status->parsed()) return cmd_status(common);
         if (query->parsed()) return cmd_query(sql, format, common);
         if (gc->parsed()) return cmd_gc(vacuum, common, registry);

@@ -118,6 +118,15 @@ std::optional<Submitted> submit_manifest(const pipeline::Manifest& m, const std:
     std::size_t to_run = 0;
     for (std::size_t j = 0; j < dec.size(); ++j) runs[j] = dec[j].run, to_run += dec[j].run;
     if (to_run == 0) return std::nullopt;
+    // A view counts as cached, but it is rebuilt from its inputs: one whose
+    // input runs must be in that input's chain (its readers wait for it).
+    for (std::size_t j = 0; j < plan.jobs.size(); ++j)
+        if (!runs[j] && !plan.stage_of(plan.jobs[j]).persist)
+            for (std::uint32_t i : plan.jobs[j].inputs)
+                if (runs[i]) {
+                    runs[j] = 1, ++to_run;
+                    break;
+                }
 
     const so::slurm::Config config = so::slurm::read_config();
     so::ShardOptions so_opt;
@@ -126,7 +135,57 @@ std::optional<Submitted> submit_manifest(const pipeline::Manifest& m, const std:
     so_opt.cpus_per_task = o.cpus_per_task;
     so_opt.max_array_size = config.max_array_size;
     so_opt.stage_seconds = stage_seconds(store);
-    const so::ShardPlan shards = so::make_shards(plan, runs, so_opt);
+
+    // A run id no folder has (a submission that failed half-way leaves its folder).
+    std::int64_t id = 1;
+    {
+        std::error_code ec;
+        const fs::path dir = so::runs_dir(store.path());
+        if (fs::is_directory(dir, ec))
+            for (const auto& e : fs::directory_iterator(dir, ec)) {
+                const std::string name = e.path().filename().string();
+                if (!name.empty() && name.size() < 18 && name.find_first_not_of("0123456789") == std::string::npos) id = std::max<std::int64_t>(id, std::stoll(name) + 1);
+            }
+    }
+    const fs::path run = run_folder(store.path(), id);
+    fs::create_directories(run.parent_path());
+    if (!fs::create_directory(run)) throw std::runtime_error("run folder '" + run.string() + "' exists already");
+    struct RemoveUnlessKept {
+        fs::path dir;
+        bool keep = false;
+        ~RemoveUnlessKept() {
+            std::error_code ec;
+            if (!keep) fs::remove_all(dir, ec);
+        }
+    } cleanup{run};
+
+    // The cached jobs shards read go with the run, so that no task opens the
+    // live database (SQLite is not to be shared over a network filesystem).
+    // One whose stored artifact is missing or corrupt is computed again
+    // instead, as a local run would: then the shards are cut again.
+    so::ShardPlan shards;
+    std::vector<std::string> cached;
+    bool has_inputs = false;
+    for (int attempt = 0;; ++attempt) {
+        shards = so::make_shards(plan, runs, so_opt);
+        cached = so::cached_inputs(plan, runs, shards);
+        std::error_code ec;
+        for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(run.string() + "/inputs.sqlite" + suffix, ec);
+        if (cached.empty()) break;
+        std::vector<std::string> bad;
+        {
+            db::Store in((run / "inputs.sqlite").string());
+            bad = db::copy_jobs(in, store.path(), cached);
+            in.db().exec("PRAGMA journal_mode=DELETE");
+        }
+        has_inputs = true;
+        if (bad.empty()) break;
+        if (attempt > 0) throw std::runtime_error(std::to_string(bad.size()) + " cached inputs are unreadable after they were marked to run again");
+        std::cerr << "chromasweep: " << bad.size() << " cached jobs the shards read have a missing or corrupt artifact; they run again\n";
+        const std::set<std::string> again(bad.begin(), bad.end());
+        for (std::size_t j = 0; j < plan.jobs.size(); ++j)
+            if (!runs[j] && again.count(plan.jobs[j].key.hex())) runs[j] = 1, ++to_run;
+    }
     if (const std::string bad = so::check_shards(plan, runs, shards, config.max_array_size); !bad.empty())
         throw std::logic_error("the shard plan is inconsistent: " + bad);
     std::size_t n_shards = 0;
@@ -135,12 +194,6 @@ std::optional<Submitted> submit_manifest(const pipeline::Manifest& m, const std:
         throw std::runtime_error(std::to_string(n_shards) + " shards and a merge are more jobs than the cluster's MaxJobCount " +
                                  std::to_string(config.max_job_count) + "; ask for fewer (--shards or a longer --shard-minutes)");
 
-    const std::vector<std::int64_t> ids = so::run_ids(store.path());
-    const std::int64_t id = ids.empty() ? 1 : ids.back() + 1;
-    const fs::path run = run_folder(store.path(), id);
-    fs::create_directories(run.parent_path());
-    if (!fs::create_directory(run)) throw std::runtime_error("run folder '" + run.string() + "' exists already");
-
     so::ShardHeader h;
     h.run = id;
     h.experiment = m.experiment;
@@ -148,18 +201,7 @@ std::optional<Submitted> submit_manifest(const pipeline::Manifest& m, const std:
     h.manifest_path = row.manifest_path;
     h.base_dir = row.base_dir;
     h.database = fs::absolute(store.path()).string();
-    // The cached jobs shards read go with the run, so that no task opens the
-    // live database (SQLite is not to be shared over a network filesystem).
-    const std::vector<std::string> cached = so::cached_inputs(plan, runs, shards);
-    if (!cached.empty()) {
-        const fs::path inputs = run / "inputs.sqlite";
-        {
-            db::Store in(inputs.string());
-            db::copy_jobs(in, store.path(), cached);
-            in.db().exec("PRAGMA journal_mode=DELETE");
-        }
-        h.has_inputs = true;
-    }
+    h.has_inputs = has_inputs;
     so::write_shard_files(run, plan, runs, shards, h);
 
     const std::string tok = token();
@@ -202,6 +244,7 @@ std::optional<Submitted> submit_manifest(const pipeline::Manifest& m, const std:
     so::slurm::write_merge_script(run, h.database, id, "cs-" + tok + "-merge", so_slurm);
     rec["merge"] = {{"job_name", "cs-" + tok + "-merge"}, {"job_id", ""}};
     write_json(run / "run.json", rec);  // before anything is submitted: status can always find the run
+    cleanup.keep = true;
 
     // Each wave after the one before has succeeded (a failed wave cancels
     // the later ones instead of leaving them pending forever); the merge
@@ -273,6 +316,7 @@ public:
         {
             std::lock_guard<std::mutex> g(m_);
             done_ = true;
+            if (active_) active_->interrupt();  // a snapshot half-way: the final publish matters more
         }
         cv_.notify_all();
         if (thread_.joinable()) thread_.join();
@@ -294,11 +338,26 @@ private:
                 db::Database snap(scratch_.string(), ro);
                 std::string quoted;
                 for (char ch : tmp.string()) quoted += ch == '\'' ? std::string("''") : std::string(1, ch);
+                {
+                    std::lock_guard<std::mutex> g(m_);
+                    if (done_) break;
+                    active_ = &snap;
+                }
+                struct Clear {
+                    PartialPublisher* p;
+                    ~Clear() {
+                        std::lock_guard<std::mutex> g(p->m_);
+                        p->active_ = nullptr;
+                    }
+                } clear{this};
                 snap.exec("VACUUM INTO '" + quoted + "'");
                 fs::rename(tmp, to_);
                 ++published_;
             } catch (const std::exception& e) {
-                std::cerr << "chromasweep: warning: could not publish a partial snapshot: " << e.what() << '\n';
+                std::error_code ec;
+                fs::remove(to_.string() + ".tmp." + std::to_string(::getpid()), ec);
+                std::lock_guard<std::mutex> g(m_);
+                if (!done_) std::cerr << "chromasweep: warning: could not publish a partial snapshot: " << e.what() << '\n';
             }
             lk.lock();
         }
@@ -308,6 +367,7 @@ private:
     std::mutex m_;
     std::condition_variable cv_;
     bool done_ = false;
+    db::Database* active_ = nullptr;  // the snapshot's connection while it runs
     std::atomic<int> published_{0};
     std::thread thread_;
 };
@@ -367,6 +427,64 @@ struct MergeReport {
 };
 
 }  // namespace
+
+int merge_into_shard(const std::string& into, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg) {
+    if (files.empty()) {
+        std::cerr << "chromasweep merge --into: give the shard databases to merge\n";
+        return kBadInput;
+    }
+    if (fs::exists(into)) {
+        std::cerr << "chromasweep: '" << into << "' exists; --into makes a new shard database and overwrites nothing\n";
+        return kBadInput;
+    }
+    // The first shard says which experiment and manifest; every other must agree.
+    db::ShardRecord rec;
+    {
+        const db::FileCheck f = db::check_database_file(files.front());
+        if (f.kind != db::FileKind::Chromasweep) {
+            std::cerr << "chromasweep: shard '" << files.front() << "' is not a chromasweep database; nothing was merged\n";
+            return kBadInput;
+        }
+        db::Store first(files.front(), db::Store::Mode::Immutable);
+        const auto r = db::read_shard_record(first.db());
+        if (!r) {
+            std::cerr << "chromasweep: shard '" << files.front() << "' records no shard; nothing was merged\n";
+            return kBadInput;
+        }
+        rec = *r;
+    }
+    const fs::path tmp = into + ".tmp." + std::to_string(::getpid());
+    std::int64_t taken = 0;
+    try {
+        {
+            db::Store out(tmp.string());
+            db::ShardRecord merged = rec;
+            merged.wave = -1, merged.shard = -1, merged.jobs = 0;  // a merge of shards, not one of the plan's
+            db::write_shard_record(out.db(), merged);
+            for (const std::string& f : files) {
+                if (db::check_database_file(f).kind == db::FileKind::Chromasweep) {
+                    db::Store s(f, db::Store::Mode::Immutable);
+                    for (const db::ResultTableSpec* t : reg.result_tables())
+                        if (db::query_int(s.db(), "SELECT count(*) FROM meta WHERE key = 'result_table:" + t->name + "'").value_or(0))
+                            out.ensure_result_table(*t);
+                }
+                const db::MergeOutcome m = db::merge_shard(out, f, rec.experiment, rec.manifest_digest);
+                taken += m.taken;
+                if (!c.quiet) std::cout << "merged " << f << ": " << m.taken << " jobs taken, " << m.present << " already there\n";
+            }
+            out.db().exec("PRAGMA wal_checkpoint(TRUNCATE)");
+            out.db().exec("PRAGMA journal_mode=DELETE");
+        }
+        fs::rename(tmp, into);
+    } catch (...) {
+        std::error_code ec;
+        for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(tmp.string() + suffix, ec);
+        throw;
+    }
+    std::cout << "wrote " << into << ": " << files.size() << " shards, " << taken << " jobs, a shard of " << rec.experiment
+              << " that merges like any other\n";
+    return 0;
+}
 
 int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg) {
     if (!database_exists(c.db)) return kBadInput;
@@ -683,15 +801,24 @@ int resume_cluster(const std::string& experiment, const ClusterOptions& given, c
         std::cerr << "chromasweep: resuming cluster run " << id << " needs Slurm's sbatch and squeue in PATH; nothing was changed\n";
         return kBadInput;
     }
-    // Tasks still queued or running: merge what they published, resubmit nothing.
+    // Tasks still queued or running: merge what they published, resubmit
+    // nothing. Otherwise the run's merge job has nothing left to wait for:
+    // it is cancelled (if it has not ended already) and the merge done here.
     const auto queued = so::slurm::queue(job_names(rec));
     const std::string merge_id = rec.at("merge").value("job_id", "");
     std::size_t tasks = 0;
     for (const auto& t : queued) tasks += t.job_id != merge_id;
+    if (tasks == 0 && !queued.empty()) {
+        try {
+            so::slurm::cancel({merge_id});
+        } catch (const std::exception& e) {
+            std::cerr << "chromasweep: " << e.what() << " (the merge job had ended; going on)\n";
+        }
+    }
     const int merged = merge_command(id, {}, c, reg);
-    if (merged != 0 && merged != 1) return merged;  // a shard refused, the database busy: said already
+    if (merged == kBusy || merged == kInterrupted) return merged;
+    if (merged == kBadInput) std::cerr << "chromasweep: some shards of cluster run " << id << " were refused (above): their jobs count as missing\n";
     if (merged == 0) {
-        if (!queued.empty()) so::slurm::cancel({merge_id});  // merged already; nothing left for it
         std::cout << "cluster run " << id << " is merged and complete; nothing to resubmit\n";
         return 0;
     }
@@ -699,7 +826,6 @@ int resume_cluster(const std::string& experiment, const ClusterOptions& given, c
         std::cout << "cluster run " << id << " still has " << tasks << " tasks queued or running; merged what finished, resubmitted nothing\n";
         return 0;
     }
-    if (!queued.empty()) so::slurm::cancel({merge_id});
 
     ClusterOptions o = given;
     const Json& opt = rec.at("options");

@@ -41,6 +41,11 @@ int run_shard(const std::string& shard_path, const std::string& scratch, double 
 // to date.
 int merge_command(std::optional<std::int64_t> run, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg);
 
+// merge --into OUT SHARD...: the shards (of one experiment and manifest)
+// merged into a new shard database, which merges like any other: a level
+// of a merge tree, run in parallel where one merge would be too slow.
+int merge_into_shard(const std::string& into, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg);
+
 // The cluster runs beside a database, shard by shard (one squeue call a run).
 void print_cluster_status(const std::string& db_path, std::ostream& out);
 

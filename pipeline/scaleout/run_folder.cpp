@@ -196,82 +196,122 @@ LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& r
             throw fail("", std::string("not JSON: ") + e.what());
         }
     }
-    if (!f.is_object() || f.value("format", "") != kFormat) throw fail("/format", "not a chromasweep shard file");
-    if (f.value("version", 0) != kFormatVersion)
-        throw fail("/version", "format version " + f.value("version", Json()).dump() + "; this chromasweep reads " + std::to_string(kFormatVersion));
     LoadedShard s;
-    s.path = path;
-    s.run = fs::absolute(path).parent_path().parent_path();
+    std::string where;  // the JSON path being read, for the message
     try {
+        if (!f.is_object() || !f.contains("format") || f["format"] != kFormat) throw fail("/format", "not a chromasweep shard file");
+        if (!f.contains("version") || f["version"] != kFormatVersion)
+            throw fail("/version", "format version " + f.value("version", Json()).dump() + "; this chromasweep reads " + std::to_string(kFormatVersion));
+        s.path = path;
+        s.run = fs::absolute(path).parent_path().parent_path();
+        where = "/run";
         s.header.run = f.at("run").get<std::int64_t>();
+        where = "/wave";
         s.wave = f.at("wave").get<std::int64_t>();
+        where = "/shard";
         s.shard = f.at("shard").get<std::int64_t>();
+        // Where it is published follows from its wave and shard: a copy
+        // under another name would publish over another shard's database.
+        if (s.wave < 0 || s.shard < 0 ||
+            fs::weakly_canonical(path) != fs::weakly_canonical(shard_file(s.run, static_cast<std::size_t>(s.wave), static_cast<std::size_t>(s.shard))))
+            throw fail("/shard", "says wave " + std::to_string(s.wave) + " shard " + std::to_string(s.shard) + ", which is not this file's place in its run folder");
+        where = "/experiment";
         s.header.experiment = f.at("experiment").get<std::string>();
+        where = "/manifest";
         s.header.manifest_text = f.at("manifest").get<std::string>();
         s.header.manifest_path = f.at("manifest_path").get<std::string>();
         s.header.base_dir = f.at("base_dir").get<std::string>();
         s.header.database = f.at("database").get<std::string>();
-        for (const auto& r : f.at("read")) s.databases.push_back((s.run / r.get<std::string>()).string());
-    } catch (const Json::exception& e) {
-        throw fail("", std::string("its header: ") + e.what());
-    }
-
-    s.manifest = std::make_unique<pipeline::Manifest>();
-    pipeline::Manifest& m = *s.manifest;
-    m.file = path;
-    m.experiment = s.header.experiment;
-    m.text = s.header.manifest_text;
-    m.base_dir = s.header.base_dir;
-    pipeline::Plan& p = s.plan;
-    p.manifest = &m;
-    try {
-        p.dim_names = f.at("dims").get<std::vector<std::string>>();
-    } catch (const Json::exception& e) {
-        throw fail("/dims", e.what());
-    }
-    const Json& nodes = f.at("nodes");
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-        const std::string where = "/nodes/" + std::to_string(i);
-        pipeline::NodeSpec n;
-        n.name = nodes[i].value("name", "");
-        const std::string stage = nodes[i].value("stage", ""), version = nodes[i].value("version", "");
-        n.stage = registry.find(stage);
-        if (!n.stage) throw fail(where, "unknown stage '" + stage + "'");
-        if (n.stage->version != version)
-            throw fail(where, "stage " + stage + " is version " + version + " in the shard and " + n.stage->version +
-                                  " in this chromasweep: run the chromasweep that planned it");
-        m.nodes.push_back(std::move(n));
-    }
-    const Json& variants = f.at("variants");
-    for (std::size_t i = 0; i < variants.size(); ++i) {
-        const std::string where = "/variants/" + std::to_string(i);
-        pipeline::Variant v;
-        const std::size_t node = variants[i].value("node", nodes.size());
-        if (node >= nodes.size()) throw fail(where + "/node", "no such node");
-        v.params = variants[i].value("params", Json::object());
-        v.key_params = variants[i].value("key_params", Json::object());
-        try {
-            v.typed = m.nodes[node].stage->parse(v.params);
-        } catch (const std::exception& e) {
-            throw fail(where + "/params", e.what());
+        where = "/read";
+        for (const auto& r : f.at("read")) {
+            const fs::path rel_path = r.get<std::string>();
+            if (rel_path.is_absolute() || rel_path.lexically_normal().string().rfind("..", 0) == 0) throw fail(where, "a database outside the run folder");
+            s.databases.push_back((s.run / rel_path).string());
         }
-        p.variants.push_back(std::move(v));
-    }
-    std::vector<std::size_t> variant_node;
-    for (const auto& v : variants) variant_node.push_back(v.value("node", std::size_t{0}));
-    std::unordered_map<std::string, std::uint32_t> values;
-    const Json& jobs = f.at("jobs");
-    p.jobs.reserve(jobs.size());
-    for (std::size_t i = 0; i < jobs.size(); ++i) {
-        const std::string where = "/jobs/" + std::to_string(i);
-        const Json& o = jobs[i];
-        try {
+
+        s.manifest = std::make_unique<pipeline::Manifest>();
+        pipeline::Manifest& m = *s.manifest;
+        m.file = path;
+        m.experiment = s.header.experiment;
+        m.text = s.header.manifest_text;
+        m.base_dir = s.header.base_dir;
+        pipeline::Plan& p = s.plan;
+        p.manifest = &m;
+        where = "/dims";
+        p.dim_names = f.at("dims").get<std::vector<std::string>>();
+        const Json& nodes = f.at("nodes");
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+            where = "/nodes/" + std::to_string(i);
+            pipeline::NodeSpec n;
+            n.name = nodes[i].at("name").get<std::string>();
+            const std::string stage = nodes[i].at("stage").get<std::string>(), version = nodes[i].at("version").get<std::string>();
+            n.stage = registry.find(stage);
+            if (!n.stage) throw fail(where, "unknown stage '" + stage + "'");
+            if (n.stage->version != version)
+                throw fail(where, "stage " + stage + " is version " + version + " in the shard and " + n.stage->version +
+                                      " in this chromasweep: run the chromasweep that planned it");
+            m.nodes.push_back(std::move(n));
+        }
+        // Each variant's key parameters recomputed from its parameters, files
+        // hashed as they are now: an edited parameter, or a source file changed
+        // since submission, no longer gives the key it is to be stored under.
+        std::map<std::string, std::string> file_hashes;
+        auto content = [&](const std::string& file) {
+            auto it = file_hashes.find(file);
+            if (it == file_hashes.end()) {
+                try {
+                    it = file_hashes.emplace(file, "content:" + pipeline::hash_file(file).hex()).first;
+                } catch (const std::exception& e) {
+                    throw fail(where, e.what());
+                }
+            }
+            return it->second;
+        };
+        std::vector<std::size_t> variant_node;
+        const Json& variants = f.at("variants");
+        for (std::size_t i = 0; i < variants.size(); ++i) {
+            where = "/variants/" + std::to_string(i);
+            pipeline::Variant v;
+            const std::size_t node = variants[i].at("node").get<std::size_t>();
+            if (node >= m.nodes.size()) throw fail(where + "/node", "no such node");
+            const pipeline::StageDef& st = *m.nodes[node].stage;
+            v.params = variants[i].at("params");
+            if (!v.params.is_object()) throw fail(where + "/params", "not an object");
+            try {
+                v.typed = st.parse(v.params);
+            } catch (const std::exception& e) {
+                throw fail(where + "/params", e.what());
+            }
+            v.key_params = pipeline::key_params_of(st, v.params);
+            for (const auto& spec : st.params)
+                if (spec.type == pipeline::ParamType::Path && v.params.contains(spec.name)) v.key_params[spec.name] = content(v.params[spec.name].get<std::string>());
+            if (st.key_files) {
+                Json contents = Json::array();
+                for (const std::string& file : st.key_files(v.typed)) contents.push_back(content(file));
+                v.key_params["$files"] = std::move(contents);
+            }
+            if (v.key_params != variants[i].at("key_params"))
+                throw fail(where, "its parameters and source files give other key parameters than it was planned with (" + v.key_params.dump() + ", not " +
+                                      variants[i].at("key_params").dump() + "): the file was edited, or a source file changed since submission");
+            p.variants.push_back(std::move(v));
+            variant_node.push_back(node);
+        }
+        std::unordered_map<std::string, std::uint32_t> values;
+        const Json& jobs = f.at("jobs");
+        p.jobs.reserve(jobs.size());
+        for (std::size_t i = 0; i < jobs.size(); ++i) {
+            where = "/jobs/" + std::to_string(i);
+            const Json& o = jobs[i];
             pipeline::Job job;
             const std::size_t v = o.at("variant").get<std::size_t>();
             if (v >= p.variants.size()) throw fail(where + "/variant", "no such variant");
             job.variant = static_cast<std::uint32_t>(v);
             job.node = static_cast<std::uint32_t>(variant_node[v]);
-            job.key = pipeline::Key::from_hex(o.at("key").get<std::string>());
+            try {
+                job.key = pipeline::Key::from_hex(o.at("key").get<std::string>());
+            } catch (const std::invalid_argument& e) {
+                throw fail(where + "/key", e.what());
+            }
             for (const auto& c : o.at("coords")) {
                 const std::uint32_t dim = c.at(0).get<std::uint32_t>();
                 if (dim >= p.dim_names.size()) throw fail(where + "/coords", "no such dimension");
@@ -280,17 +320,30 @@ LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& r
                 if (fresh) p.dim_values.push_back(text);
                 job.coords.push_back({dim, it->second});
             }
+            std::sort(job.coords.begin(), job.coords.end(), [](const pipeline::Coord& x, const pipeline::Coord& y) { return x.dim < y.dim; });
             const bool own = o.at("run").get<bool>();
             const pipeline::StageDef& st = *m.nodes[job.node].stage;
             std::int32_t src = -1;
             if (o.contains("read")) {
+                // Read, not computed: only a stored job of another shard or the cache.
                 src = o.at("read").get<std::int32_t>();
-                if (own || src < 0 || static_cast<std::size_t>(src) >= s.databases.size()) throw fail(where + "/read", "no such database");
+                if (own || !st.persist || src < 0 || static_cast<std::size_t>(src) >= s.databases.size())
+                    throw fail(where + "/read", own || !st.persist ? "a job that is run or not stored cannot be read" : "no such database");
             } else {
                 for (const auto& in : o.at("inputs")) {
                     const std::size_t k = in.get<std::size_t>();
                     if (k >= i) throw fail(where + "/inputs", "an input that does not come before the job");
                     job.inputs.push_back(static_cast<std::uint32_t>(k));
+                }
+                // As many inputs as the stage takes, each of the type it takes.
+                const std::size_t want = st.inputs.size();
+                if (st.variadic_inputs ? job.inputs.empty() : job.inputs.size() != want)
+                    throw fail(where + "/inputs", std::to_string(job.inputs.size()) + " inputs for stage " + st.name);
+                for (std::size_t k = 0; k < job.inputs.size(); ++k) {
+                    const pipeline::DataType* expected = st.inputs[st.variadic_inputs ? 0 : k];
+                    if (p.stage_of(p.jobs[job.inputs[k]]).output != expected)
+                        throw fail(where + "/inputs", "input " + std::to_string(k) + " is " + p.stage_of(p.jobs[job.inputs[k]]).output->name + ", not the " +
+                                                          expected->name + " stage " + st.name + " takes");
                 }
                 pipeline::KeyHasher h;
                 h.add("chromasweep-job/1").add(st.name).add(st.version).add(p.variants[v].key_params.dump());
@@ -303,16 +356,19 @@ LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& r
             s.only.push_back(own ? 1 : 0);
             s.source.push_back(src);
             s.jobs += own ? 1 : 0;
-        } catch (const Json::exception& e) {
-            throw fail(where, e.what());
-        } catch (const std::invalid_argument& e) {
-            throw fail(where + "/key", e.what());
         }
+    } catch (const Json::exception& e) {
+        throw fail(where, e.what());
     }
     return s;
 }
 
 void publish_file(const fs::path& from, const fs::path& to) {
+    // Node-local scratch is another filesystem than the run folder: copy
+    // there, then rename. On the same filesystem a rename alone does.
+    std::error_code ec;
+    fs::rename(from, to, ec);
+    if (!ec) return;
     const fs::path tmp = to.string() + ".tmp." + std::to_string(::getpid());
     fs::copy_file(from, tmp, fs::copy_options::overwrite_existing);
     const int fd = ::open(tmp.c_str(), O_RDONLY);

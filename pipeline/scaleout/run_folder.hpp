@@ -84,8 +84,9 @@ struct LoadedShard {
 // its stage, parameters and inputs (an edited file, or another build).
 LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& registry);
 
-// Copies `from` into `to` through a temporary name beside it, flushed, then
-// renamed: whoever sees `to` sees all of it.
+// Moves `from` to `to`: renamed where both are on one filesystem, else
+// copied to a temporary name beside `to`, flushed, then renamed. Whoever
+// sees `to` sees all of it.
 void publish_file(const fs::path& from, const fs::path& to);
 
 }  // namespace chromasweep::scaleout

@@ -45,6 +45,13 @@ views() {  # every view but job_overview (when and why jobs ran) as CSV into $2
 }
 q1() { "$bin" query --db "$1" "$2" | tail -1; }
 checksums() { "$bin" query --db "$1" "SELECT job_key, size, checksum FROM artifacts ORDER BY job_key"; }
+# What a refused merge must leave as it was besides the views: jobs with their status and error,
+# membership, runs, experiments.
+state() {
+    "$bin" query --db "$1" "SELECT key, status, coalesce(error, '') FROM jobs ORDER BY key"
+    "$bin" query --db "$1" "SELECT experiment_id, node, coords, job_key FROM experiment_jobs ORDER BY 1, 2, 3"
+    "$bin" query --db "$1" "SELECT id, status, executed FROM runs UNION ALL SELECT id, status, name FROM experiments"
+}
 
 # ---- 1. quick in 4 shards --------------------------------------------------
 q=$d/q
@@ -98,7 +105,7 @@ cp "$q/pre.sqlite" "$q/a.sqlite"
 cp "$q/pre.sqlite" "$q/b.sqlite"
 "$bin" merge --db "$q/a.sqlite" "${shards[@]}" > "$q/merge-a.out" 2>&1
 out=$("$bin" merge --db "$q/a.sqlite" "${shards[@]}" 2>&1)
-check "merging the same shards again takes nothing" "[[ \"\$out\" != *' [1-9]* jobs taken'* ]] && [ \$(grep -c ' 0 jobs taken' <<< \"\$out\") = ${#shards[@]} ]"
+check "merging the same shards again takes nothing" "[ \$(grep -c '): 0 jobs taken' <<< \"\$out\") = ${#shards[@]} ]"
 mapfile -t reversed < <(printf '%s\n' "${shards[@]}" | sort -r)
 "$bin" merge --db "$q/b.sqlite" "${reversed[@]}" > /dev/null 2>&1
 views "$q/a.sqlite" "$q/v-a"
@@ -106,16 +113,30 @@ views "$q/b.sqlite" "$q/v-b"
 check "merged twice, and in reverse order: the same views as the merge job's" "diff -r $q/v-cluster $q/v-a > /dev/null && diff -r $q/v-cluster $q/v-b > /dev/null"
 check "and the same artifacts" "diff <(checksums $q/a.sqlite) <(checksums $q/b.sqlite) > /dev/null && diff <(checksums $q/a.sqlite) <(checksums $q/c.sqlite) > /dev/null"
 
+# A merge tree: two groups of shards merged into intermediate shards, then those into the database.
+half=$(( ${#shards[@]} / 2 ))
+"$bin" merge --into "$q/t1.sqlite" "${shards[@]:0:$half}" > /dev/null 2>&1
+"$bin" merge --into "$q/t2.sqlite" "${shards[@]:$half}" > /dev/null 2>&1
+cp "$q/pre.sqlite" "$q/t.sqlite"
+"$bin" merge --db "$q/t.sqlite" "$q/t2.sqlite" "$q/t1.sqlite" > /dev/null 2>&1
+views "$q/t.sqlite" "$q/v-t"
+check "merged as a tree (${#shards[@]} shards into 2, then those): the same views and artifacts" \
+    "diff -r $q/v-cluster $q/v-t > /dev/null && diff <(checksums $q/a.sqlite) <(checksums $q/t.sqlite) > /dev/null"
+out=$("$bin" merge --into "$q/t1.sqlite" "${shards[0]}" 2>&1)
+st=$?
+check "--into never overwrites a file (exit $st)" "[ $st != 0 ] && [[ \"\$out\" == *exists* ]]"
+
 cp "$q/pre.sqlite" "$q/r.sqlite"
 views "$q/r.sqlite" "$q/v-before"
 checksums "$q/r.sqlite" > "$q/sums-before"
+state "$q/r.sqlite" > "$q/state-before"
 refused() {  # $1: what, $2: the shard file, $3: what the message says
     local out st
     out=$("$bin" merge --db "$q/r.sqlite" "$2" 2>&1)
     st=$?
     views "$q/r.sqlite" "$q/v-after"
     check "$1 is refused (exit $st), saying so, and the database is unchanged" \
-        "[ $st != 0 ] && [[ \"\$out\" == *\"$3\"* ]] && diff -r $q/v-before $q/v-after > /dev/null && diff $q/sums-before <(checksums $q/r.sqlite) > /dev/null"
+        "[ $st = 2 ] && [[ \"\$out\" == *\"$3\"* ]] && diff -r $q/v-before $q/v-after > /dev/null && diff $q/sums-before <(checksums $q/r.sqlite) > /dev/null && diff $q/state-before <(state $q/r.sqlite) > /dev/null"
 }
 cp "${shards[1]}" "$q/corrupt.sqlite"
 python3 -c "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); c.execute(\"UPDATE artifacts SET data = zeroblob(length(data)) WHERE job_key = (SELECT max(job_key) FROM artifacts)\"); c.commit()" "$q/corrupt.sqlite"
@@ -129,6 +150,9 @@ refused "a file that is not SQLite" "$q/noise.sqlite" "not an SQLite file"
 cp "${shards[1]}" "$q/other.sqlite"
 python3 -c "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); c.execute(\"UPDATE meta SET value = '0123' WHERE key = 'shard_manifest'\"); c.commit()" "$q/other.sqlite"
 refused "a shard planned from another manifest" "$q/other.sqlite" "another manifest"
+cp "${shards[1]}" "$q/named.sqlite"
+python3 -c "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); c.execute(\"INSERT INTO meta VALUES('result_table:experiment_jobs', '1')\"); c.commit()" "$q/named.sqlite"
+refused "a shard naming a table of the schema as a result table" "$q/named.sqlite" "has result table 'experiment_jobs'"
 
 # ---- 3. scancel a running task, then resume ----------------------------------
 s=$d/s
@@ -150,8 +174,9 @@ wait_run "$s/c.sqlite" 1
 "$bin" status --db "$s/c.sqlite" > "$s/status.out" 2>&1
 check "status names the cancelled shard and its log" "grep -q 'shard 1: \(stopped\|lost\).*log .*wave-$w/shard-1.log' $s/status.out && grep -q 'jobs missing' $s/status.out"
 missing=$(q1 "$s/c.sqlite" "SELECT count(*) FROM experiment_jobs ej LEFT JOIN jobs j ON j.key = ej.job_key WHERE j.status IS NOT 'done'")
-out=$("$bin" resume --db "$s/c.sqlite" --wait --poll-seconds 0.5 2>&1); echo "$out" > "$s/resume.out"
+out=$("$bin" resume --db "$s/c.sqlite" --wait --poll-seconds 0.5 2>&1)
 st=$?
+echo "$out" > "$s/resume.out"
 rerun=$(run_json "$s/c.sqlite.runs/2/run.json" "r['members']" 2> /dev/null)
 check "resume reruns only the $missing missing jobs (exit $st, resubmitted $rerun)" "[ $st = 0 ] && [ \"$missing\" -gt 0 ] && [ \"$missing\" -lt 24 ] && [ \"$rerun\" = \"$missing\" ]"
 "$bin" submit "$s/m.json" --db "$s/local.sqlite" --quiet > /dev/null 2>&1
@@ -188,7 +213,7 @@ cat > "$f/m.json" <<'JSON'
 JSON
 out=$("$toy" submit "$f/m.json" --db "$f/c.sqlite" --backend slurm --shards 3 --wait --poll-seconds 0.5 2>&1)
 st=$?
-check "--wait exits non-zero when a task fails (exit $st)" "[ $st != 0 ]"
+check "--wait exits 1 when a task fails (exit $st)" "[ $st = 1 ]"
 check "the failure is reported with its shard's log" "[[ \"\$out\" == *'1 jobs failed or skipped; log '*'/wave-0/shard-'*'.log'* ]]"
 done_jobs=$(q1 "$f/c.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'")
 error=$(q1 "$f/c.sqlite" "SELECT count(*) FROM jobs WHERE status = 'failed' AND error <> ''")

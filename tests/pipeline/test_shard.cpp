@@ -259,21 +259,48 @@ TEST(ShardFile, RoundTripsAndRefusesAnEditedKey) {
     }
     EXPECT_EQ(read, 3u);  // the three templates (add 1, 2, 3) its backprojections read
 
-    // An edited parameter no longer hashes to its key.
-    std::ifstream in(shard_file(dir.path(), 1, 0));
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const auto at = text.find("\"add\": 1");
-    ASSERT_NE(at, std::string::npos);
-    text.replace(at, 8, "\"add\": 9");
-    const auto edited = dir.path() / "edited.json";
-    std::ofstream(edited) << text;
-    try {
-        load_shard(edited.string(), reg);
-        FAIL() << "an edited shard file was loaded";
-    } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("is not the hash of its stage"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("/jobs/"), std::string::npos) << e.what();
-    }
+    // Edited in place, the file is refused, naming the JSON path.
+    const auto file = shard_file(dir.path(), 1, 0);
+    const pipeline::Json original = pipeline::Json::parse(std::ifstream(file));
+    auto refused_with = [&](const pipeline::Json& edited, const std::string& says) {
+        std::ofstream(file) << edited.dump();
+        try {
+            load_shard(file.string(), reg);
+            ADD_FAILURE() << "an edited shard file was loaded (expected: " << says << ")";
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+        }
+    };
+    std::size_t sum_variant = 0;  // a variant of toy.sum (its own jobs' parameters)
+    while (original["nodes"][original["variants"][sum_variant]["node"].get<std::size_t>()]["stage"] != "toy.sum") ++sum_variant;
+    pipeline::Json e = original;
+    e["variants"][sum_variant]["params"]["add"] = 9;  // the parameter run, not the one hashed
+    refused_with(e, "give other key parameters");
+    e["variants"][sum_variant]["key_params"]["add"] = 9;  // both: the key no longer matches
+    refused_with(e, "is not the hash of its stage");
+    std::size_t own = 0;  // a job of toy.view, which takes one input
+    auto stage_of_job = [&](std::size_t j) {
+        return original["nodes"][original["variants"][original["jobs"][j]["variant"].get<std::size_t>()]["node"].get<std::size_t>()]["stage"];
+    };
+    while (!original["jobs"][own]["run"].get<bool>() || stage_of_job(own) != "toy.view") ++own;
+    e = original;
+    e["jobs"][own]["inputs"].push_back(0);  // an input too many
+    refused_with(e, "/jobs/" + std::to_string(own) + "/inputs");
+    e = original;
+    e["jobs"][own]["variant"] = 99;
+    refused_with(e, "no such variant");
+    e = original;
+    e["read"] = {"../../elsewhere.sqlite"};
+    refused_with(e, "outside the run folder");
+    e = original;
+    e["jobs"] = "not jobs";
+    refused_with(e, "/jobs");
+    e = original;
+    e["shard"] = 1;  // another shard's place: it would publish over that one's database
+    refused_with(e, "not this file's place");
+    std::ofstream(file) << original.dump();
+    EXPECT_NO_THROW(load_shard(file.string(), reg));
     std::ofstream(dir.path() / "not.json") << "{\"format\": \"something else\"}";
     EXPECT_THROW(load_shard((dir.path() / "not.json").string(), reg), std::runtime_error);
 }
