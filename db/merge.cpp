@@ -1,16 +1,20 @@
 #include "db/merge.hpp"
 
+#include <sqlite3.h>
 #include <xxhash.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <unordered_map>
 #include <unordered_set>
 
 namespace chromasweep::db {
 namespace {
+
+namespace fs = std::filesystem;
 
 std::optional<std::string> meta(Database& d, const std::string& key) {
     Statement st(d, "SELECT value FROM meta WHERE key=?");
@@ -51,6 +55,19 @@ void bind_value(Statement& to, int i, const Statement& from, int c) {
         case ColumnType::Blob: to.bind_blob(i, from.column_blob(c)); break;
         case ColumnType::Null: to.bind_null(i); break;
     }
+}
+
+// chromasweep_checksum(blob): the checksum artifacts carry (XXH3-64 as a signed integer).
+void checksum_function(sqlite3_context* ctx, int, sqlite3_value** argv) {
+    const void* data = sqlite3_value_blob(argv[0]);
+    const int n = sqlite3_value_bytes(argv[0]);
+    sqlite3_result_int64(ctx, static_cast<sqlite3_int64>(XXH3_64bits(data, static_cast<std::size_t>(n))));
+}
+
+void register_checksum_function(Database& d) {
+    d.check(sqlite3_create_function_v2(d.handle(), "chromasweep_checksum", 1, SQLITE_UTF8 | SQLITE_DETERMINISTIC, nullptr, checksum_function, nullptr,
+                                       nullptr, nullptr),
+            "chromasweep_checksum");
 }
 
 struct Refused : DbError {
@@ -140,76 +157,62 @@ MergeOutcome merge_shard(Store& into, const std::string& path, const std::string
         tables.emplace_back(t, ours);
     }
 
+    // SQLite copies the rows itself (INSERT ... SELECT from the shard
+    // attached as an immutable file): no row goes through C++. Measured on
+    // the paper-synthetic shards in docs/benchmarks.md.
     Database& to = into.db();
-    Transaction tx(to);
-    std::unordered_set<std::string> taken;
+    register_checksum_function(to);
     {
-        Statement have(to, "SELECT j.status, EXISTS(SELECT 1 FROM artifacts a WHERE a.job_key = j.key) FROM jobs j WHERE j.key = ?");
-        Statement read(shard->db(),
-                       "SELECT j.key, j.stage, j.version, j.params, j.inputs, j.status, j.reason, j.error, j.started_at, j.seconds, "
-                       "a.type, a.size, a.checksum, a.data FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key ORDER BY j.key");
-        Statement put(to,
-                      "INSERT OR REPLACE INTO jobs(key, stage, version, params, inputs, status, reason, error, started_at, seconds, run_id) "
-                      "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, NULL)");
-        Statement put_artifact(to, "INSERT OR REPLACE INTO artifacts(job_key, type, size, checksum, data) VALUES(?, ?, ?, ?, ?)");
-        Statement drop_artifact(to, "DELETE FROM artifacts WHERE job_key = ?");
-        while (read.step()) {
-            const std::string key = read.column_text(0);
-            const std::string status = read.column_text(5);
-            const bool done = status == "done";
-            have.bind(1, key);
-            const bool known = have.step();
-            // Done there with its artifact, or done and the shard brings none (a view).
-            const bool known_done = known && have.column_text(0) == "done" && (have.column_int(1) != 0 || read.is_null(13));
-            have.reset();
-            if (known_done) {
-                ++out.present;
-                continue;
-            }
-            if (!done && known) continue;  // a failure the target has recorded already
-            if (!read.is_null(13)) {
-                const std::vector<std::uint8_t> data = read.column_blob(13);
-                if (static_cast<std::int64_t>(data.size()) != read.column_int(11) ||
-                    static_cast<std::int64_t>(XXH3_64bits(data.data(), data.size())) != read.column_int(12))
-                    throw Refused(path, "holds an artifact of job " + key + " that does not match its checksum");
-            }
-            for (int c = 0; c < 10; ++c) bind_value(put, c + 1, read, c);
-            put.run();
-            put.reset();
-            drop_artifact.bind(1, key).run();
-            drop_artifact.reset();
-            if (!read.is_null(13)) {
-                put_artifact.bind(1, key);
-                for (int c = 10; c < 14; ++c) bind_value(put_artifact, c - 8, read, c);
-                put_artifact.run();
-                put_artifact.reset();
-            }
-            if (done) ++out.taken, taken.insert(key);
-            else ++out.failed;
-        }
+        std::string uri;
+        for (char ch : immutable_uri(fs::absolute(path).string())) uri += ch == '\'' ? std::string("''") : std::string(1, ch);
+        to.exec("ATTACH DATABASE '" + uri + "' AS shard");
     }
-    // Result rows of the jobs taken: any the target held for them (of an
-    // attempt that did not finish) replaced.
-    for (const auto& [t, columns] : tables) {
-        Statement drop(to, "DELETE FROM " + t + " WHERE job_key = ?");
-        for (const std::string& key : taken) {
-            drop.bind(1, key).run();
-            drop.reset();
+    struct Detach {
+        Database& d;
+        ~Detach() {
+            try {
+                d.exec("DETACH DATABASE shard");
+            } catch (...) {
+            }
         }
-        Statement read(shard->db(), "SELECT * FROM " + t);
-        const int n = read.column_count();
-        std::string marks = "?";
-        for (int c = 1; c < n; ++c) marks += ", ?";
-        Statement put(to, "INSERT INTO " + t + " VALUES(" + marks + ")");
-        while (read.step()) {
-            if (!taken.count(std::string(read.column_view(0)))) continue;
-            for (int c = 0; c < n; ++c) bind_value(put, c + 1, read, c);
-            put.run();
-            put.reset();
-            ++out.rows;
+    } detach{to};
+    {
+        Transaction tx(to);
+        to.exec("CREATE TEMP TABLE IF NOT EXISTS merge_take(key TEXT PRIMARY KEY) WITHOUT ROWID; DELETE FROM temp.merge_take;");
+        // Taken: done in the shard, and not done here (or done without the
+        // artifact the shard brings).
+        to.exec(R"(INSERT INTO temp.merge_take SELECT s.key FROM shard.jobs s LEFT JOIN main.jobs m ON m.key = s.key
+                   WHERE s.status = 'done' AND (m.key IS NULL OR m.status <> 'done' OR
+                     (NOT EXISTS (SELECT 1 FROM main.artifacts a WHERE a.job_key = s.key) AND
+                      EXISTS (SELECT 1 FROM shard.artifacts b WHERE b.job_key = s.key))))");
+        out.taken = query_int(to, "SELECT count(*) FROM temp.merge_take").value_or(0);
+        out.present = query_int(to, "SELECT count(*) FROM shard.jobs WHERE status = 'done'").value_or(0) - out.taken;
+        {
+            Statement bad(to, R"(SELECT a.job_key FROM shard.artifacts a JOIN temp.merge_take t ON t.key = a.job_key
+                                 WHERE a.size <> length(a.data) OR a.checksum <> chromasweep_checksum(a.data) LIMIT 1)");
+            if (bad.step()) throw Refused(path, "holds an artifact of job " + bad.column_text(0) + " that does not match its checksum");
         }
+        const char* cols = "key, stage, version, params, inputs, status, reason, error, started_at, seconds, run_id";
+        const char* from = "key, stage, version, params, inputs, status, reason, error, started_at, seconds, NULL";
+        // Failures of jobs this database knows nothing of.
+        to.exec(std::string("INSERT INTO main.jobs(") + cols + ") SELECT " + from +
+                " FROM shard.jobs s WHERE s.status <> 'done' AND NOT EXISTS (SELECT 1 FROM main.jobs m WHERE m.key = s.key)");
+        out.failed = to.changes();
+        to.exec(std::string("INSERT OR REPLACE INTO main.jobs(") + cols + ") SELECT " + from +
+                " FROM shard.jobs WHERE key IN (SELECT key FROM temp.merge_take)");
+        to.exec(R"(DELETE FROM main.artifacts WHERE job_key IN (SELECT key FROM temp.merge_take);
+                   INSERT INTO main.artifacts(job_key, type, size, checksum, data)
+                     SELECT job_key, type, size, checksum, data FROM shard.artifacts WHERE job_key IN (SELECT key FROM temp.merge_take))");
+        // Result rows of the jobs taken: any held here for them (of an
+        // attempt that did not finish) replaced. Same columns, same order (checked above).
+        for (const auto& [t, columns] : tables) {
+            to.exec("DELETE FROM main." + t + " WHERE job_key IN (SELECT key FROM temp.merge_take)");
+            to.exec("INSERT INTO main." + t + " SELECT * FROM shard." + t + " WHERE job_key IN (SELECT key FROM temp.merge_take)");
+            out.rows += to.changes();
+        }
+        to.exec("DELETE FROM temp.merge_take");
+        tx.commit();
     }
-    tx.commit();
     return out;
 }
 

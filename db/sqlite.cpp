@@ -26,12 +26,16 @@ std::string file_uri(const std::string& path) {
 
 }  // namespace
 
+std::string immutable_uri(const std::string& path) { return file_uri(path) + "?mode=ro&immutable=1"; }
+
 Database::Database(const std::string& path, const OpenOptions& opt) : path_(path) {
     int flags = opt.read_only || opt.untouched ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
     if (opt.create && !opt.read_only && !opt.untouched) flags |= SQLITE_OPEN_CREATE;
     flags |= SQLITE_OPEN_NOMUTEX;
     const std::string name = opt.untouched ? file_uri(path) + "?mode=ro&immutable=1" : path;
-    if (opt.untouched) flags |= SQLITE_OPEN_URI;
+    // URIs on (ATTACH of an immutable file needs them); a path that does not
+    // start with "file:" is read as a plain file name all the same.
+    if (opt.untouched || name.rfind("file:", 0) != 0) flags |= SQLITE_OPEN_URI;
     const int rc = sqlite3_open_v2(name.c_str(), &db_, flags, nullptr);
     if (rc != SQLITE_OK) {
         std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);

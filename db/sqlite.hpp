@@ -41,6 +41,10 @@ struct OpenOptions {
     bool untouched = false;
 };
 
+// The URI that opens (or ATTACHes) a file as immutable: read-only, no
+// locks, nothing made beside it.
+std::string immutable_uri(const std::string& path);
+
 class Database {
 public:
     explicit Database(const std::string& path, const OpenOptions& opt = {});

@@ -60,7 +60,9 @@ def overhead(binary, d, manifests, pairs, shards):
             tc, out = timed([binary, "submit", manifest, "--db", os.path.join(d, f"{name}-c{k}.sqlite"), "--quiet", "--backend", "slurm",
                              "--shards", str(shards), "--cpus-per-task", "1", "--wait", "--poll-seconds", "0.2"])
             local.append(tl), cluster.append(tc), ratios.append(tc / tl)
-            print(f"  {name} pair {k}: here {tl:.1f} s, through Slurm {tc:.1f} s, ratio {tc / tl:.2f}", flush=True)
+            merged = json.load(open(os.path.join(d, f"{name}-c{k}.sqlite.runs", "1", "merged.json")))
+            print(f"  {name} pair {k}: here {tl:.1f} s, through Slurm {tc:.1f} s, ratio {tc / tl:.2f} "
+                  f"(its merge {merged['seconds']:.1f} s for {merged['taken']} jobs)", flush=True)
         rows.append((name, statistics.median(local), statistics.median(cluster), statistics.median(ratios)))
     print("\noverhead (median of pairs): experiment | here s | Slurm s | ratio")
     for r in rows:
@@ -77,6 +79,16 @@ def merge(binary, d, shards):
     m = re.search(r"merged (\d+) shards \((\d+) jobs taken, (\d+) already here\) in ([0-9.]+) s \((\d+) jobs/s\)", log)
     ranking = re.search(r"ranked configurations .* in ([0-9.]+) s", log)
     merged = json.load(open(os.path.join(run_dir, "merged.json")))
+    # Where the time went: each shard's own run (from its log), by wave.
+    rec = json.load(open(os.path.join(run_dir, "run.json")))
+    for w, wave in enumerate(rec["waves"]):
+        secs = []
+        for k in range(wave["shards"]):
+            text = open(os.path.join(run_dir, f"wave-{w}", f"shard-{k}.log")).read()
+            found = re.findall(r"shard \d+: executed .* in ([0-9.]+) s", text)
+            secs.append(float(found[-1]) if found else float("nan"))
+        print(f"  wave {w}: {wave['shards']} shards, {wave['jobs']} jobs; task run times: sum {sum(secs):.0f} s, "
+              f"max {max(secs):.0f} s, min {min(secs):.0f} s", flush=True)
     print(f"\nmerge: paper-synthetic in {shards} shards: whole submit --wait {t:.0f} s; the merge job: {m.group(1)} shards, "
           f"{m.group(2)} jobs in {m.group(4)} s ({m.group(5)} jobs/s) = {100 * float(m.group(4)) / t:.1f} % of the sweep's time; "
           f"then rankings {ranking.group(1) if ranking else '?'} s; complete {merged['complete']}", flush=True)

@@ -651,6 +651,28 @@ int run_shard(const std::string& shard_path, const std::string& scratch_opt, dou
     remove_scratch();
     std::cout << "shard " << s.shard << " of wave " << s.wave << " of cluster run " << s.header.run << " (" << s.header.experiment << "): " << s.jobs
               << " jobs, " << s.plan.jobs.size() - s.jobs << " read, on " << c.jobs << " threads, scratch " << scratch.string() << std::endl;
+    // A task run again (requeued by Slurm, or by hand) goes on from what the
+    // shard published before: its partial database is where scratch starts.
+    const fs::path earlier = so::shard_database(s.run, static_cast<std::size_t>(s.wave), static_cast<std::size_t>(s.shard), true);
+    if (fs::exists(earlier)) {
+        try {
+            std::int64_t done = 0;
+            {
+                db::Store prev(earlier.string(), db::Store::Mode::Immutable);
+                const auto r = db::read_shard_record(prev.db());
+                const db::ShardRecord want = s.record();
+                if (!r || r->experiment != want.experiment || r->manifest_digest != want.manifest_digest || r->run != want.run || r->wave != want.wave ||
+                    r->shard != want.shard)
+                    throw std::runtime_error("it is not this shard's");
+                done = db::query_int(prev.db(), "SELECT count(*) FROM jobs WHERE status = 'done'").value_or(0);
+            }
+            fs::copy_file(earlier, scratch);
+            std::cout << "shard " << s.shard << ": going on from " << done << " jobs done in " << earlier.filename().string() << std::endl;
+        } catch (const std::exception& e) {
+            std::cerr << "chromasweep: warning: not going on from " << earlier.string() << ": " << e.what() << '\n';
+            remove_scratch();
+        }
+    }
     pipeline::RunSummary summary;
     try {
         db::Store store(scratch.string());

@@ -202,6 +202,12 @@ merged=$(q1 "$k/c.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'")
 check "a task killed at once leaves its last snapshot ($kept jobs), and the merge keeps them ($merged)" "[ \"$kept\" -ge 2 ] && [ \"$kept\" -lt 24 ] && [ \"$merged\" = \"$kept\" ]"
 "$bin" status --db "$k/c.sqlite" > "$k/status.out" 2>&1
 check "status calls it stopped, naming what was kept" "grep -q 'shard 0: stopped: $kept jobs finished, kept in shard-0.partial.sqlite' $k/status.out"
+# The task run again (as a requeue would, here by hand) goes on from its snapshot.
+out=$("$bin" worker --shard "$k/c.sqlite.runs/1/wave-0/shard-0.json" --jobs 2 --quiet 2>&1)
+check "a task run again goes on from its snapshot: it computes only the $((24 - kept)) jobs left" \
+    "[[ \"\$out\" == *\"going on from $kept jobs done\"* ]] && [[ \"\$out\" == *\"executed $((24 - kept)), cached $kept,\"* ]]"
+"$bin" merge --db "$k/c.sqlite" --run 1 > /dev/null 2>&1
+check "and merged, the experiment is complete" "[ \"\$(q1 $k/c.sqlite \"SELECT status FROM experiments\")\" = complete ]"
 
 # ---- 4. a stage failing on one input -----------------------------------------
 f=$d/f
