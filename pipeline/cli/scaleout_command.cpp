@@ -282,12 +282,27 @@ void print_submitted(const Submitted& s, const std::string& db_path) {
 }
 
 // Waits until no job of the run is queued or running; then its outcome.
-int wait_for_run(const std::string& db_path, std::int64_t id, const ClusterOptions& o) {
+// Waits until no job of the run is queued or running, merging every shard
+// published complete as it appears (here, where the database is, while the
+// others compute: the merge job at the end then finds them merged); then
+// the run's outcome.
+int wait_for_run(const std::string& db_path, std::int64_t id, const ClusterOptions& o, const Common& c, const pipeline::StageRegistry& reg) {
     const fs::path run = run_folder(db_path, id);
     const Json rec = read_json(run / "run.json");
     const std::vector<std::string> names = job_names(rec);
-    std::cerr << "chromasweep: waiting for cluster run " << id << " (Ctrl-C stops waiting, not the run)\n";
+    std::cerr << "chromasweep: waiting for cluster run " << id << ", merging shards as they are published (Ctrl-C stops waiting, not the run)\n";
+    std::set<std::string> merged_here;
+    Common quiet = c;
+    quiet.quiet = true;
+    quiet.wait = true;
     while (!so::slurm::queue(names).empty()) {
+        std::vector<std::string> ready;
+        for (std::size_t w = 0; w < rec.at("waves").size(); ++w)
+            for (std::size_t k = 0; k < rec["waves"][w].at("shards").get<std::size_t>(); ++k) {
+                const std::string f = so::shard_database(run, w, k).string();
+                if (!merged_here.count(f) && fs::exists(f)) ready.push_back(f);
+            }
+        if (!ready.empty() && merge_command(std::nullopt, ready, quiet, reg, false) == 0) merged_here.insert(ready.begin(), ready.end());
         for (int k = 0; k < static_cast<int>(o.poll_seconds * 10) && !stop_requested(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
         if (stop_requested()) {
             std::cerr << "chromasweep: stopped waiting; the run goes on. Watch it with: chromasweep status --db " << db_path << '\n';
@@ -486,7 +501,8 @@ int merge_into_shard(const std::string& into, const std::vector<std::string>& fi
     return 0;
 }
 
-int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg) {
+int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg,
+                  bool finalise) {
     if (!database_exists(c.db)) return kBadInput;
     if (!run_id && files.empty()) {
         std::cerr << "chromasweep merge: give --run ID or shard databases\n";
@@ -572,6 +588,7 @@ int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::str
     }
 
     const double merge_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!finalise) return total.refused > 0 ? kBadInput : 0;
     std::cout << "merged " << total.merged << " shards (" << total.taken << " jobs taken, " << total.present << " already here) in " << std::fixed
               << std::setprecision(2) << merge_seconds << " s (" << std::setprecision(0)
               << (merge_seconds > 0 ? static_cast<double>(total.taken + total.present) / merge_seconds : 0.0) << " jobs/s)\n";
@@ -596,7 +613,9 @@ int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::str
         missing += s.members - s.done;
         std::cout << name << ": " << s.done << " of " << s.members << " jobs done" << (s.failed ? ", " + std::to_string(s.failed) + " failed or skipped" : "")
                   << " (" << db::text(s.status()) << ")\n";
-        if (total.taken > 0) update_rankings(store, name, c);
+        // Always: shards merged while the run went on (submit --wait) brought
+        // results in that this merge finds present.
+        if (s.done > 0) update_rankings(store, name, c);
     }
     if (run_id) {
         Json merged = {{"merged_at", db::now_iso8601()}, {"complete", complete}, {"missing_jobs", missing}, {"shards", summary},
@@ -632,7 +651,7 @@ int submit_cluster(const std::string& path, const ClusterOptions& o, const Commo
         }
     }
     print_submitted(*s, dbp);
-    return o.wait ? wait_for_run(dbp, s->run, o) : 0;
+    return o.wait ? wait_for_run(dbp, s->run, o, c, reg) : 0;
 }
 
 int run_shard(const std::string& shard_path, const std::string& scratch_opt, double publish_minutes, const Common& c,
@@ -881,7 +900,7 @@ int resume_cluster(const std::string& experiment, const ClusterOptions& given, c
     write_json(run_folder(c.db, id) / "run.json", rec);
     std::cout << "resumed cluster run " << id << " as run " << s->run << " with the " << s->record.at("jobs").get<std::size_t>() << " jobs still missing\n";
     print_submitted(*s, c.db);
-    return o.wait ? wait_for_run(c.db, s->run, o) : 0;
+    return o.wait ? wait_for_run(c.db, s->run, o, c, reg) : 0;
 }
 
 }  // namespace chromasweep::cli

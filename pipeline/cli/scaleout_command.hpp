@@ -37,9 +37,11 @@ int run_shard(const std::string& shard_path, const std::string& scratch, double 
               const pipeline::StageRegistry& reg);
 
 // merge --db DB (--run ID | SHARD.sqlite...): unions shards into the
-// database by job key, then brings the experiment's status and rankings up
-// to date.
-int merge_command(std::optional<std::int64_t> run, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg);
+// database by job key, then (finalise) brings the experiment's status, a
+// run row and its rankings up to date; without, only the union (a shard
+// merged while the run goes on).
+int merge_command(std::optional<std::int64_t> run, const std::vector<std::string>& files, const Common& c, const pipeline::StageRegistry& reg,
+                  bool finalise = true);
 
 // merge --into OUT SHARD...: the shards (of one experiment and manifest)
 // merged into a new shard database, which merges like any other: a level
