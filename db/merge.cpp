@@ -40,12 +40,6 @@ std::vector<std::string> result_tables(Database& d) {
     return out;
 }
 
-bool is_identifier(const std::string& s) {
-    if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
-    for (char c : s)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-    return true;
-}
 
 void bind_value(Statement& to, int i, const Statement& from, int c) {
     switch (from.column_type(c)) {

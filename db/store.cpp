@@ -79,13 +79,6 @@ void bind_cell(Statement& st, int i, const Cell& c) {
     else st.bind(i, std::get<std::string>(c));
 }
 
-bool is_identifier(const std::string& s) {
-    if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
-    for (char c : s)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-    return true;
-}
-
 std::string checked_name(const std::string& s, const char* what) {
     if (!is_identifier(s)) throw DbError(std::string("not a ") + what + " name: '" + s + "'", 0);
     return s;
@@ -232,6 +225,13 @@ std::string now_iso8601() {
 
 double now_seconds() {
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+bool is_identifier(const std::string& s) {
+    if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+    for (char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+    return true;
 }
 
 FileCheck check_database_file(const std::string& path) {

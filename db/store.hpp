@@ -147,6 +147,10 @@ struct FileCheck {
 };
 FileCheck check_database_file(const std::string& path);
 
+// Whether a name may stand in SQL unquoted as a table or column of ours
+// (letters, digits, '_', not starting with a digit).
+bool is_identifier(const std::string& s);
+
 class Store {
 public:
     // Immutable: a file no one changes any more (a published shard): read

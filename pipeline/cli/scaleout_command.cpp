@@ -40,14 +40,14 @@ Json read_json(const fs::path& p) {
     }
 }
 
-void write_json(const fs::path& p, const Json& j) {
-    const fs::path tmp = p.string() + ".tmp." + std::to_string(::getpid());
-    {
-        std::ofstream out(tmp, std::ios::trunc);
-        out << j.dump(2) << '\n';
-        if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    }
-    fs::rename(tmp, p);
+void write_json(const fs::path& p, const Json& j) { so::write_atomically(p, j.dump(2) + "\n"); }
+
+// The result tables a shard brings, made in `target` as this build declares them if missing.
+void ensure_tables_of(db::Store& target, const std::string& shard_path, const pipeline::StageRegistry& reg) {
+    if (db::check_database_file(shard_path).kind != db::FileKind::Chromasweep) return;  // merge_shard says what it is
+    db::Store s(shard_path, db::Store::Mode::Immutable);
+    for (const db::ResultTableSpec* t : reg.result_tables())
+        if (db::query_int(s.db(), "SELECT count(*) FROM meta WHERE key = 'result_table:" + t->name + "'").value_or(0)) target.ensure_result_table(*t);
 }
 
 std::string own_binary() {
@@ -477,12 +477,7 @@ int merge_into_shard(const std::string& into, const std::vector<std::string>& fi
             merged.wave = -1, merged.shard = -1, merged.jobs = 0;  // a merge of shards, not one of the plan's
             db::write_shard_record(out.db(), merged);
             for (const std::string& f : files) {
-                if (db::check_database_file(f).kind == db::FileKind::Chromasweep) {
-                    db::Store s(f, db::Store::Mode::Immutable);
-                    for (const db::ResultTableSpec* t : reg.result_tables())
-                        if (db::query_int(s.db(), "SELECT count(*) FROM meta WHERE key = 'result_table:" + t->name + "'").value_or(0))
-                            out.ensure_result_table(*t);
-                }
+                ensure_tables_of(out, f, reg);
                 const db::MergeOutcome m = db::merge_shard(out, f, rec.experiment, rec.manifest_digest);
                 taken += m.taken;
                 if (!c.quiet) std::cout << "merged " << f << ": " << m.taken << " jobs taken, " << m.present << " already there\n";
@@ -512,13 +507,6 @@ int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::str
     auto lock = lock_db(c.db, c.wait);
     if (!lock) return kBusy;
     db::Store store = open_for_writing(c.db, reg);
-    // The result tables a shard brings, made here as declared if missing.
-    auto ensure_tables_of = [&](const std::string& shard_path) {
-        if (db::check_database_file(shard_path).kind != db::FileKind::Chromasweep) return;
-        db::Store s(shard_path, db::Store::Mode::Immutable);
-        for (const db::ResultTableSpec* t : reg.result_tables())
-            if (db::query_int(s.db(), "SELECT count(*) FROM meta WHERE key = 'result_table:" + t->name + "'").value_or(0)) store.ensure_result_table(*t);
-    };
 
     // What to merge: the files given, or every shard the run published
     // (complete, else partial), in wave and shard order.
@@ -567,7 +555,7 @@ int merge_command(std::optional<std::int64_t> run_id, const std::vector<std::str
                 }
             }
             const auto row = experiment.empty() ? std::nullopt : store.experiment(experiment);
-            if (row) ensure_tables_of(it.path);
+            if (row) ensure_tables_of(store, it.path, reg);
             if (!experiment.empty() && !row)
                 throw db::DbError("shard '" + it.path + "' is of experiment '" + experiment + "', which '" + c.db + "' does not hold; nothing was merged", 0);
             const db::MergeOutcome m = db::merge_shard(store, it.path, experiment, row ? db::manifest_digest(row->manifest) : std::string());

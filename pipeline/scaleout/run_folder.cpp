@@ -23,16 +23,6 @@ std::string rel(std::size_t wave, std::size_t shard, const char* suffix) {
     return "wave-" + std::to_string(wave) + "/shard-" + std::to_string(shard) + suffix;
 }
 
-void write_atomically(const fs::path& to, const std::string& text) {
-    const fs::path tmp = to.string() + ".tmp." + std::to_string(::getpid());
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        out.flush();
-        if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    }
-    fs::rename(tmp, to);
-}
 
 // Every job a shard's jobs read that is not in it, and (for a view, which is
 // rebuilt) what that reads in turn, up to stored jobs.
@@ -57,6 +47,17 @@ std::vector<std::uint32_t> context_of(const pipeline::Plan& plan, const ShardPla
 }
 
 }  // namespace
+
+void write_atomically(const fs::path& to, const std::string& text) {
+    const fs::path tmp = to.string() + ".tmp." + std::to_string(::getpid());
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        out << text;
+        out.flush();
+        if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
+    }
+    fs::rename(tmp, to);
+}
 
 fs::path runs_dir(const std::string& db_path) { return fs::absolute(db_path + ".runs"); }
 fs::path wave_dir(const fs::path& run, std::size_t wave) { return run / ("wave-" + std::to_string(wave)); }

@@ -84,6 +84,10 @@ struct LoadedShard {
 // its stage, parameters and inputs (an edited file, or another build).
 LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& registry);
 
+// Writes `text` to a temporary name beside `to`, then renames it: whoever
+// sees `to` sees all of it.
+void write_atomically(const fs::path& to, const std::string& text);
+
 // Moves `from` to `to`: renamed where both are on one filesystem, else
 // copied to a temporary name beside `to`, flushed, then renamed. Whoever
 // sees `to` sees all of it.
