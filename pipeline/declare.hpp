@@ -30,6 +30,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -208,6 +209,15 @@ public:
         return *this;
     }
 
+    // A source file the job may read: "" (the default) for none. Not given,
+    // it leaves the key as it was before the parameter existed.
+    template <class F>
+    Declaration& optional_path(std::string name, F field, std::string doc) {
+        add({name, ParamType::Path, Json(""), 0, 0, {}, false, std::move(doc), false, {}, {}, true},
+            [field](const Json& j, P& p) { std::invoke(field, p) = j.get<std::string>(); });
+        return *this;
+    }
+
     // One of several words, each standing for a value of the field.
     template <class F>
     Declaration& choice(std::string name, F field, std::vector<std::pair<std::string, detail::field_t<P, F>>> options, Default<std::string> def,
@@ -240,6 +250,24 @@ public:
         return *this;
     }
 
+    // Marks the parameter declared last as added after results were stored
+    // (ParamSpec::omit_default): at its default it leaves keys as they were.
+    Declaration& omit_at_default() {
+        if (def_.params.empty() || def_.params.back().default_value.is_null())
+            throw std::logic_error("stage " + def_.name + ": omit_at_default() follows a parameter with a default");
+        def_.params.back().omit_default = true;
+        return *this;
+    }
+
+    // Marks the parameter declared last as a placement (ParamSpec::placement):
+    // it places a job, never changes its result, and is never in the key.
+    Declaration& placement() {
+        if (def_.params.empty() || def_.params.back().default_value.is_null())
+            throw std::logic_error("stage " + def_.name + ": placement() follows a parameter with a default");
+        def_.params.back().placement = true;
+        return *this;
+    }
+
     // A change to the stage that alters the results of the jobs `applies`
     // holds for, and no others (StageDef::revisions).
     Declaration& revision(std::string tag, std::function<bool(const Json& params)> applies) {
@@ -260,6 +288,21 @@ public:
         return *this;
     }
 
+    // Marks the Path parameter declared last as read in part
+    // (ParamSpec::read_in_part); key_text says what of it a job reads.
+    Declaration& read_in_part() {
+        if (def_.params.empty() || def_.params.back().type != ParamType::Path)
+            throw std::logic_error("stage " + def_.name + ": read_in_part() follows a path parameter");
+        def_.params.back().read_in_part = true;
+        return *this;
+    }
+
+    // What a job reads of its read-in-part files (StageDef::key_text).
+    Declaration& key_text(std::function<std::string(const P&)> f) {
+        def_.key_text = [f = std::move(f)](const std::any& a) { return f(std::any_cast<const P&>(a)); };
+        return *this;
+    }
+
     // A view: never stored, rebuilt from its inputs when a consumer needs it.
     Declaration& not_stored() {
         def_.persist = false;
@@ -274,6 +317,24 @@ public:
             if (in.size() != sizeof...(In))
                 throw std::logic_error("stage " + name + " takes " + std::to_string(sizeof...(In)) + " inputs, got " + std::to_string(in.size()));
             return call(f, std::any_cast<const P&>(a), in, std::index_sequence_for<In...>{});
+        };
+        return *this;
+    }
+
+    // The stage's function for a list of inputs of its one input type (a
+    // gathered input, or several input nodes): Out f(const P&, const
+    // std::vector<const In*>&), the list in the job's input order.
+    template <class F>
+    Declaration& run_list(F f) {
+        static_assert(sizeof...(In) == 1, "a stage that takes a list declares one input type");
+        def_.variadic_inputs = true;
+        def_.run = [f = std::move(f), name = def_.name](const std::any& a, std::span<const Value> in, const JobContext&) -> Value {
+            using T = std::tuple_element_t<0, std::tuple<In...>>;
+            if (in.empty()) throw std::logic_error("stage " + name + " takes one or more inputs, got none");
+            std::vector<const T*> items;
+            items.reserve(in.size());
+            for (const Value& v : in) items.push_back(&v.as<T>());
+            return make_value<Out>(f(std::any_cast<const P&>(a), items), data_type<Out>());
         };
         return *this;
     }

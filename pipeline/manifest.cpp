@@ -367,8 +367,37 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
             issue(at + "/inputs", "inputs is an array of node names, got " + type_name(in));
         } else {
             for (std::size_t i = 0; i < in.size(); ++i) {
-                if (!in[i].is_string()) issue(at + "/inputs/" + std::to_string(i), "an input is a node name, got " + type_name(in[i]));
-                else out.inputs.push_back(in[i].get<std::string>());
+                const std::string ip = at + "/inputs/" + std::to_string(i);
+                if (in[i].is_string()) {
+                    out.inputs.push_back(in[i].get<std::string>());
+                    out.gather.emplace_back();
+                    continue;
+                }
+                if (!in[i].is_object()) {
+                    issue(ip, "an input is a node name or {\"node\": NAME, \"gather\": [DIMENSION, ...]}, got " + type_name(in[i]));
+                    continue;
+                }
+                static const std::vector<std::string> kInputKeys = {"node", "gather"};
+                for (const auto& [k, _] : in[i].items())
+                    if (std::find(kInputKeys.begin(), kInputKeys.end(), k) == kInputKeys.end())
+                        issue(ip + "/" + escape_pointer(k), "unknown key '" + k + "' of an input (known: node, gather)" + suggest(k, kInputKeys));
+                if (!in[i].contains("node") || !in[i]["node"].is_string()) {
+                    issue(ip + "/node", "a gathered input names its node: \"node\": NAME");
+                    continue;
+                }
+                std::vector<std::string> over;
+                const Ordered* g = in[i].contains("gather") ? &in[i]["gather"] : nullptr;
+                if (g && g->is_string()) over.push_back(g->get<std::string>());
+                else if (g && g->is_array())
+                    for (std::size_t k = 0; k < g->size(); ++k) {
+                        if (!(*g)[k].is_string()) issue(ip + "/gather/" + std::to_string(k), "a dimension is a parameter name, got " + type_name((*g)[k]));
+                        else if (std::find(over.begin(), over.end(), (*g)[k].get<std::string>()) != over.end())
+                            issue(ip + "/gather/" + std::to_string(k), "dimension '" + (*g)[k].get<std::string>() + "' listed twice");
+                        else over.push_back((*g)[k].get<std::string>());
+                    }
+                if (over.empty()) issue(ip + "/gather", "\"gather\" names one or more dimensions of the input to gather over (\"gather\": \"image\")");
+                out.inputs.push_back(in[i]["node"].get<std::string>());
+                out.gather.push_back(std::move(over));
             }
         }
     }
@@ -582,7 +611,19 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
                         issue(p, "node '" + src.name + "' (stage " + src.stage->name + ") produces " + src.stage->output->name + "; stage " +
                                      st.name + " needs " + want_t->name + " here");
             }
-            for (const auto& [d, owner] : dims[src.name]) mine.emplace(d, owner);
+            const auto& over = i < n.gather.size() ? n.gather[i] : std::vector<std::string>{};
+            if (!over.empty() && !st.variadic_inputs)
+                issue(p, "stage " + st.name + " takes one job per input; a gathered input goes to a stage that takes a list (one or more inputs)");
+            for (std::size_t k = 0; k < over.size(); ++k)
+                if (!dims[src.name].count(over[k])) {
+                    std::vector<std::string> known;
+                    for (const auto& [d, _] : dims[src.name]) known.push_back(d);
+                    issue(p + "/gather" + (over.size() > 1 ? "/" + std::to_string(k) : std::string()),
+                          "node '" + src.name + "' does not vary along '" + over[k] + "' (its dimensions: " + (known.empty() ? "none" : join(known)) + ")" +
+                              suggest(over[k], known));
+                }
+            for (const auto& [d, owner] : dims[src.name])
+                if (std::find(over.begin(), over.end(), d) == over.end()) mine.emplace(d, owner);
         }
         for (std::size_t k = 0; k < n.dims.size(); ++k)
             for (const auto& p : n.dims[k].params) {
@@ -760,6 +801,7 @@ Json validate_param_value(const ParamSpec& spec, const Json& v, const std::files
             return {};
         }
         case ParamType::Path: {
+            if (v.is_string() && v.get<std::string>().empty() && spec.default_value == Json("")) return "";  // an optional file, not given
             if (!v.is_string() || v.get<std::string>().empty()) {
                 error = "expected a file path, got " + got();
                 return {};

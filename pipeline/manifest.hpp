@@ -4,6 +4,7 @@
 //     "nodes": { "a": { "stage": "...", "inputs": ["..."], "params": {...},
 //                       "sweep": {"p": [v, ...], "file": {"files": "${dir}/*.png", "exclude": [...]}},
 //                       "zip": [{"q": [...], "r": [...]}] } } }
+//   an input is a node name, or {"node": "...", "gather": ["dim", ...]}
 //
 // Every problem found is reported with the file and the JSON pointer of the
 // value at fault; docs/manifest.md is the reference.
@@ -30,6 +31,11 @@ struct NodeSpec {
     std::string name;
     const StageDef* stage = nullptr;
     std::vector<std::string> inputs;
+    // Per input: the dimensions it gathers over (empty: a plain input). A
+    // gathered input hands the job every job of that node that agrees with
+    // it on the node's other dimensions, as a list (a pool of images' counts
+    // into one template); the gathered dimensions stop there.
+    std::vector<std::vector<std::string>> gather;
     Json params = Json::object();  // fixed values, validated and normalised
     std::vector<Dimension> dims;
 };

@@ -73,15 +73,48 @@ Json key_params_of(const StageDef& st, const Json& params) {
     Json kp = params;
     // A convention at its default, or where it changes nothing, is left
     // out: keys stay as they were before it, and jobs it cannot change are shared.
-    for (const auto& spec : st.params)
-        if (spec.convention && kp.contains(spec.name) &&
-            (kp[spec.name] == spec.default_value || (spec.convention_applies && !spec.convention_applies(params))))
+    for (const auto& spec : st.params) {
+        if (!kp.contains(spec.name)) continue;
+        if (spec.placement || ((spec.convention || spec.omit_default) && kp[spec.name] == spec.default_value) ||
+            (spec.convention && spec.convention_applies && !spec.convention_applies(params)))
             kp.erase(spec.name);
+    }
     Json revised = Json::array();
     for (const auto& r : st.revisions)
         if (r.applies(params)) revised.push_back(r.tag);
     if (!revised.empty()) kp["$revisions"] = std::move(revised);
     return kp;
+}
+
+void add_source_contents(const StageDef& st, const Json& params, const std::any* typed, Json& key_params,
+                         const std::function<std::optional<std::string>(const std::string& path, const std::string& param)>& content,
+                         const std::function<void(const std::string& what)>& part_failed) {
+    for (const auto& spec : st.params) {
+        if (spec.type != ParamType::Path || !params.contains(spec.name) || params[spec.name].get<std::string>().empty()) continue;  // "": not given
+        if (spec.read_in_part) key_params[spec.name] = "read in part";  // key_text says what of it
+        else if (auto c = content(params[spec.name].get<std::string>(), "/params/" + spec.name)) key_params[spec.name] = *c;
+    }
+    if (!typed) return;
+    if (st.key_files) {
+        Json contents = Json::array();
+        for (const std::string& path : st.key_files(*typed))
+            if (auto c = content(path, "")) contents.push_back(*c);
+        key_params["$files"] = std::move(contents);
+    }
+    if (st.key_text) {
+        try {
+            const std::string text = st.key_text(*typed);
+            if (!text.empty()) {
+                KeyHasher h;
+                h.add("chromasweep-part/1").add(text);
+                key_params["$part"] = h.finish().hex();
+            }
+        } catch (const Interrupted&) {
+            throw;
+        } catch (const std::exception& e) {
+            part_failed(e.what());
+        }
+    }
 }
 
 Plan make_plan(const Manifest& m, const PlanOptions& o) {
@@ -146,9 +179,6 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
                 }
                 return "content:" + it->second.hex();
             };
-            for (const auto& spec : st.params)
-                if (spec.type == ParamType::Path)
-                    if (auto c = content(v.params[spec.name].get<std::string>(), at + "/params/" + spec.name, "")) v.key_params[spec.name] = *c;
             bool parsed = true;
             try {
                 v.typed = st.parse(v.params);
@@ -156,12 +186,13 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
                 parsed = false;
                 issues.push_back({at + "/params/" + e.param, std::string(e.what()) + " (with " + v.params.dump() + ")"});
             }
-            if (st.key_files && parsed) {
-                Json contents = Json::array();
-                for (const std::string& path : st.key_files(v.typed))
-                    if (auto c = content(path, at, " (read by the job with " + v.params.dump() + ")")) contents.push_back(*c);
-                v.key_params["$files"] = std::move(contents);
-            }
+            const std::string read_by = " (read by the job with " + v.params.dump() + ")";
+            add_source_contents(
+                st, v.params, parsed ? &v.typed : nullptr, v.key_params,
+                [&](const std::string& path, const std::string& param) {
+                    return param.empty() ? content(path, at, read_by) : content(path, at + param, "");
+                },
+                [&](const std::string& what) { issues.push_back({at, what + read_by}); });
             p.variants.push_back(std::move(v));
             std::size_t d = 0;
             for (; d < node.dims.size(); ++d) {
@@ -179,14 +210,45 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
         };
         std::vector<Combo> combos{Combo{}};
         std::vector<std::uint32_t> acc_dims;
-        for (const std::string& in_name : node.inputs) {
-            const std::uint32_t in = node_index.at(in_name);
+        for (std::size_t input = 0; input < node.inputs.size(); ++input) {
+            const std::uint32_t in = node_index.at(node.inputs[input]);
             const auto [b, e] = p.node_jobs[in];
+            // A plain input offers each of its jobs; a gathered one each group
+            // of its jobs equal on the dimensions it keeps, as one member, its
+            // jobs in key order (the set, not the listing order, makes the key).
+            std::vector<std::uint32_t> gathered;
+            if (input < node.gather.size())
+                for (const std::string& d : node.gather[input]) gathered.push_back(dim_ids(d));
+            std::sort(gathered.begin(), gathered.end());
+            std::vector<std::uint32_t> in_dims;
+            std::set_difference(node_dims[in].begin(), node_dims[in].end(), gathered.begin(), gathered.end(), std::back_inserter(in_dims));
+            struct Member {
+                std::vector<std::uint32_t> jobs;
+                std::vector<Coord> coords;
+            };
+            std::vector<Member> members;
+            if (!gathered.empty()) {
+                std::unordered_map<std::string, std::size_t> group;
+                for (std::uint32_t j = b; j < e; ++j) {
+                    const auto [it, fresh] = group.emplace(project(p.jobs[j].coords, in_dims), members.size());
+                    if (fresh) {
+                        Member m;
+                        for (const Coord& c : p.jobs[j].coords)
+                            if (!std::binary_search(gathered.begin(), gathered.end(), c.dim)) m.coords.push_back(c);
+                        members.push_back(std::move(m));
+                    }
+                    members[it->second].jobs.push_back(j);
+                }
+                for (Member& m : members)
+                    std::stable_sort(m.jobs.begin(), m.jobs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.jobs[x].key < p.jobs[y].key; });
+            }
+            const bool plain = gathered.empty();
+            const std::size_t member_count = plain ? e - b : members.size();
+            auto coords_of = [&](std::size_t m) -> const std::vector<Coord>& { return plain ? p.jobs[b + m].coords : members[m].coords; };
             std::vector<std::uint32_t> shared;
-            std::set_intersection(acc_dims.begin(), acc_dims.end(), node_dims[in].begin(), node_dims[in].end(),
-                                  std::back_inserter(shared));
+            std::set_intersection(acc_dims.begin(), acc_dims.end(), in_dims.begin(), in_dims.end(), std::back_inserter(shared));
             std::unordered_map<std::string, std::vector<std::uint32_t>> by_shared;
-            for (std::uint32_t j = b; j < e; ++j) by_shared[project(p.jobs[j].coords, shared)].push_back(j);
+            for (std::size_t m = 0; m < member_count; ++m) by_shared[project(coords_of(m), shared)].push_back(static_cast<std::uint32_t>(m));
             // Counted before made: a join can multiply.
             std::uint64_t next_count = 0;
             for (const Combo& c : combos) {
@@ -199,15 +261,16 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
             for (const Combo& c : combos) {
                 const auto hit = by_shared.find(project(c.coords, shared));
                 if (hit == by_shared.end()) continue;
-                for (std::uint32_t j : hit->second) {
-                    Combo nc{c.inputs, merge(c.coords, p.jobs[j].coords)};
-                    nc.inputs.push_back(j);
+                for (std::uint32_t m : hit->second) {
+                    Combo nc{c.inputs, merge(c.coords, coords_of(m))};
+                    if (plain) nc.inputs.push_back(b + m);
+                    else nc.inputs.insert(nc.inputs.end(), members[m].jobs.begin(), members[m].jobs.end());
                     next.push_back(std::move(nc));
                 }
             }
             combos = std::move(next);
             std::vector<std::uint32_t> u;
-            std::set_union(acc_dims.begin(), acc_dims.end(), node_dims[in].begin(), node_dims[in].end(), std::back_inserter(u));
+            std::set_union(acc_dims.begin(), acc_dims.end(), in_dims.begin(), in_dims.end(), std::back_inserter(u));
             acc_dims = std::move(u);
         }
         std::sort(own_dims.begin(), own_dims.end());
@@ -246,7 +309,15 @@ std::string plan_dot(const Plan& p) {
             << (e - b) << (e - b == 1 ? " job" : " jobs") << "\"];\n";
     }
     for (const NodeSpec& node : p.manifest->nodes)
-        for (const auto& in : node.inputs) out << "  \"" << in << "\" -> \"" << node.name << "\";\n";
+        for (std::size_t i = 0; i < node.inputs.size(); ++i) {
+            out << "  \"" << node.inputs[i] << "\" -> \"" << node.name << "\"";
+            if (i < node.gather.size() && !node.gather[i].empty()) {
+                std::string over;
+                for (const auto& d : node.gather[i]) over += (over.empty() ? "" : ", ") + d;
+                out << " [label=\"gather " << over << "\", style=bold]";
+            }
+            out << ";\n";
+        }
     out << "}\n";
     return out.str();
 }

@@ -11,7 +11,10 @@
 #pragma once
 
 #include <any>
+#include <atomic>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +75,18 @@ struct PlanOptions {
 // make_plan then puts every source file in by its content hash: a Path
 // parameter's value becomes "content:<hash>", key_files' go in "$files".
 Json key_params_of(const StageDef& st, const Json& params);
+
+// Puts a variant's source files into key_params (key_params_of's) by
+// content: each Path parameter given becomes content(path, "/params/NAME")
+// ("read in part" for one its stage reads in part), key_files' go in
+// "$files" (content(path, "")), key_text's hash in "$part". `typed` is
+// the parsed parameters, nullptr when they did not parse (key_files and
+// key_text then left out). content returns nullopt for a file it could not
+// read, having reported it; what key_text throws goes to part_failed.
+// The planner and the shard loader both compute keys so: one rule.
+void add_source_contents(const StageDef& st, const Json& params, const std::any* typed, Json& key_params,
+                         const std::function<std::optional<std::string>(const std::string& path, const std::string& param)>& content,
+                         const std::function<void(const std::string& what)>& part_failed);
 
 // Expands a validated manifest. Throws ManifestError for parameter
 // combinations a stage rejects, a source file it cannot read, and a plan of

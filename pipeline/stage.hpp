@@ -73,6 +73,17 @@ struct ParamSpec {
     bool convention = false;
     Json study_value;
     std::function<bool(const Json& params)> convention_applies;
+    // Added to a stage after results were stored: at its default it is left
+    // out of the key too, so those results stay cached. An optional file
+    // (a Path whose default is "", none) is always so.
+    bool omit_default = false;
+    // Places a job in the experiment without changing what it computes (the
+    // cross-validation fold of a photo): a coordinate other nodes join on,
+    // never in the key, so jobs that differ only in it are one job.
+    bool placement = false;
+    // A Path read only in part (one image's records of a COCO file): its
+    // content is not in the key; the stage's key_text says what of it is.
+    bool read_in_part = false;
 };
 
 // Thrown by a stage's parse function for an invalid combination of
@@ -123,6 +134,11 @@ struct StageDef {
     // key, as Path parameters' do, so editing one reruns exactly its jobs.
     // Empty: none.
     std::function<std::vector<std::string>(const std::any& params)> key_files;
+    // What a job reads of files it reads only in part (read_in_part Paths),
+    // as canonical text: it joins the key ("$part"), so editing one image's
+    // annotations in a shared file reruns that image's jobs only. Throws
+    // std::exception for a file it cannot read (a planning error). Empty: none.
+    std::function<std::string(const std::any& params)> key_text;
     // A change to the stage that alters the results of some jobs only: each
     // revision whose predicate holds for a job's canonical params joins its
     // key ("$revisions"), so exactly those jobs and what reads them rerun,

@@ -27,6 +27,7 @@ add_library(chromasweep_stages STATIC
   agreement.cpp
   cluster.cpp
   photo.cpp
+  classes.cpp
   clipping.cpp
   stats/bootstrap.cpp
   stats/rank_tests.cpp

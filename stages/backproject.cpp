@@ -70,7 +70,11 @@ Detections detect(const CellCounts& image, const Templates& templates, const Bac
     const CellCounts merged = bins == image.bins ? image : merge_counts(image, bins);  // checks that bins divides
     const bool any = p.threshold == Threshold::Any, map8 = p.threshold == Threshold::Map8;
 
+    if (classes_or_wheel(image.classes) != classes_or_wheel(templates.classes))
+        throw std::invalid_argument("backproject: the image's classes (" + classes_or_wheel(image.classes).names() + ") are not the templates' (" +
+                                    classes_or_wheel(templates.classes).names() + ")");
     Detections d;
+    d.classes = templates.classes;
     d.space = image.space;
     d.normalised = image.normalised;
     d.bins = bins;
@@ -160,6 +164,7 @@ std::vector<std::uint8_t> encode_detections(const Detections& d) {
         detail::put_raw(out, c.ap);
         detail::put_raw(out, c.template_cells);
     }
+    append_class_trailer(out, d.classes);
     return out;
 }
 
@@ -185,7 +190,7 @@ Detections decode_detections(std::span<const std::uint8_t> b) {
         c.template_cells = detail::get_raw<std::uint32_t>(b, at, kWhat);
         d.colours.push_back(c);
     }
-    if (at != b.size()) throw std::runtime_error("detections: trailing bytes");
+    d.classes = read_class_trailer(b, at, "detections");
     return d;
 }
 

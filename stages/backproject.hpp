@@ -75,6 +75,7 @@ struct Detections {
     double theta = 0;  // 0: Threshold::Any
     std::uint64_t pixels = 0;
     std::vector<ColourDetection> colours;  // one per template colour, ascending label
+    std::shared_ptr<const ClassSet> classes;  // the templates'; nullptr: the colour wheel's
 };
 
 // Throws std::invalid_argument when image and templates differ in space,

@@ -140,10 +140,15 @@ bool opencv_converts(Space s) {
 bool conversion_changes(Space s) { return opencv_converts(s) || s == Space::C1C2C3; }
 
 CellCounts convert_counts(const NormalisedImage& in, const ConvertParams& p) {
-    if (in.colours) return convert_counts(*in.colours, in.pixelwise, p, in.rounded);
-    if (in.rounded) throw std::invalid_argument("convert: a rounded normalised image comes with its colours");
-    const DistinctColours colours = distinct_colours(*in.image);
-    return convert_counts(colours, in.pixelwise, p);
+    CellCounts out;
+    if (in.colours) {
+        out = convert_counts(*in.colours, in.pixelwise, p, in.rounded);
+    } else {
+        if (in.rounded) throw std::invalid_argument("convert: a rounded normalised image comes with its colours");
+        out = convert_counts(distinct_colours(*in.image), in.pixelwise, p);
+    }
+    if (in.image) out.classes = in.image->classes;
+    return out;
 }
 
 CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const ConvertParams& p, bool rounded) {
@@ -255,6 +260,7 @@ std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
         out.push_back(c.labels[i]);
         put_varint(out, c.counts[i]);
     }
+    append_class_trailer(out, c.classes);
     return out;
 }
 
@@ -288,7 +294,7 @@ CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes) {
         c.labels[i] = bytes[at++];
         c.counts[i] = static_cast<std::uint32_t>(get_varint(bytes, at));
     }
-    if (at != bytes.size()) throw std::runtime_error("cell counts: trailing bytes");
+    c.classes = read_class_trailer(bytes, at, "cell counts");
     return c;
 }
 

@@ -65,6 +65,7 @@ struct CellCounts {
     std::uint64_t pixels = 0;
     std::uint64_t distinct_colours = 0;  // distinct 8-bit RGB values in the image
     std::uint64_t singular_pixels = 0;   // R = G = B = 0: where the black convention applies
+    std::shared_ptr<const ClassSet> classes;  // the image's; nullptr: the colour wheel's
 };
 
 // Throws std::invalid_argument on images that are not 8-bit RGB + labels.

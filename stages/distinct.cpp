@@ -19,8 +19,9 @@ DistinctColours distinct_colours(const LabelledImage& img) {
     for (int y = 0; y < img.rgb.rows; ++y) {
         const std::uint8_t* px = img.rgb.ptr<std::uint8_t>(y);
         const std::uint8_t* lb = img.labels.ptr<std::uint8_t>(y);
-        for (int x = 0; x < img.rgb.cols; ++x)
-            keys.push_back(std::uint32_t{px[3 * x]} << 24 | std::uint32_t{px[3 * x + 1]} << 16 | std::uint32_t{px[3 * x + 2]} << 8 | lb[x]);
+        for (int x = 0; x < img.rgb.cols; ++x)  // an ignored pixel counts nowhere
+            if (lb[x] != kIgnoreLabel)
+                keys.push_back(std::uint32_t{px[3 * x]} << 24 | std::uint32_t{px[3 * x + 1]} << 16 | std::uint32_t{px[3 * x + 2]} << 8 | lb[x]);
     }
     DistinctColours out;
     out.pixels = keys.size();

@@ -42,6 +42,7 @@ std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img) {
     out.insert(out.end(), a.begin(), a.end());
     put_u64(out, b.size());
     out.insert(out.end(), b.begin(), b.end());
+    append_class_trailer(out, img.classes);
     return out;
 }
 
@@ -67,12 +68,14 @@ LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes) {
     const std::uint64_t na = get_u64(bytes, 0);
     if (na > bytes.size() - 16) throw std::runtime_error("labelled image: truncated pixels");
     const std::uint64_t nb = get_u64(bytes, 8 + na);
-    if (nb != bytes.size() - 16 - na) throw std::runtime_error("labelled image: truncated labels");
+    if (nb > bytes.size() - 16 - na) throw std::runtime_error("labelled image: truncated labels");
     expect_png(bytes.subspan(8, na), "pixels");
     expect_png(bytes.subspan(16 + na, nb), "labels");
     const cv::Mat a(1, static_cast<int>(na), CV_8UC1, const_cast<std::uint8_t*>(bytes.data() + 8));
     const cv::Mat b(1, static_cast<int>(nb), CV_8UC1, const_cast<std::uint8_t*>(bytes.data() + 16 + na));
     LabelledImage img;
+    std::size_t at = 16 + na + nb;
+    img.classes = read_class_trailer(bytes, at, "labelled image");
     const cv::Mat bgr = cv::imdecode(a, cv::IMREAD_COLOR);
     img.labels = cv::imdecode(b, cv::IMREAD_GRAYSCALE);
     if (bgr.empty() || img.labels.empty() || bgr.size() != img.labels.size())

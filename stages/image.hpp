@@ -10,12 +10,15 @@
 
 #include <opencv2/core.hpp>
 
+#include "stages/classes.hpp"
+
 namespace chromasweep {
 
 // An 8-bit sRGB image with its per-pixel ground truth.
 struct LabelledImage {
     cv::Mat rgb;     // CV_8UC3, R,G,B order
-    cv::Mat labels;  // CV_8UC1: 0 background or ignored, 1..12 colour group
+    cv::Mat labels;  // CV_8UC1: 0 background, 1..254 a class of `classes`, 255 ignore (counts nowhere)
+    std::shared_ptr<const ClassSet> classes;  // nullptr: the colour wheel's twelve groups (stages/classes.hpp)
 };
 
 // A LabelledImage as the convert stage should read it: original, or with
@@ -52,7 +55,8 @@ cv::Mat read_rgb_image(const std::string& path);
 // decoding its pixels; nullopt for another format or an unreadable header.
 std::optional<cv::Size> image_header_size(const std::string& path);
 
-// PNG (fast compression) for both planes; decode checks sizes and types.
+// PNG (fast compression) for both planes, then the class set unless it is
+// the wheel's; decode checks sizes and types.
 std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img);
 LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes);
 

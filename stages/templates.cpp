@@ -32,6 +32,7 @@ Templates make_templates(const CellCounts& ref) {
     t.conversion = ref.conversion;
     t.bins = ref.bins;
     t.channels = ref.channels;
+    t.classes = ref.classes;
     std::map<std::uint8_t, ColourTemplate> by_label;
     // ref is sorted by (cell, label): each label's cells come out ascending.
     for (std::size_t i = 0; i < ref.cells.size(); ++i) {
@@ -66,6 +67,7 @@ std::vector<std::uint8_t> encode_templates(const Templates& t) {
             detail::put_raw(out, c.counts[i]);
         }
     }
+    append_class_trailer(out, t.classes);
     return out;
 }
 
@@ -99,7 +101,7 @@ Templates decode_templates(std::span<const std::uint8_t> b) {
         }
         t.colours.push_back(std::move(c));
     }
-    if (at != b.size()) throw std::runtime_error("templates: trailing bytes");
+    t.classes = read_class_trailer(b, at, kWhat);
     return t;
 }
 

@@ -31,6 +31,7 @@ struct Templates {
     int bins = 128;
     int channels = 3;
     std::vector<ColourTemplate> colours;  // ascending label, only labels with pixels
+    std::shared_ptr<const ClassSet> classes;  // names the labels; nullptr: the colour wheel's
 
     const ColourTemplate* find(std::uint8_t label) const;
 };

@@ -284,13 +284,9 @@ LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& r
                 throw fail(where + "/params", e.what());
             }
             v.key_params = pipeline::key_params_of(st, v.params);
-            for (const auto& spec : st.params)
-                if (spec.type == pipeline::ParamType::Path && v.params.contains(spec.name)) v.key_params[spec.name] = content(v.params[spec.name].get<std::string>());
-            if (st.key_files) {
-                Json contents = Json::array();
-                for (const std::string& file : st.key_files(v.typed)) contents.push_back(content(file));
-                v.key_params["$files"] = std::move(contents);
-            }
+            pipeline::add_source_contents(
+                st, v.params, &v.typed, v.key_params, [&](const std::string& file, const std::string&) -> std::optional<std::string> { return content(file); },
+                [&](const std::string& what) { throw fail(where, what); });
             if (v.key_params != variants[i].at("key_params"))
                 throw fail(where, "its parameters and source files give other key parameters than it was planned with (" + v.key_params.dump() + ", not " +
                                       variants[i].at("key_params").dump() + "): the file was edited, or a source file changed since submission");
