@@ -47,6 +47,91 @@ Templates make_templates(const CellCounts& ref) {
     return t;
 }
 
+namespace {
+
+// What two records must agree in to be added or subtracted.
+std::string disagreement(Space space, bool normalised, BlackConvention black, bool rounded, Conversion conversion, int bins, int channels,
+                         const std::shared_ptr<const ClassSet>& classes, const Templates& t) {
+    if (space != t.space || normalised != t.normalised || black != t.black || rounded != t.rounded || conversion != t.conversion)
+        return display_name(space, normalised) + " vs " + display_name(t.space, t.normalised) + " (or their conventions)";
+    if (bins != t.bins || channels != t.channels) return std::to_string(bins) + " bins vs " + std::to_string(t.bins);
+    if (classes_or_wheel(classes) != classes_or_wheel(t.classes))
+        return "classes " + classes_or_wheel(classes).names() + " vs " + classes_or_wheel(t.classes).names();
+    return "";
+}
+
+}  // namespace
+
+Templates pool_templates(const std::vector<const CellCounts*>& images) {
+    if (images.empty()) throw std::invalid_argument("pool: no images to pool");
+    Templates t;
+    const CellCounts& first = *images.front();
+    t.space = first.space;
+    t.normalised = first.normalised;
+    t.black = first.black;
+    t.rounded = first.rounded;
+    t.conversion = first.conversion;
+    t.bins = first.bins;
+    t.channels = first.channels;
+    t.classes = first.classes;
+    std::map<std::uint8_t, std::map<std::uint32_t, std::uint64_t>> by_label;
+    for (std::size_t k = 0; k < images.size(); ++k) {
+        const CellCounts& c = *images[k];
+        const std::string differs =
+            disagreement(c.space, c.normalised, c.black, c.rounded, c.conversion, c.bins, c.channels, c.classes, t);
+        if (!differs.empty()) throw std::invalid_argument("pool: image " + std::to_string(k + 1) + " of " + std::to_string(images.size()) + " differs from the first: " + differs);
+        for (std::size_t i = 0; i < c.cells.size(); ++i)
+            if (c.labels[i] != kBackgroundLabel) by_label[c.labels[i]][c.cells[i]] += c.counts[i];
+    }
+    for (const auto& [label, cells] : by_label) {
+        ColourTemplate ct;
+        ct.label = label;
+        for (const auto& [cell, count] : cells) {
+            if (count > 0xffffffffull) throw std::invalid_argument("pool: more than 2^32 pixels of one label in one cell");
+            ct.cells.push_back(cell);
+            ct.counts.push_back(static_cast<std::uint32_t>(count));
+            ct.pixels += count;
+        }
+        t.colours.push_back(std::move(ct));
+    }
+    return t;
+}
+
+Templates holdout_templates(const Templates& all, const Templates& part) {
+    const std::string differs =
+        disagreement(part.space, part.normalised, part.black, part.rounded, part.conversion, part.bins, part.channels, part.classes, all);
+    if (!differs.empty()) throw std::invalid_argument("holdout: the fold's templates differ from the whole set's: " + differs);
+    Templates t = all;
+    t.colours.clear();
+    for (const ColourTemplate& a : all.colours) {
+        const ColourTemplate* p = part.find(a.label);
+        ColourTemplate out;
+        out.label = a.label;
+        std::size_t k = 0;
+        for (std::size_t i = 0; i < a.cells.size(); ++i) {
+            std::uint32_t count = a.counts[i];
+            if (p && k < p->cells.size() && p->cells[k] == a.cells[i]) {
+                if (p->counts[k] > count)
+                    throw std::invalid_argument("holdout: label " + std::to_string(a.label) + " has more pixels in cell " + std::to_string(a.cells[i]) +
+                                                " in the fold than in the whole set: the fold is not a subset of it");
+                count -= p->counts[k++];
+            } else if (p && k < p->cells.size() && p->cells[k] < a.cells[i]) {
+                break;  // reported below: a fold cell the whole set lacks
+            }
+            if (count == 0) continue;
+            out.cells.push_back(a.cells[i]);
+            out.counts.push_back(count);
+            out.pixels += count;
+        }
+        if (p && k != p->cells.size())
+            throw std::invalid_argument("holdout: label " + std::to_string(a.label) + " of the fold has cells the whole set lacks: the fold is not a subset of it");
+        if (out.pixels > 0) t.colours.push_back(std::move(out));
+    }
+    for (const ColourTemplate& p : part.colours)
+        if (!all.find(p.label)) throw std::invalid_argument("holdout: label " + std::to_string(p.label) + " is in the fold and not in the whole set");
+    return t;
+}
+
 std::vector<std::uint8_t> encode_templates(const Templates& t) {
     std::vector<std::uint8_t> out;
     const std::int32_t conventions = conventions_word(t.rounded, t.conversion);

@@ -36,9 +36,23 @@ struct Templates {
     const ColourTemplate* find(std::uint8_t label) const;
 };
 
-// One template per label 1..255 present in the reference (0, background, is
-// never a template).
+// One template per label 1..254 present in the reference (0, background, is
+// never a template; 255, ignore, never reaches the counts).
 Templates make_templates(const CellCounts& reference);
+
+// The templates of several images together: each label's cell counts summed
+// over them (a training set pooled). All in one space, normalisation,
+// conventions, finest bins and class set; throws std::invalid_argument
+// naming the first that differs.
+Templates pool_templates(const std::vector<const CellCounts*>& images);
+
+// `all` less `part`: the templates of the images pooled in `all` and not in
+// `part` (a cross-validation fold's training set: every image less the
+// fold's). Exact, in integers; a label left with no pixel has no template.
+// Throws std::invalid_argument unless part's counts are within all's, cell
+// by cell (part is a subset of the same images), and both agree in space,
+// conventions, bins and classes.
+Templates holdout_templates(const Templates& all, const Templates& part);
 
 std::vector<std::uint8_t> encode_templates(const Templates& t);
 Templates decode_templates(std::span<const std::uint8_t> bytes);  // throws std::runtime_error on bad data

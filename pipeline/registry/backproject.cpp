@@ -51,7 +51,7 @@ void declare_backproject(Catalogue& c) {
         .column("normalised", [](const DetectionRow& r) { return r.all->normalised; })
         .column("bins", [](const DetectionRow& r) { return r.all->bins; })
         .column("theta", [](const DetectionRow& r) { return r.all->theta; })
-        .column("colour", [](const DetectionRow& r) { return group_code(r.colour->label); })
+        .column("colour", [](const DetectionRow& r) { return classes_or_wheel(r.all->classes).name_of(r.colour->label); })
         .key("label", [](const DetectionRow& r) { return r.colour->label; })
         .column("pixels", [](const DetectionRow& r) { return r.all->pixels; })
         .column("positives", [](const DetectionRow& r) { return r.colour->positives; })

@@ -1,5 +1,7 @@
 #include "pipeline/report/common.hpp"
 
+#include "stages/colour/groups.hpp"
+
 #include <algorithm>
 
 #include "pipeline/report/section.hpp"
@@ -66,5 +68,10 @@ std::string resolve_experiment(db::Database& d, const ReportArgs& a, const std::
 }
 
 std::string of_node(const ReportArgs& a) { return a.node.empty() ? std::string() : " in node '" + a.node + "'"; }
+
+bool colour_before(const std::string& a, const std::string& b) {
+    const int pa = wheel_position(a), pb = wheel_position(b);
+    return pa != pb ? pa < pb : a < b;
+}
 
 }  // namespace chromasweep::report

@@ -2,6 +2,8 @@
 // spaces, text columns, whether a view exists.
 #pragma once
 
+#include <algorithm>
+
 #include <cstdio>
 #include <limits>
 #include <ostream>
@@ -53,5 +55,19 @@ std::vector<std::vector<const T*>> runs_of(const std::vector<T>& rows, Key key) 
 
 // Rows of cells in columns, left-aligned, two spaces apart, no trailing blanks.
 void print_columns(const std::vector<std::vector<std::string>>& table, std::ostream& out);
+
+// The order classes are listed in: the colour wheel's codes in the wheel's
+// order (red first), then any other class names alphabetically.
+bool colour_before(const std::string& a, const std::string& b);
+
+// The distinct colours of rows (each with a .colour), in that order.
+template <class T>
+std::vector<std::string> colours_of(const std::vector<const T*>& rows) {
+    std::vector<std::string> out;
+    for (const T* r : rows)
+        if (std::find(out.begin(), out.end(), r->colour) == out.end()) out.push_back(r->colour);
+    std::sort(out.begin(), out.end(), colour_before);
+    return out;
+}
 
 }  // namespace chromasweep::report

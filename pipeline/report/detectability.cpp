@@ -48,11 +48,11 @@ void text_confidence(const std::vector<RankedConfig>& confidence, const Block& s
     print_ranking(combined, "F", 3, out);
     out << "\nPer colour group: the configurations tied with the best by F (how many by recall, by precision)\n";
     std::vector<std::vector<std::string>> table{{"colour", "tied with the best by F", "recall", "precision"}};
-    for (const ColourGroup& g : kGroups) {
-        const auto f = of("combined", g.code, "f_measure");
+    for (const std::string& code : colours_of(s.rows)) {
+        const auto f = of("combined", code, "f_measure");
         if (f.empty()) continue;
-        table.push_back({std::string(g.code), tied_text(f), std::to_string(tied_group(of("combined", g.code, "recall")).size()),
-                         std::to_string(tied_group(of("combined", g.code, "precision")).size())});
+        table.push_back({code, tied_text(f), std::to_string(tied_group(of("combined", code, "recall")).size()),
+                         std::to_string(tied_group(of("combined", code, "precision")).size())});
     }
     print_columns(table, out);
 }
@@ -85,9 +85,7 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
         // The study's Table 2: per colour group, the top spaces for each measure and the best score.
         out << "Per colour group: the top " << a.top << " spaces for each measure (the best one's score)\n";
         std::vector<std::vector<std::string>> table{{"colour", "recall", "precision", "F-measure"}};
-        for (const ColourGroup& g : kGroups) {
-            const std::string code(g.code);
-            if (std::none_of(s.rows.begin(), s.rows.end(), [&](const ColourScore* r) { return r->colour == code; })) continue;
+        for (const std::string& code : colours_of(s.rows)) {
             std::vector<std::string> row{code};
             for (Measure m : {Measure::Recall, Measure::Precision, Measure::F}) {
                 const auto ranked = rank_for_colour(s.rows, code, m);
@@ -192,10 +190,7 @@ bool html(HtmlContext& c) {
             o << "<figure>" << img(c.page.figure("detectability", "svg", render_svg(chart)), chart.title) << "</figure>\n";
         }
         // Table 2's shape: per colour, the top three spaces by F (all 42), recall and precision.
-        std::vector<std::string> colours;
-        for (const ColourScore* r : at_shown->rows)
-            if (std::find(colours.begin(), colours.end(), r->colour) == colours.end()) colours.push_back(r->colour);
-        std::sort(colours.begin(), colours.end(), [](const std::string& a, const std::string& b) { return wheel_position(a) < wheel_position(b); });
+        const std::vector<std::string> colours = colours_of(at_shown->rows);
         {
             std::string line = "<b>Detectability</b> (node <code>" + h(node) + "</code>, &theta; = " + fixed(theta, 2) + "): best " + h(at.front().label) +
                                " (F " + fixed(at.front().f, 3) + ")" +

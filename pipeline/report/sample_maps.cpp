@@ -125,12 +125,14 @@ std::vector<SampleRow> sample_maps(db::Store& store, const std::string& experime
         if (!image || !reference) continue;
         const auto best = find_space(pick.best_space), worst = find_space(pick.worst_space);
         if (!best || !worst) continue;
-        const cv::Mat mask = reference->labels == group_label(pick.colour);
+        const ClassInfo* cls = classes_or_wheel(reference->classes).find(pick.colour);
+        if (!cls) continue;
+        const cv::Mat mask = reference->labels == cls->value;
         SampleRow row;
         static_cast<ColourPick&>(row) = pick;
         row.bins = bins;
         row.image = image->rgb;
-        row.truth = image->labels == group_label(pick.colour);
+        row.truth = image->labels == cls->value;
         row.best_map = backproject_map(image->rgb, reference->rgb, mask, *best, pick.best_normalised, image_source->black, bins);
         row.worst_map = backproject_map(image->rgb, reference->rgb, mask, *worst, pick.worst_normalised, image_source->black, bins);
         db::Statement name(d, "SELECT node, coords FROM experiment_jobs WHERE job_key=? ORDER BY node LIMIT 1");
