@@ -61,7 +61,7 @@ add_library(chromasweep_registry STATIC
   registry/search.cpp
   registry/clipping.cpp)
 target_link_libraries(chromasweep_registry
-  PUBLIC chromasweep_pipeline chromasweep_report chromasweep_stages
+  PUBLIC chromasweep_pipeline chromasweep_report chromasweep_stages chromasweep_annotations
   PRIVATE chromasweep_warnings)
 
 # pipeline/cli: the commands, a library so tests can drive them in-process,
@@ -80,7 +80,9 @@ add_library(chromasweep_cli STATIC
   cli/office_command.cpp
   cli/stages_command.cpp
   cli/scene_json.cpp
-  cli/scaleout_command.cpp)
+  cli/scaleout_command.cpp
+  cli/recommend_command.cpp
+  cli/annotations_command.cpp)
 target_link_libraries(chromasweep_cli
   PUBLIC chromasweep_registry CLI11::CLI11
   PRIVATE chromasweep_warnings)

@@ -1,5 +1,6 @@
 #include "stages/photo.hpp"
 
+#include <array>
 #include <sstream>
 #include <stdexcept>
 
@@ -17,7 +18,25 @@ std::filesystem::path label_path_for(const std::filesystem::path& image) {
     return image.parent_path().parent_path() / "labels" / (image.stem().string() + ".png");
 }
 
-LabelledImage read_photo(const std::filesystem::path& image, const std::filesystem::path& labels) {
+void check_label_values(const cv::Mat& mask, const ClassSet& classes, const std::filesystem::path& file) {
+    std::array<bool, 256> known{};
+    known[kBackgroundLabel] = known[kIgnoreLabel] = true;
+    for (const auto& c : classes.classes) known[c.value] = true;
+    for (int y = 0; y < mask.rows; ++y) {
+        const std::uint8_t* row = mask.ptr<std::uint8_t>(y);
+        for (int x = 0; x < mask.cols; ++x)
+            if (!known[row[x]]) {
+                const bool wheel = is_colour_wheel(&classes);
+                std::string declared = wheel ? "1.." + std::to_string(kGroupCount) + ": " : "";
+                for (const auto& c : classes.classes)
+                    declared += (c.value == classes.classes.front().value ? "" : ", ") + (wheel ? c.name : std::to_string(c.value) + " " + c.name);
+                throw std::runtime_error(file.string() + ": label " + std::to_string(row[x]) + " at (" + std::to_string(x) + ", " + std::to_string(y) +
+                                         "); labels are 0 (background), 255 (ignore) or a declared class (" + declared + ")");
+            }
+    }
+}
+
+LabelledImage read_photo(const std::filesystem::path& image, const std::filesystem::path& labels, const ClassSet* classes) {
     LabelledImage out;
     std::error_code ec;
     if (!std::filesystem::is_regular_file(image, ec)) throw std::runtime_error(image.string() + ": no such image file");
@@ -37,13 +56,7 @@ LabelledImage read_photo(const std::filesystem::path& image, const std::filesyst
     if (mask.size() != out.rgb.size())
         throw std::runtime_error(labels.string() + ": the mask is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) + ", the image " +
                                  std::to_string(out.rgb.cols) + "x" + std::to_string(out.rgb.rows));
-    for (int y = 0; y < mask.rows; ++y) {
-        const std::uint8_t* row = mask.ptr<std::uint8_t>(y);
-        for (int x = 0; x < mask.cols; ++x)
-            if (row[x] > kGroupCount)
-                throw std::runtime_error(labels.string() + ": label " + std::to_string(row[x]) + " at (" + std::to_string(x) + ", " +
-                                         std::to_string(y) + "); labels are 0 (not ground truth) or 1.." + std::to_string(kGroupCount));
-    }
+    check_label_values(mask, classes ? *classes : colour_wheel_classes(), labels);
     out.labels = mask;
     return out;
 }

@@ -28,10 +28,16 @@ struct PhotoParams {
 // <dataset>/labels/<stem>.png for <dataset>/images/<stem>.<ext>.
 std::filesystem::path label_path_for(const std::filesystem::path& image);
 
-// Reads a photo and its label mask. Throws std::runtime_error naming the
-// file: unreadable or not an image, a mask that is not 8-bit single
-// channel, sizes that differ, a label above 12 (with its pixel).
-LabelledImage read_photo(const std::filesystem::path& image, const std::filesystem::path& labels);
+// Reads a photo and its label mask, whose values are 0 (background), 255
+// (ignore) or classes of `classes` (nullptr: the colour wheel's 1..12).
+// Throws std::runtime_error naming the file: unreadable or not an image, a
+// mask that is not 8-bit single channel, sizes that differ, an undeclared
+// label (with its pixel). The image's class set is left unset (the wheel's).
+LabelledImage read_photo(const std::filesystem::path& image, const std::filesystem::path& labels, const ClassSet* classes = nullptr);
+
+// Throws std::runtime_error naming `file`, the first value of `mask` that is
+// neither 0, 255 nor a class of `classes`, and a pixel that has it.
+void check_label_values(const cv::Mat& mask, const ClassSet& classes, const std::filesystem::path& file);
 
 // One patch of a chart photo: the rectangle [x, x + w) x [y, y + h) serves
 // colour group `label` (1..12).

@@ -33,6 +33,12 @@ chromasweep_test(test_colour
   LIBS chromasweep_stages TBB::tbb)  # TBB: the whole-cube walks of test_exact_bins.cpp
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages)
+chromasweep_test(test_annotations SOURCES stages/annotations/test_annotations.cpp LIBS chromasweep_annotations)
+# LabelMe shapes against Pillow itself (labelme draws with it): a thin rasteriser for the script.
+add_executable(annotations_rasterise stages/annotations/rasterise_main.cpp)
+target_link_libraries(annotations_rasterise PRIVATE chromasweep_annotations chromasweep_warnings)
+add_test(NAME optional.pil_labelme COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_labelme_pil.py" "$<TARGET_FILE:annotations_rasterise>")
+set_tests_properties(optional.pil_labelme PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp db/test_result_tables.cpp LIBS chromasweep_db)
 
@@ -85,6 +91,8 @@ add_test(NAME cli.office_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/office_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.photo_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/photo_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
+add_test(NAME cli.recommend_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/recommend_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.detect_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/detect_binary.sh" "$<TARGET_FILE:chromasweep>")
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.

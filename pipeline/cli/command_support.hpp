@@ -51,6 +51,9 @@ db::Store open_for_reading(const std::string& path, const pipeline::StageRegistr
 void update_rankings(db::Store& store, const std::string& experiment, const Common& c);
 // Plans and runs one experiment whose row exists, here; prints the outcome.
 int run_experiment(const pipeline::Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c);
+// submit MANIFEST (local): validated and planned before anything is
+// written, recorded, run (or only recorded: queue).
+int submit_manifest(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg);
 pipeline::Manifest manifest_from_row(const db::ExperimentRow& row, const pipeline::StageRegistry& reg);
 // Says so and returns false when the database is missing or not a file.
 bool database_exists(const std::string& path);

@@ -22,6 +22,8 @@
 #include "pipeline/cli/cluster_command.hpp"
 #include "pipeline/cli/colour_command.hpp"
 #include "pipeline/cli/command_support.hpp"
+#include "pipeline/cli/annotations_command.hpp"
+#include "pipeline/cli/recommend_command.hpp"
 #include "pipeline/cli/scaleout_command.hpp"
 #include "pipeline/cli/export_command.hpp"
 #include "pipeline/cli/image_files.hpp"
@@ -188,6 +190,26 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
     return exit_status(s);
 }
 
+// Records and runs a manifest here (or only records it: queue).
+int submit_manifest(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg) {
+    install_signal_handlers();  // first: a stop request before the run must also be clean
+    const Manifest m = pipeline::load_manifest(path, reg);
+    pipeline::make_plan(m, plan_options(c));  // every error before anything is written
+    if (g_stop) return stopped_before_start();
+    const std::string dbp = resolve_db(c, &m);
+    if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
+    auto lock = lock_db(dbp, c.wait);
+    if (!lock) return kBusy;
+    db::Store store = open_for_writing(dbp, reg);
+    const auto row = store.upsert_experiment(m.experiment, m.text, fs::absolute(path).string(), fs::absolute(m.base_dir).string(),
+                                             queue ? db::RunStatus::Queued : db::RunStatus::Running);
+    if (queue) {
+        std::cout << "queued experiment " << m.experiment << " in " << dbp << "; run it with: chromasweep worker --db " << dbp << '\n';
+        return 0;
+    }
+    return run_experiment(m, store, row, c);
+}
+
 Manifest manifest_from_row(const db::ExperimentRow& row, const pipeline::StageRegistry& reg) {
     return pipeline::parse_manifest(row.manifest, row.manifest_path, row.base_dir, reg);
 }
@@ -216,25 +238,6 @@ std::string resolve_db(const Common& c, const Manifest* m) {
 namespace {
 
 // ---- submit ---------------------------------------------------------------
-
-int cmd_submit(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg) {
-    install_signal_handlers();  // first: a stop request before the run must also be clean
-    const Manifest m = pipeline::load_manifest(path, reg);
-    pipeline::make_plan(m, plan_options(c));  // every error before anything is written
-    if (g_stop) return stopped_before_start();
-    const std::string dbp = resolve_db(c, &m);
-    if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
-    auto lock = lock_db(dbp, c.wait);
-    if (!lock) return kBusy;
-    db::Store store = open_for_writing(dbp, reg);
-    const auto row = store.upsert_experiment(m.experiment, m.text, fs::absolute(path).string(), fs::absolute(m.base_dir).string(),
-                                             queue ? db::RunStatus::Queued : db::RunStatus::Running);
-    if (queue) {
-        std::cout << "queued experiment " << m.experiment << " in " << dbp << "; run it with: chromasweep worker --db " << dbp << '\n';
-        return 0;
-    }
-    return run_experiment(m, store, row, c);
-}
 
 // ---- plan -----------------------------------------------------------------
 
@@ -624,6 +627,37 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     };
     add_cluster(submit, false);
 
+    RecommendArgs rec;
+    auto* recommend = app.add_subcommand("recommend", "Which colour space finds my objects best: photos and their annotations (index PNG, VOC, LabelMe, COCO) "
+                                                      "in, per class the spaces tied for best with intervals out (docs/recommend.md)");
+    recommend->add_option("DATASET", rec.dataset, "The dataset folder: photos in DATASET/images/ (or JPEGImages/, or DATASET/) and their annotations")->required();
+    recommend->add_option("--classes", rec.classes, "Classes file {\"classes\": [{\"value\": 1, \"name\": ...}]} (default: DATASET/classes.json, else the format's own)");
+    recommend->add_option("--format", rec.format, "png | voc | labelme | coco (default: found from the folder)")
+        ->check(CLI::IsMember({"png", "voc", "labelme", "coco"}));
+    recommend->add_option("--annotations", rec.annotations, "coco: the COCO file (default: the one COCO file in DATASET or DATASET/annotations/)");
+    recommend->add_option("--folds", rec.folds, "Cross-validation folds K, or loo (leave-one-out; used by itself when a fold would hold fewer than 2 photos)")
+        ->capture_default_str();
+    recommend->add_option("--seed", rec.seed, "Seed of the fold assignment (a hash of each file name: adding photos moves none)")->capture_default_str();
+    recommend->add_option("--train", rec.train, "Templates from a named training split instead: a file listing photos of DATASET (the rest are scored), or a folder of its own");
+    recommend->add_option("--chart", rec.chart, "Templates from this photo of DATASET (a colour chart's labelled patches) instead; it is not scored");
+    recommend->add_option("--spaces", rec.spaces, "study | all | a list: Lab,HSV,rg (each also normalised)")->capture_default_str();
+    recommend->add_option("--bins", rec.bins, "Backprojection bins per channel, a list")->capture_default_str();
+    recommend->add_option("--out", rec.out, "Folder for the database, manifest and report (default results/recommend-<dataset>)");
+    recommend->add_option("--top", rec.top, "Discriminability: how many spaces to list")->check(CLI::Range(1, 100))->capture_default_str();
+    add_common(recommend, common, true, false, true);
+
+    MakeDatasetArgs made;
+    auto* make_dataset = app.add_subcommand("make-dataset", "Write a small dataset of box objects with the same masks as index PNGs, VOC, LabelMe and COCO");
+    make_dataset->add_option("OUT", made.out, "Folder to write OUT/{png,voc,labelme,coco} into")->required();
+    make_dataset->add_option("--photos", made.photos, "How many photos")->capture_default_str();
+    make_dataset->add_option("--seed", made.seed, "Layout and noise seed")->capture_default_str();
+    ExportAnnotationsArgs exported;
+    auto* export_ann = app.add_subcommand("export-annotations", "Write a dataset's index masks as a COCO file (compressed RLE) or as Pascal VOC palette PNGs");
+    export_ann->add_option("DATASET", exported.dataset, "Dataset folder with images/ and labels/ (index masks)")->required();
+    export_ann->add_option("--to", exported.to, "coco | voc")->required()->check(CLI::IsMember({"coco", "voc"}));
+    export_ann->add_option("--out", exported.out, "coco: the JSON file; voc: the folder of masks")->required();
+    export_ann->add_option("--classes", exported.classes, "Classes file (default DATASET/classes.json, else the colour wheel's)");
+
     auto* plan = app.add_subcommand("plan", "Show the jobs a manifest expands to and what is cached, running nothing");
     plan->add_option("MANIFEST", manifest, "Experiment manifest (JSON)")->required();
     plan->add_flag("--dot", dot, "Print the DAG in Graphviz DOT");
@@ -805,9 +839,12 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
                 if (queue) throw std::runtime_error("--queue records an experiment for a local worker; it does not go with --backend slurm");
                 return submit_cluster(manifest, cluster_opt, common, registry);
             }
-            return cmd_submit(manifest, queue, common, registry);
+            return submit_manifest(manifest, queue, common, registry);
         }
         if (plan->parsed()) return cmd_plan(manifest, dot, common, registry);
+        if (recommend->parsed()) return recommend_command(rec, common, registry, catalogue.reports);
+        if (make_dataset->parsed()) return make_dataset_command(made);
+        if (export_ann->parsed()) return export_annotations_command(exported);
         if (resume->parsed()) {
             const std::string& backend_ = resume_backend;
             if (backend_ == "slurm" || (backend_ == "auto" && !experiment.empty() && last_run_was_cluster(common.db, experiment)))

@@ -58,7 +58,7 @@ using Slot = std::pair<std::int64_t, std::string>;
 // components' place within the configuration) and up to three values.
 struct Record {
     int unit, config, group, slot;
-    double v[3];
+    double v[5];
 };
 
 // The rows of one ranking block (node and theta or bins), as read.
@@ -308,16 +308,22 @@ void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>&
 
 // ---- detectability ----------------------------------------------------------
 
-enum class Score { Recall, Precision, F };
+enum class Score { Recall, Precision, F, AP };
 
-// A measure of (tp, fp, fn) as the views compute it: recall undefined
-// without positives; precision and F 0 where undefined (nothing detected).
+// A detection slot's components: tp, fp, fn summed over units, and the sum
+// and count of the units' defined average precisions.
+constexpr int kDetectionWidth = 5;
+
+// A measure of (tp, fp, fn, AP sum, AP count) as the views compute it:
+// recall undefined without positives; precision and F 0 where undefined
+// (nothing detected); AP the mean of the images' defined APs.
 double score(Score m, const double* v) {
     const double tp = v[0], fp = v[1], fn = v[2];
     switch (m) {
         case Score::Recall: return tp + fn > 0 ? tp / (tp + fn) : kNaN;
         case Score::Precision: return tp + fp > 0 ? tp / (tp + fp) : 0.0;
         case Score::F: return 2 * tp + fp + fn > 0 ? 2 * tp / (2 * tp + fp + fn) : 0.0;
+        case Score::AP: return v[4] > 0 ? v[3] / v[4] : kNaN;
     }
     return kNaN;
 }
@@ -328,8 +334,8 @@ double mean_defined(double sum, int n) { return n ? sum / n : kNaN; }
 void detectability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
     if (!has_table(d, "backproject_counts")) return;
     std::map<std::pair<std::string, double>, Collected> blocks;  // (node, theta)
-    UnitOf unit_of({"space", "mode", "normalised", "bins", "theta"});
-    db::Statement st(d, "SELECT ej.node, ej.coords, r.theta, r.space, r.normalised, r.bins, r.colour, r.tp, r.fp, r.fn "
+    UnitOf unit_of({"space", "mode", "normalised", "bins", "theta", "fold"});  // a fold is a photo's placement, not more of the unit
+    db::Statement st(d, "SELECT ej.node, ej.coords, r.theta, r.space, r.normalised, r.bins, r.colour, r.tp, r.fp, r.fn, r.ap "
                         "FROM experiment_jobs ej JOIN backproject_counts r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
     st.bind(1, experiment_id);
     // One job's rows come together: its block, unit and configuration are
@@ -351,8 +357,10 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
             config = block->configs({space, st.column_int(4) != 0});
         }
         const std::int64_t bins = st.column_int(5);
+        const double ap = st.is_null(10) ? kNaN : st.column_double(10);
         block->records.push_back({unit, config, block->groups(bins), block->slots({bins, std::string(st.column_view(6))}),
-                              {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9))}});
+                              {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9)),
+                               std::isnan(ap) ? 0.0 : ap, std::isnan(ap) ? 0.0 : 1.0}});
     }
     for (auto& [key, c] : blocks) {
         // The slots in sorted order: by bins, then colour.
@@ -370,7 +378,7 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
             const auto g = std::find(colours.begin(), colours.end(), s.second) - colours.begin();
             where.push_back({static_cast<int>(b), static_cast<int>(g)});
         }
-        const Table t = tabulate(c, 3);
+        const Table t = tabulate(c, kDetectionWidth);
         c = Collected{};  // the rows are in the table now
         // slot of (bins b, colour g): -1 where that pair has no rows
         std::vector<int> slot_of(bins.size() * colours.size(), -1);
@@ -384,13 +392,14 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
             for (std::size_t b = 0; b < B; ++b) {
                 const int s = slot_of[b * G + g];
                 if (s < 0) continue;
-                const double v = score(m, x + 3 * s);
+                const double v = score(m, x + kDetectionWidth * s);
                 if (!std::isnan(v)) sum += v, ++n;
             }
             return mean_defined(sum, n);
         };
         std::vector<Statistic> stats;
-        for (auto [m, name] : {std::pair{Score::F, "f_measure"}, std::pair{Score::Recall, "recall"}, std::pair{Score::Precision, "precision"}}) {
+        for (auto [m, name] : {std::pair{Score::F, "f_measure"}, std::pair{Score::Recall, "recall"}, std::pair{Score::Precision, "precision"},
+                               std::pair{Score::AP, "ap"}}) {
             stats.push_back({name, "", [colour_score, m = m, G](const double* x) {
                                  double sum = 0;
                                  int n = 0;
@@ -411,7 +420,7 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
 void discriminability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
     if (!has_table(d, "cluster_scores")) return;
     std::map<std::pair<std::string, std::int64_t>, Collected> blocks;  // (node, bins)
-    UnitOf unit_of({"space", "mode", "normalised", "bins"});
+    UnitOf unit_of({"space", "mode", "normalised", "bins", "fold"});
     db::Statement st(d, "SELECT ej.node, ej.coords, r.bins, r.space, r.normalised, r.silhouette_em "
                         "FROM experiment_jobs ej JOIN cluster_scores r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
     st.bind(1, experiment_id);

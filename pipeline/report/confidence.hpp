@@ -33,7 +33,7 @@ struct ConfidenceOptions {
 struct RankedConfig {
     std::string node;
     std::string analysis;  // detectability | discriminability | search
-    std::string measure;   // f_measure | recall | precision | silhouette_em | time
+    std::string measure;   // f_measure | recall | precision | ap | silhouette_em | time
     double theta = 0;      // detectability's threshold (0 otherwise)
     std::int64_t bins = 0; // discriminability's bins (0 otherwise)
     std::string scope;     // original | normalised | combined (the search: combined)

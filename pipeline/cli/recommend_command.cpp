@@ -1,0 +1,595 @@
+#include "pipeline/cli/recommend_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "pipeline/key.hpp"
+#include "pipeline/report/common.hpp"
+#include "pipeline/report/confidence.hpp"
+#include "pipeline/report/html_report.hpp"
+#include "pipeline/scaleout/run_folder.hpp"
+#include "stages/annotations/annotated_photo.hpp"
+#include "stages/annotations/annotations.hpp"
+#include "stages/colour/space.hpp"
+
+namespace chromasweep::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using annotations::Format;
+using OJson = nlohmann::ordered_json;
+
+// A problem with the user's files or options: exit 2, nothing run or written.
+struct BadInput : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+const char* format_name(Format f) {
+    switch (f) {
+        case Format::Png: return "png";
+        case Format::Voc: return "voc";
+        case Format::Labelme: return "labelme";
+        case Format::Coco: return "coco";
+    }
+    return "?";
+}
+
+bool is_image_file(const fs::path& p) {
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    static const std::set<std::string> kExt = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"};
+    return kExt.count(ext) > 0;
+}
+
+// The images of a dataset folder: DIR/images, VOC's DIR/JPEGImages, else DIR itself; sorted.
+struct Listing {
+    fs::path root, images_dir;
+    std::vector<fs::path> images;
+};
+
+Listing list_images(const fs::path& root_in) {
+    std::error_code ec;
+    if (!fs::is_directory(root_in, ec)) throw BadInput(root_in.string() + ": no such dataset folder");
+    Listing l;
+    l.root = fs::weakly_canonical(fs::absolute(root_in));
+    l.images_dir = fs::is_directory(l.root / "images", ec) ? l.root / "images" : fs::is_directory(l.root / "JPEGImages", ec) ? l.root / "JPEGImages" : l.root;
+    for (const auto& e : fs::directory_iterator(l.images_dir, ec))
+        if (e.is_regular_file(ec) && is_image_file(e.path())) l.images.push_back(e.path());
+    std::sort(l.images.begin(), l.images.end());
+    if (l.images.empty())
+        throw BadInput(l.images_dir.string() + ": no photos here (PNG, JPEG, TIFF, BMP or WebP files, in DATASET/images/, DATASET/JPEGImages/ or DATASET/)");
+    return l;
+}
+
+// A COCO file's first bytes hold one of its top-level keys (whichever comes
+// first; the others may follow a long array), and no LabelMe "shapes".
+bool looks_like_coco(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::string head(65536, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+    const bool coco_key = head.find("\"images\"") != std::string::npos || head.find("\"annotations\"") != std::string::npos ||
+                          head.find("\"categories\"") != std::string::npos;
+    return coco_key && head.find("\"shapes\"") == std::string::npos;
+}
+
+// PNG colour type 3: a palette image (a VOC mask), else an index mask.
+bool is_palette_png(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    unsigned char h[26] = {};
+    in.read(reinterpret_cast<char*>(h), sizeof h);
+    return in.gcount() == 26 && std::memcmp(h + 12, "IHDR", 4) == 0 && h[25] == 3;
+}
+
+struct Dataset {
+    Listing listing;
+    Format format = Format::Png;
+    fs::path annotations, classes;
+    std::string how;  // how the format was found, for the output
+};
+
+Dataset find_dataset(const RecommendArgs& a) {
+    Dataset d;
+    d.listing = list_images(a.dataset);
+    const fs::path& root = d.listing.root;
+    std::error_code ec;
+    auto given = [&](const std::string& p) { return fs::weakly_canonical(fs::absolute(p)); };
+    if (!a.annotations.empty()) {
+        d.annotations = given(a.annotations);
+        if (!fs::is_regular_file(d.annotations, ec)) throw BadInput(d.annotations.string() + ": no such COCO file (--annotations)");
+    }
+    if (!a.format.empty()) {
+        static const std::map<std::string, Format> kFormats = {{"png", Format::Png}, {"voc", Format::Voc}, {"labelme", Format::Labelme}, {"coco", Format::Coco}};
+        const auto it = kFormats.find(a.format);
+        if (it == kFormats.end()) throw BadInput("--format " + a.format + ": one of png, voc, labelme, coco");
+        d.format = it->second;
+        d.how = "--format " + a.format;
+    } else if (!d.annotations.empty()) {
+        d.format = Format::Coco;
+        d.how = "a COCO file was given";
+    } else {
+        const fs::path& first = d.listing.images.front();
+        const std::string stem = first.stem().string();
+        std::vector<fs::path> coco_files;
+        for (const auto& e : fs::directory_iterator(root, ec))
+            if (e.is_regular_file(ec) && e.path().extension() == ".json" && e.path().filename() != "classes.json" && looks_like_coco(e.path()))
+                coco_files.push_back(e.path());
+        if (fs::is_directory(root / "annotations", ec))
+            for (const auto& e : fs::directory_iterator(root / "annotations", ec))
+                if (e.is_regular_file(ec) && e.path().extension() == ".json" && looks_like_coco(e.path())) coco_files.push_back(e.path());
+        if (coco_files.size() > 1) {
+            std::string names;
+            for (const auto& f : coco_files) names += (names.empty() ? "" : ", ") + f.string();
+            throw BadInput(root.string() + ": several COCO files (" + names + "): name one with --annotations");
+        }
+        if (coco_files.size() == 1) {
+            d.format = Format::Coco;
+            d.annotations = coco_files.front();
+            d.how = "found the COCO file " + d.annotations.filename().string();
+        } else if (fs::exists(first.parent_path() / (stem + ".json"), ec) || fs::exists(root / "labels" / (stem + ".json"), ec)) {
+            d.format = Format::Labelme;
+            d.how = "found LabelMe files (" + stem + ".json)";
+        } else if (fs::exists(root / "SegmentationClass" / (stem + ".png"), ec)) {
+            d.format = Format::Voc;
+            d.how = "found SegmentationClass/";
+        } else if (fs::exists(root / "labels" / (stem + ".png"), ec)) {
+            d.format = is_palette_png(root / "labels" / (stem + ".png")) ? Format::Voc : Format::Png;
+            d.how = d.format == Format::Voc ? "labels/ holds palette PNGs (Pascal VOC)" : "labels/ holds index PNGs";
+        } else {
+            throw BadInput(first.string() + ": no annotations found for it (looked for a COCO file in " + root.string() + ", " + stem + ".json beside it or in labels/, " +
+                           "labels/" + stem + ".png, SegmentationClass/" + stem + ".png); say where with --format and --annotations");
+        }
+    }
+    if (d.format == Format::Coco && d.annotations.empty()) {
+        if (fs::is_regular_file(root / "annotations.json", ec)) d.annotations = root / "annotations.json";
+        else throw BadInput(root.string() + ": --format coco needs the COCO file: --annotations FILE (or DATASET/annotations.json)");
+    }
+    if (d.format != Format::Coco && !d.annotations.empty()) throw BadInput("--annotations is the COCO file of --format coco, not of " + std::string(format_name(d.format)));
+    if (!a.classes.empty()) {
+        d.classes = given(a.classes);
+        if (!fs::is_regular_file(d.classes, ec)) throw BadInput(d.classes.string() + ": no such classes file (--classes)");
+    } else if (fs::is_regular_file(root / "classes.json", ec)) {
+        d.classes = root / "classes.json";
+    }
+    return d;
+}
+
+// LabelMe without a classes file: one made from the labels the files use,
+// kept beside the database; a rerun keeps every value it gave and adds new
+// labels after them, so adding photos moves no class.
+fs::path labelme_classes_file(const Dataset& d, const std::vector<fs::path>& images, const fs::path& out_dir) {
+    const fs::path file = out_dir / "classes.json";
+    annotations::PhotoSource s;
+    s.format = Format::Labelme;
+    ClassSet set;
+    std::error_code ec;
+    if (fs::exists(file, ec)) set = annotations::read_classes_file(file);
+    std::set<std::string> labels;
+    for (const auto& image : images) {
+        s.image = image;
+        const fs::path json = annotations::annotation_path(s);
+        if (!fs::exists(json, ec)) throw BadInput(json.string() + ": no LabelMe file for " + image.filename().string());
+        for (const std::string& l : annotations::labelme_labels(json)) labels.insert(l);
+    }
+    bool changed = false;
+    for (const std::string& l : labels)  // new labels in name order, after the values already given
+        if (!set.find(l)) {
+            const int next = set.classes.empty() ? 1 : set.classes.back().value + 1;
+            if (next > 254) throw BadInput(d.listing.root.string() + ": more than 254 LabelMe labels");
+            set.classes.push_back({static_cast<std::uint8_t>(next), l, std::nullopt});
+            changed = true;
+        }
+    if (set.classes.empty()) throw BadInput(d.listing.images_dir.string() + ": the LabelMe files label no shapes");
+    if (changed || !fs::exists(file, ec)) scaleout::write_atomically(file, annotations::classes_file_text(set));
+    return file;
+}
+
+// "a.png\n# comment\nb.png": names of the dataset's photos.
+std::vector<fs::path> read_list(const fs::path& list, const Listing& l) {
+    std::ifstream in(list);
+    if (!in) throw BadInput(list.string() + ": cannot read the training list");
+    std::vector<fs::path> out;
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+        line.erase(0, line.find_first_not_of(" \t\r"));
+        line.erase(line.find_last_not_of(" \t\r") + 1);
+        if (line.empty() || line[0] == '#') continue;
+        const fs::path p = l.images_dir / fs::path(line).filename();
+        if (std::find(l.images.begin(), l.images.end(), p) == l.images.end())
+            throw BadInput(list.string() + ": line " + std::to_string(n) + ": '" + line + "' is not a photo of " + l.images_dir.string());
+        out.push_back(p);
+    }
+    if (out.empty()) throw BadInput(list.string() + ": the training list names no photo");
+    return out;
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+    std::vector<std::string> out;
+    std::stringstream ss(text);
+    for (std::string item; std::getline(ss, item, ',');) {
+        item.erase(0, item.find_first_not_of(" "));
+        item.erase(item.find_last_not_of(" ") + 1);
+        if (!item.empty()) out.push_back(item);
+    }
+    return out;
+}
+
+std::vector<std::string> space_list(const std::string& text, const pipeline::StageRegistry& reg) {
+    std::vector<std::string> out;
+    if (text == "study" || text == "all") {
+        for (const SpaceInfo& s : all_spaces()) out.emplace_back(s.name);
+        return out;
+    }
+    const pipeline::ParamSpec* spec = reg.find("convert")->param("space");
+    for (const std::string& s : split_list(text)) {
+        std::string error;
+        const pipeline::Json v = pipeline::validate_param_value(*spec, s, ".", error);
+        if (!error.empty()) throw BadInput("--spaces " + s + ": " + error);
+        if (std::find(out.begin(), out.end(), v.get<std::string>()) == out.end()) out.push_back(v.get<std::string>());
+    }
+    if (out.empty()) throw BadInput("--spaces: study, all, or a list such as Lab,HSV,rg");
+    return out;
+}
+
+std::vector<int> bins_list(const std::string& text) {
+    std::vector<int> out;
+    for (const std::string& s : split_list(text)) {
+        int b = 0;
+        try {
+            std::size_t used = 0;
+            b = std::stoi(s, &used);
+            if (used != s.size()) b = 0;
+        } catch (const std::exception&) {
+        }
+        if (b < 1 || 128 % b != 0) throw BadInput("--bins " + s + ": a bin count divides the conversions' 128 (1, 2, 4, ..., 128)");
+        if (std::find(out.begin(), out.end(), b) == out.end()) out.push_back(b);
+    }
+    if (out.empty()) throw BadInput("--bins: a list such as 16,32,64,128");
+    return out;
+}
+
+std::string experiment_name(const fs::path& root) {
+    std::string name = "recommend-";
+    for (char ch : root.filename().string()) name += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.') ? ch : '_';
+    return name;
+}
+
+std::string joined(const std::vector<std::string>& v, const char* sep = ", ") {
+    std::string out;
+    for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+    return out;
+}
+
+// The photo node's fixed parameters.
+OJson photo_params(const Dataset& d) {
+    OJson p = OJson::object();
+    if (d.format != Format::Png) p["format"] = format_name(d.format);
+    if (d.format == Format::Coco) p["annotations"] = d.annotations.string();
+    if (!d.classes.empty()) p["classes"] = d.classes.string();
+    return p;
+}
+
+// normalise and convert nodes reading `from`, named prefix + normalise/convert.
+void add_conversions(OJson& nodes, const std::string& prefix, const std::string& from, const std::vector<std::string>& spaces) {
+    nodes[prefix + "normalise"] = {{"stage", "normalise"}, {"inputs", {from}}, {"sweep", {{"mode", {"none", "pixelwise"}}}}};
+    nodes[prefix + "convert"] = {{"stage", "convert"}, {"inputs", {prefix + "normalise"}}, {"sweep", {{"space", spaces}}}};
+}
+
+std::string interval(const report::RankedConfig& r, int digits = 3) {
+    return report::fixed(r.value, digits) + " [" + report::fixed(r.lo, digits) + ", " + report::fixed(r.hi, digits) + "]";
+}
+
+// "XYZ' 0.612 [0.55, 0.66], rg' 0.60 [...]" for the tied group, best first.
+std::string tied_with_intervals(const std::vector<const report::RankedConfig*>& rows, std::size_t at_most = 6) {
+    std::vector<const report::RankedConfig*> tied;
+    for (const auto* r : rows)
+        if (r->tied) tied.push_back(r);
+    std::sort(tied.begin(), tied.end(), [](const auto* a, const auto* b) {
+        return a->value != b->value ? (a->lower_is_better ? a->value < b->value : a->value > b->value) : a->label < b->label;
+    });
+    std::string out;
+    for (std::size_t i = 0; i < tied.size() && i < at_most; ++i) out += (i ? ", " : "") + tied[i]->label + " " + interval(*tied[i]);
+    if (tied.size() > at_most) out += ", and " + std::to_string(tied.size() - at_most) + " more";
+    return out + " (" + std::to_string(tied.size()) + " of " + std::to_string(rows.size()) + " tied)";
+}
+
+const report::RankedConfig* best_of(const std::vector<const report::RankedConfig*>& rows) {
+    const report::RankedConfig* best = nullptr;
+    for (const auto* r : rows)
+        if (r->rank == 1 && (!best || r->label < best->label)) best = r;
+    return best;
+}
+
+// What normalisation does for one ranking: the best original and the best
+// normalised configuration, and whether they are told apart.
+std::string normalisation_effect(const std::vector<const report::RankedConfig*>& combined) {
+    const report::RankedConfig *orig = nullptr, *norm = nullptr;
+    for (const auto* r : combined) {
+        auto& slot = r->normalised ? norm : orig;
+        if (!slot || r->value > slot->value || (r->value == slot->value && r->label < slot->label)) slot = r;
+    }
+    if (!orig || !norm) return "";
+    if (orig->tied && norm->tied) return "normalisation makes no real difference (best original " + orig->label + " and normalised " + norm->label + " tied)";
+    if (norm->tied) return "normalisation helps (" + norm->label + " " + report::fixed(norm->value) + " vs the best original, " + orig->label + " " + report::fixed(orig->value) + ", not tied)";
+    return "normalisation hurts (" + orig->label + " " + report::fixed(orig->value) + " vs the best normalised, " + norm->label + " " + report::fixed(norm->value) + ", not tied)";
+}
+
+}  // namespace
+
+int fold_of_name(const std::string& file_name, std::uint64_t seed, int folds) {
+    pipeline::KeyHasher h;
+    h.add("chromasweep-fold/1").add(std::to_string(seed)).add(file_name);
+    const pipeline::Key k = h.finish();
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v = v << 8 | k.bytes[static_cast<std::size_t>(i)];
+    return static_cast<int>(v % static_cast<std::uint64_t>(folds));
+}
+
+int recommend_command(const RecommendArgs& a, const Common& common, const pipeline::StageRegistry& reg, const std::vector<report::Section>& sections) {
+    Common c = common;
+    Dataset d;
+    std::vector<fs::path> photos, train;  // scored; the split's training photos
+    fs::path chart;
+    FoldPlan folds;
+    std::string protocol;
+    fs::path out_dir, db_path, manifest_path;
+    std::vector<std::string> spaces;
+    std::vector<int> bins;
+    try {
+        if (!a.train.empty() && !a.chart.empty()) throw BadInput("--train and --chart are two ways to make templates: give one");
+        d = find_dataset(a);
+        spaces = space_list(a.spaces, reg);
+        bins = bins_list(a.bins);
+        const std::string name = experiment_name(d.listing.root);
+        out_dir = a.out.empty() ? fs::path("results") / name : fs::path(a.out);
+        db_path = c.db.empty() ? out_dir / "recommend.sqlite" : fs::path(c.db);
+        manifest_path = db_path.parent_path() / (db_path.stem().string() + ".manifest.json");
+        photos = d.listing.images;
+        std::error_code ec;
+        if (!a.chart.empty()) {
+            chart = d.listing.images_dir / a.chart;
+            if (!fs::exists(chart, ec))
+                for (const auto& p : photos)
+                    if (p.stem() == a.chart) chart = p;
+            if (std::find(photos.begin(), photos.end(), chart) == photos.end())
+                throw BadInput("--chart " + a.chart + ": not a photo of " + d.listing.images_dir.string());
+            photos.erase(std::find(photos.begin(), photos.end(), chart));
+            protocol = "templates from the labelled patches of the chart photo " + chart.filename().string() + " (not scored)";
+        } else if (!a.train.empty()) {
+            if (fs::is_directory(a.train, ec)) {
+                RecommendArgs ta = a;
+                ta.dataset = a.train;
+                const Dataset td = find_dataset(ta);
+                if (td.format != d.format) throw BadInput(a.train + ": the training folder's annotations are " + format_name(td.format) + ", the dataset's " + format_name(d.format));
+                train = td.listing.images;
+                protocol = "templates from the training folder " + td.listing.root.string() + " (" + std::to_string(train.size()) + " photos), every photo of the dataset scored";
+            } else {
+                train = read_list(a.train, d.listing);
+                for (const auto& t : train) photos.erase(std::remove(photos.begin(), photos.end(), t), photos.end());
+                protocol = "templates from the " + std::to_string(train.size()) + " photos listed in " + a.train + ", the other " +
+                           std::to_string(photos.size()) + " scored";
+            }
+        } else {
+            int k = 0;
+            if (a.folds == "loo") k = 0;
+            else {
+                try {
+                    std::size_t used = 0;
+                    k = std::stoi(a.folds, &used);
+                    if (used != a.folds.size()) k = -1;
+                } catch (const std::exception&) {
+                    k = -1;
+                }
+                if (k < 2) throw BadInput("--folds " + a.folds + ": 2 or more folds, or loo (leave-one-out)");
+            }
+            const int n = static_cast<int>(photos.size());
+            if (n < 2) throw BadInput(d.listing.images_dir.string() + ": cross-validation needs 2 or more photos (give --train or --chart for one)");
+            folds.leave_one_out = k == 0 || n < 2 * k;
+            folds.folds = folds.leave_one_out ? n : k;
+            for (int i = 0; i < n; ++i)
+                folds.fold_of.push_back(folds.leave_one_out ? i : fold_of_name(photos[static_cast<std::size_t>(i)].filename().string(), a.seed, k));
+            if (folds.leave_one_out) {
+                protocol = "leave-one-out cross-validation over the " + std::to_string(n) + " photos" +
+                           (k == 0 ? std::string() : " (fewer than 2 photos a fold with " + std::to_string(k) + " folds)") +
+                           ": each photo scored with templates from all the others";
+            } else {
+                std::vector<int> size(static_cast<std::size_t>(k), 0);
+                for (int f : folds.fold_of) ++size[static_cast<std::size_t>(f)];
+                std::string sizes;
+                for (int s : size) sizes += (sizes.empty() ? "" : ", ") + std::to_string(s);
+                protocol = std::to_string(k) + "-fold cross-validation (folds of " + sizes + " photos, from a hash of each file name with seed " +
+                           std::to_string(a.seed) + "): each photo scored with templates from the other folds' photos only";
+            }
+        }
+        if (photos.empty()) throw BadInput(d.listing.images_dir.string() + ": no photo is left to score");
+        fs::create_directories(db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path());
+        if (d.format == Format::Labelme && d.classes.empty()) {
+            std::vector<fs::path> all = photos;
+            all.insert(all.end(), train.begin(), train.end());
+            if (!chart.empty()) all.push_back(chart);
+            d.classes = fs::absolute(labelme_classes_file(d, all, db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path()));
+        }
+        // Every annotation checked before anything runs: each problem named, then exit 2.
+        std::vector<std::string> problems;
+        std::vector<fs::path> every = photos;
+        every.insert(every.end(), train.begin(), train.end());
+        if (!chart.empty()) every.push_back(chart);
+        std::set<std::uint8_t> present;
+        for (const auto& image : every) {
+            annotations::PhotoSource s{image, d.format, d.annotations, d.classes};
+            try {
+                const cv::Mat mask = annotations::check_annotated_photo(s);
+                for (int y = 0; y < mask.rows; ++y)
+                    for (int x = 0; x < mask.cols; ++x) present.insert(mask.at<std::uint8_t>(y, x));
+            } catch (const std::exception& e) {
+                if (problems.size() < 50) problems.push_back(e.what());
+            }
+        }
+        if (!problems.empty()) {
+            for (const auto& p : problems) std::cerr << "chromasweep: " << p << '\n';
+            std::cerr << "chromasweep: " << problems.size() << (problems.size() == 50 ? "+" : "") << " annotation problem(s); nothing was run or written\n";
+            return kBadInput;
+        }
+        present.erase(kBackgroundLabel);
+        present.erase(kIgnoreLabel);
+        if (present.empty()) throw BadInput(d.listing.images_dir.string() + ": no photo has a labelled pixel of any class");
+    } catch (const BadInput& e) {
+        std::cerr << "chromasweep: " << e.what() << '\n';
+        return kBadInput;
+    } catch (const std::runtime_error& e) {  // a classes or COCO file that cannot be read
+        std::cerr << "chromasweep: " << e.what() << '\n';
+        return kBadInput;
+    }
+
+    // The manifest: editable, rerun with submit.
+    const std::string experiment = experiment_name(d.listing.root);
+    OJson m;
+    m["experiment"] = experiment;
+    m["description"] = "chromasweep recommend " + d.listing.root.string() + " (" + format_name(d.format) + " annotations" +
+                       (d.classes.empty() ? "" : ", classes " + d.classes.string()) + "). Templates: " + protocol + ".";
+    OJson nodes = OJson::object();
+    auto image_list = [&](const std::vector<fs::path>& v) {
+        OJson list = OJson::array();
+        for (const auto& p : v) list.push_back(p.string());
+        return list;
+    };
+    OJson photo = {{"stage", "photo"}, {"params", photo_params(d)}};
+    const std::string detect = folds.folds ? (folds.leave_one_out ? "backproject_loo" : "backproject_cv") : !train.empty() ? "backproject_split" : "backproject_chart";
+    if (folds.folds) {
+        OJson fold_values = OJson::array();
+        for (int f : folds.fold_of) fold_values.push_back(f);
+        photo["zip"] = OJson::array({{{"image", image_list(photos)}, {"fold", fold_values}}});
+        nodes["photo"] = photo;
+        add_conversions(nodes, "", "photo", spaces);
+        nodes["pool_all"] = {{"stage", "pool"}, {"doc", "every photo's pixels, per class"}, {"inputs", OJson::array({{{"node", "convert"}, {"gather", {"image", "fold"}}}})}};
+        nodes["pool_fold"] = {{"stage", "pool"}, {"doc", "each fold's photos' pixels, per class"}, {"inputs", OJson::array({{{"node", "convert"}, {"gather", {"image"}}}})}};
+        nodes["template"] = {{"stage", "holdout"}, {"doc", "a fold's templates: every photo's pixels less the fold's"}, {"inputs", {"pool_all", "pool_fold"}}};
+    } else {
+        photo["sweep"] = {{"image", image_list(photos)}};
+        nodes["photo"] = photo;
+        add_conversions(nodes, "", "photo", spaces);
+        if (!train.empty()) {
+            OJson tp = {{"stage", "photo"}, {"params", photo_params(d)}, {"sweep", {{"image", image_list(train)}}}};
+            nodes["train_photo"] = tp;
+            add_conversions(nodes, "train_", "train_photo", spaces);
+            nodes["template"] = {{"stage", "pool"}, {"doc", "the training photos' pixels, per class"}, {"inputs", OJson::array({{{"node", "train_convert"}, {"gather", {"image"}}}})}};
+        } else {
+            OJson cp = photo_params(d);
+            cp["image"] = chart.string();
+            nodes["chart_photo"] = {{"stage", "photo"}, {"params", cp}};
+            add_conversions(nodes, "chart_", "chart_photo", spaces);
+            nodes["template"] = {{"stage", "template"}, {"inputs", {"chart_convert"}}};
+        }
+    }
+    nodes[detect] = {{"stage", "backproject"}, {"inputs", {"convert", "template"}}, {"sweep", {{"bins", bins}}}};
+    nodes["cluster"] = {{"stage", "cluster"}, {"inputs", {"convert"}}};
+    m["nodes"] = nodes;
+    try {
+        scaleout::write_atomically(manifest_path, m.dump(2) + "\n");
+    } catch (const std::exception& e) {
+        std::cerr << "chromasweep: " << manifest_path.string() << ": cannot write the manifest: " << e.what() << '\n';
+        return kBadInput;
+    }
+    std::cout << "dataset " << d.listing.root.string() << ": " << photos.size() << " photos scored, " << format_name(d.format) << " annotations ("
+              << (d.how.empty() ? "given" : d.how) << ")" << (d.classes.empty() ? "" : ", classes " + d.classes.string()) << "\n"
+              << "templates: " << protocol << "\n"
+              << "manifest " << manifest_path.string() << " (edit and rerun it: chromasweep submit " << manifest_path.string() << " --db "
+              << db_path.string() << ")\n";
+    std::cout.flush();
+    c.db = db_path.string();
+    const int status = submit_manifest(manifest_path.string(), false, c, reg);
+    if (status != 0 && status != 1) return status;
+
+    // The answer, per class, from the stored rankings.
+    db::Store store(db_path.string(), db::Store::Mode::ReadOnly);
+    const std::vector<report::RankedConfig> conf = report::confidence_of(store.db(), experiment);
+    double theta = 0;
+    std::set<std::string> classes;
+    for (const auto& r : conf)
+        if (r.analysis == "detectability" && r.node == detect) {
+            theta = r.theta;
+            if (!r.subset.empty()) classes.insert(r.subset);
+        }
+    std::vector<std::string> ordered(classes.begin(), classes.end());
+    std::sort(ordered.begin(), ordered.end(), report::colour_before);
+    auto rank = [&](const std::string& measure, const std::string& scope, const std::string& subset) {
+        return report::ranking(conf, "detectability", detect, measure, scope, subset, theta);
+    };
+    std::cout << "\n";
+    if (ordered.empty()) {
+        std::cout << "no detectability rankings: no class has a template and a scored pixel (see the failures above)\n";
+    } else {
+        const auto overall = rank("f_measure", "combined", "");
+        if (!overall.empty()) std::cout << report::confidence_note(*overall.front()) << "\n\n";
+        for (const std::string& cls : ordered) {
+            const auto f = rank("f_measure", "combined", cls), ap = rank("ap", "combined", cls);
+            if (f.empty()) continue;
+            const auto* top = best_of(f);
+            if (top && top->value == 0 && top->hi == 0) {
+                std::cout << cls << "\n  no space detects it with these templates (F 0 in all " << f.size()
+                          << "): too few of its pixels in the other photos, or none where it is\n";
+                continue;
+            }
+            std::cout << cls << "\n  best by F:  " << tied_with_intervals(f) << "\n";
+            if (!ap.empty() && best_of(ap) && !std::isnan(best_of(ap)->value)) std::cout << "  best by AP: " << tied_with_intervals(ap) << "\n";
+            const std::string norm = normalisation_effect(f);
+            if (!norm.empty()) std::cout << "  " << norm << "\n";
+        }
+        if (!overall.empty()) std::cout << "\nall classes\n  best by F:  " << tied_with_intervals(overall) << "\n";
+        const auto overall_ap = rank("ap", "combined", "");
+        if (!overall_ap.empty() && best_of(overall_ap) && !std::isnan(best_of(overall_ap)->value))
+            std::cout << "  best by AP: " << tied_with_intervals(overall_ap) << "\n";
+    }
+    // Discriminability: the cluster node's ranking at its bins.
+    std::vector<const report::RankedConfig*> disc;
+    for (const auto& r : conf)
+        if (r.analysis == "discriminability" && r.node == "cluster" && r.scope == "combined" && r.subset.empty()) disc.push_back(&r);
+    if (!disc.empty()) {
+        std::sort(disc.begin(), disc.end(), [](const auto* x, const auto* y) { return x->value != y->value ? x->value > y->value : x->label < y->label; });
+        std::cout << "\ndiscriminability (EM silhouette, mean over photos), top " << std::min<std::size_t>(static_cast<std::size_t>(a.top), disc.size()) << ": ";
+        for (std::size_t i = 0; i < disc.size() && i < static_cast<std::size_t>(a.top); ++i) std::cout << (i ? ", " : "") << disc[i]->label << " " << interval(*disc[i]);
+        std::size_t tied = 0;
+        for (const auto* r : disc) tied += r->tied;
+        std::cout << " (" << tied << " of " << disc.size() << " tied with the best)\n";
+    }
+    // Advice: one line.
+    if (!ordered.empty()) {
+        const auto overall = rank("f_measure", "combined", "");
+        std::ostringstream advice;
+        if (const auto* b = best_of(overall)) {
+            advice << "advice: use " << b->label << " (F " << report::fixed(b->value) << ")";
+            std::size_t tied = 0;
+            for (const auto* r : overall) tied += r->tied;
+            if (tied > 1) advice << " or any of the " << tied - 1 << " tied with it";
+            std::vector<std::string> own;
+            for (const std::string& cls : ordered) {
+                const auto f = rank("f_measure", "combined", cls);
+                const auto* row = report::row_of(f, b->label);
+                const auto* best = best_of(f);
+                if (row && best && !row->tied) own.push_back(cls + ": " + best->label);
+            }
+            if (!own.empty()) advice << "; where it is not tied with the best, per class: " << joined(own, "; ");
+            const std::string norm = normalisation_effect(overall);
+            if (!norm.empty()) advice << "; over all classes " << norm;
+        }
+        std::cout << "\n" << advice.str() << "\n";
+    }
+    try {
+        const report::HtmlReportResult r = report::write_html_report({db_path.string(), (out_dir / "report").string(), experiment}, sections);
+        std::cout << "\nreport " << r.index << "\ndatabase " << db_path.string() << "\n";
+    } catch (const std::exception& e) {
+        std::cerr << "chromasweep: the report: " << e.what() << '\n';
+        return std::max(status, 1);
+    }
+    return status;
+}
+
+}  // namespace chromasweep::cli
