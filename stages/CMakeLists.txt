@@ -62,3 +62,4 @@ set_source_files_properties(colour/detail/kernel_avx2.cpp
 # clones): no fused multiply-add in any of them, so a sum is the same bits on
 # every machine (docs/confidence.md).
 set_source_files_properties(stats/bootstrap.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+add_subdirectory(annotations)

@@ -13,7 +13,7 @@
 #   folder: exit 2 naming the file and the problem, nothing stored touched.
 source "$(dirname "$0")/checks.sh"
 bin=$1
-src=$2
+src=$(cd "$2" && pwd)
 q() { "$bin" query --db "$1" "$2" --format csv | tail -n +2; }
 small=(--folds 3 --spaces Lab,rg,HSV --bins 16,32 --progress none)
 
