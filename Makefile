@@ -65,6 +65,7 @@ bench: deps build
 	/usr/bin/python3 scripts/bench_cluster_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_search_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_rankings_report.py $(BUILD)
+	/usr/bin/python3 scripts/bench_recommend_report.py $(BUILD)
 
 # The study's 4752 renders through the pipeline, then their detectability, then their
 # discriminability (about 25 minutes, a few GB

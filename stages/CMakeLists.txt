@@ -1,4 +1,5 @@
-# stages/: the pure functions of the pipeline. No TBB, SQLite or JSON here.
+# stages/: the pure functions of the pipeline. No TBB, SQLite or JSON here
+# (stages/annotations/, the boundary that reads annotation files, parses JSON).
 
 # The colour formulas on their own, so the range generator can be built
 # before the constants it writes exist.

@@ -33,7 +33,7 @@ Json value_schema(const ParamSpec& p) {
             break;
         case ParamType::Bool: s = {{"type", "boolean"}}; break;
         case ParamType::String: s = {{"type", "string"}}; break;
-        case ParamType::Path: s = {{"type", "string"}, {"minLength", 1}}; break;
+        case ParamType::Path: s = {{"type", "string"}, {"minLength", p.default_value == Json("") ? 0 : 1}}; break;
         case ParamType::Choice:
             s = {{"type", "string"}};
             // Case-insensitive choices cannot be an enum; the tool checks them.
@@ -93,7 +93,17 @@ Json manifest_schema(const pipeline::StageRegistry& reg) {
             {"properties",
              {{"stage", {{"const", name}}},
               {"doc", {{"type", "string"}}},
-              {"inputs", {{"type", "array"}, {"items", {{"type", "string"}}}}},
+              {"inputs",
+               {{"type", "array"},
+                {"items",
+                 {{"oneOf",
+                   {{{"type", "string"}},
+                    {{"type", "object"},
+                     {"additionalProperties", false},
+                     {"required", {"node", "gather"}},
+                     {"properties",
+                      {{"node", {{"type", "string"}}},
+                       {"gather", {{"oneOf", {{{"type", "string"}}, {{"type", "array"}, {"items", {{"type", "string"}}}, {"minItems", 1}}}}}}}}}}}}}}},
               {"params", {{"type", "object"}, {"additionalProperties", false}, {"properties", params}}},
               {"sweep", {{"type", "object"}, {"additionalProperties", false}, {"properties", lists}}},
               {"zip", {{"type", "array"}, {"items", {{"type", "object"}, {"additionalProperties", false}, {"properties", lists}}}}}}},

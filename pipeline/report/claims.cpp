@@ -1,5 +1,7 @@
 #include "pipeline/report/claims.hpp"
 
+#include "stages/colour/groups.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -228,6 +230,12 @@ ClaimsResult check_claims(db::Database& d, const std::vector<Claim>& claims, con
     for (auto& [name, mine] : base_convention_sets(d, conventions, experiment)) {
         auto& all = rankings[name];
         all = known && !experiment.empty() ? *known : confidence_of(d, name);
+        // The study's claims are about the colour wheel's twelve groups: an
+        // experiment on classes of its own (recommend on a user's objects) has none to check.
+        if (std::any_of(all.begin(), all.end(), [](const RankedConfig& row) {
+                return row.analysis == "detectability" && !row.subset.empty() && wheel_position(row.subset) == kGroupCount;
+            }))
+            continue;
         for (const ConventionSet& base : mine) {
             std::set<std::pair<double, std::int64_t>> seen;
             for (const RankedConfig& row : all)
