@@ -28,6 +28,7 @@ chromasweep_test(test_colour
     stages/test_gaussian_mixture.cpp
     stages/test_cluster.cpp
     stages/test_photo.cpp
+    stages/test_classes.cpp
     stages/test_clipping.cpp
     stages/test_stats.cpp
   LIBS chromasweep_stages TBB::tbb)  # TBB: the whole-cube walks of test_exact_bins.cpp

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -173,6 +174,101 @@ TEST(Plan, CoordinatesNameEverySweptValueAlongTheAncestry) {
         "a": {"stage": "toy.constant", "sweep": {"value": [4]}},
         "b": {"stage": "toy.sum", "inputs": ["a"], "sweep": {"add": [7]}}}})", reg);
     EXPECT_EQ(p.plan.coords_text(p.first_of("b")), "value=4 add=7");
+}
+
+TEST(Plan, AGatheredInputHandsAJobEveryJobThatAgreesOnTheOtherDimensions) {
+    const auto reg = make_registry();
+    const auto p = plan_of(R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "sweep": {"value": [1, 2, 3], "sleep_ms": [0, 1]}},
+        "pool": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": "value"}]},
+        "all": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": ["value", "sleep_ms"]}]}}})", reg);
+    ASSERT_EQ(p.jobs_of("pool"), 2u);  // one per sleep_ms, each with the 3 values
+    ASSERT_EQ(p.jobs_of("all"), 1u);
+    const Job& pool = p.first_of("pool");
+    EXPECT_EQ(pool.inputs.size(), 3u);
+    EXPECT_EQ(p.plan.coords_text(pool).find("value"), std::string::npos) << "the gathered dimension stops there: " << p.plan.coords_text(pool);
+    EXPECT_NE(p.plan.coords_text(pool).find("sleep_ms"), std::string::npos);
+    std::set<std::int64_t> sleeps;
+    for (std::uint32_t in : pool.inputs) sleeps.insert(p.plan.variant_of(p.plan.jobs[in]).params["sleep_ms"].get<std::int64_t>());
+    EXPECT_EQ(sleeps.size(), 1u) << "a member agrees with the job on the dimensions it keeps";
+    EXPECT_EQ(p.first_of("all").inputs.size(), 6u);
+    EXPECT_TRUE(std::is_sorted(pool.inputs.begin(), pool.inputs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.plan.jobs[x].key < p.plan.jobs[y].key; }));
+}
+
+TEST(Plan, AGatheredJobsKeyIsThatOfTheSetNotTheListingOrder) {
+    const auto reg = make_registry();
+    const auto a = plan_of(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "sweep": {"value": [1, 2, 3]}},
+        "pool": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": "value"}]}}})", reg);
+    const auto b = plan_of(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "sweep": {"value": [3, 1, 2]}},
+        "pool": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": "value"}]}}})", reg);
+    const auto c = plan_of(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "sweep": {"value": [1, 2, 4]}},
+        "pool": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": "value"}]}}})", reg);
+    EXPECT_EQ(a.first_of("pool").key, b.first_of("pool").key);
+    EXPECT_NE(a.first_of("pool").key, c.first_of("pool").key);
+}
+
+TEST(Plan, AGatheredJobJoinsOthersOnTheDimensionsItKeeps) {
+    const auto reg = make_registry();
+    // b per (value, sleep_ms); pool per sleep_ms; c pairs each b job with the pool of its sleep_ms.
+    const auto p = plan_of(R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "sweep": {"value": [1, 2, 3], "sleep_ms": [0, 1]}},
+        "pool": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": "value"}]},
+        "c": {"stage": "toy.sum", "inputs": ["a", "pool"]}}})", reg);
+    ASSERT_EQ(p.jobs_of("c"), 6u);
+    for (std::size_t n = 0; n < p.manifest->nodes.size(); ++n) {
+        if (p.manifest->nodes[n].name != "c") continue;
+        for (auto j = p.plan.node_jobs[n].first; j < p.plan.node_jobs[n].second; ++j) {
+            const Job& job = p.plan.jobs[j];
+            const Job& own = p.plan.jobs[job.inputs[0]];
+            const Job& pool = p.plan.jobs[job.inputs[1]];
+            EXPECT_EQ(p.plan.variant_of(own).params["sleep_ms"], p.plan.variant_of(p.plan.jobs[pool.inputs[0]]).params["sleep_ms"]);
+        }
+    }
+}
+
+TEST(Plan, APlacementParameterIsACoordinateAndNeverInTheKey) {
+    StageRegistry reg;
+    struct P {
+        std::int64_t value = 0, fold = 0;
+    };
+    Declaration<P, std::int64_t> d("toy.placed", "1", "");
+    d.param("value", &P::value, 0, {0, 100}, "");
+    d.param("fold", &P::fold, 0, {0, 100}, "").placement();
+    d.run([](const P& p) { return p.value; });
+    reg.add(d.build());
+    testing::register_toy_stages(reg, "1");
+    const auto p = plan_of(R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.placed", "zip": [{"value": [1, 1, 2], "fold": [0, 1, 1]}]},
+        "pool": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": "value"}]}}})", reg);
+    ASSERT_EQ(p.jobs_of("a"), 3u);
+    const auto [b, e] = p.plan.node_jobs[0];
+    EXPECT_EQ(p.plan.jobs[b].key, p.plan.jobs[b + 1].key) << "value 1 in folds 0 and 1: one job";
+    EXPECT_NE(p.plan.jobs[b].key, p.plan.jobs[b + 2].key);
+    EXPECT_FALSE(p.plan.variants[p.plan.jobs[b].variant].key_params.contains("fold"));
+    EXPECT_EQ(p.jobs_of("pool"), 2u) << "one pool per fold: the placement is a dimension like any other";
+}
+
+TEST(Plan, AnOptionalFileAtItsDefaultLeavesTheKeyAsItWas) {
+    struct P {
+        std::int64_t value = 0;
+        std::string extra;
+    };
+    auto make = [](bool with_extra) {
+        StageRegistry reg;
+        Declaration<P, std::int64_t> d("toy.optional", "1", "");
+        d.param("value", &P::value, 0, {0, 100}, "");
+        if (with_extra) d.optional_path("extra", &P::extra, "");
+        d.run([](const P& p) { return p.value; });
+        reg.add(d.build());
+        return reg;
+    };
+    const auto before = make(false), after = make(true);
+    const std::string text = R"({"experiment": "e", "nodes": {"a": {"stage": "toy.optional", "params": {"value": 3}}}})";
+    EXPECT_EQ(plan_of(text, before).first_of("a").key, plan_of(text, after).first_of("a").key);
+    std::ofstream("/tmp/chromasweep_optional_extra.txt") << "x";
+    const auto given = plan_of(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.optional", "params": {"value": 3, "extra": "/tmp/chromasweep_optional_extra.txt"}}}})", after);
+    EXPECT_NE(given.first_of("a").key, plan_of(text, after).first_of("a").key);
+    std::filesystem::remove("/tmp/chromasweep_optional_extra.txt");
 }
 
 }  // namespace
