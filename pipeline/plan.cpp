@@ -215,7 +215,7 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
             const auto [b, e] = p.node_jobs[in];
             // A plain input offers each of its jobs; a gathered one each group
             // of its jobs equal on the dimensions it keeps, as one member, its
-            // jobs in key order (the set, not the listing order, makes the key).
+            // distinct jobs in key order (the set, not the listing order, makes the key).
             std::vector<std::uint32_t> gathered;
             if (input < node.gather.size())
                 for (const std::string& d : node.gather[input]) gathered.push_back(dim_ids(d));
@@ -239,8 +239,13 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
                     }
                     members[it->second].jobs.push_back(j);
                 }
-                for (Member& m : members)
+                // A set of distinct work: jobs of equal key (a photo listed twice, or
+                // under two folds, or two identical files) are one member, once.
+                for (Member& m : members) {
                     std::stable_sort(m.jobs.begin(), m.jobs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.jobs[x].key < p.jobs[y].key; });
+                    m.jobs.erase(std::unique(m.jobs.begin(), m.jobs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.jobs[x].key == p.jobs[y].key; }),
+                                 m.jobs.end());
+                }
             }
             const bool plain = gathered.empty();
             const std::size_t member_count = plain ? e - b : members.size();

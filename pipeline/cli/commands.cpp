@@ -842,7 +842,10 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
             return submit_manifest(manifest, queue, common, registry);
         }
         if (plan->parsed()) return cmd_plan(manifest, dot, common, registry);
-        if (recommend->parsed()) return recommend_command(rec, common, registry, catalogue.reports);
+        if (recommend->parsed()) {
+            rec.folds_given = recommend->get_option("--folds")->count() > 0;
+            return recommend_command(rec, common, registry, catalogue.reports);
+        }
         if (make_dataset->parsed()) return make_dataset_command(made);
         if (export_ann->parsed()) return export_annotations_command(exported);
         if (resume->parsed()) {

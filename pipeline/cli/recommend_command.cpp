@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "pipeline/key.hpp"
@@ -119,8 +121,9 @@ Dataset find_dataset(const RecommendArgs& a) {
         const fs::path& first = d.listing.images.front();
         const std::string stem = first.stem().string();
         std::vector<fs::path> coco_files;
-        for (const auto& e : fs::directory_iterator(root, ec))
-            if (e.is_regular_file(ec) && e.path().extension() == ".json" && e.path().filename() != "classes.json" && looks_like_coco(e.path()))
+        for (const auto& e : fs::directory_iterator(root, ec))  // annotations.json is taken for COCO by its name: its own errors will say what is wrong
+            if (e.is_regular_file(ec) && e.path().extension() == ".json" && e.path().filename() != "classes.json" &&
+                (e.path().filename() == "annotations.json" || looks_like_coco(e.path())))
                 coco_files.push_back(e.path());
         if (fs::is_directory(root / "annotations", ec))
             for (const auto& e : fs::directory_iterator(root / "annotations", ec))
@@ -141,7 +144,21 @@ Dataset find_dataset(const RecommendArgs& a) {
             d.format = Format::Voc;
             d.how = "found SegmentationClass/";
         } else if (fs::exists(root / "labels" / (stem + ".png"), ec)) {
-            d.format = is_palette_png(root / "labels" / (stem + ".png")) ? Format::Voc : Format::Png;
+            // Every mask's kind, not the first's: a palette PNG among index masks would
+            // otherwise name every class by VOC's list.
+            const fs::path* palette = nullptr;
+            const fs::path* index = nullptr;
+            std::vector<fs::path> masks;
+            for (const auto& image : d.listing.images) masks.push_back(root / "labels" / (image.stem().string() + ".png"));
+            for (const auto& m : masks) {
+                if (!fs::exists(m, ec)) continue;  // the checks name a missing mask
+                (is_palette_png(m) ? palette : index) = &m;
+                if (palette && index) break;
+            }
+            if (palette && index)
+                throw BadInput(root.string() + "/labels: a mix of palette PNGs (" + palette->filename().string() + ", Pascal VOC) and index masks (" +
+                               index->filename().string() + "): make them one kind, or say which with --format");
+            d.format = palette ? Format::Voc : Format::Png;
             d.how = d.format == Format::Voc ? "labels/ holds palette PNGs (Pascal VOC)" : "labels/ holds index PNGs";
         } else {
             throw BadInput(first.string() + ": no annotations found for it (looked for a COCO file in " + root.string() + ", " + stem + ".json beside it or in labels/, " +
@@ -156,40 +173,58 @@ Dataset find_dataset(const RecommendArgs& a) {
     if (!a.classes.empty()) {
         d.classes = given(a.classes);
         if (!fs::is_regular_file(d.classes, ec)) throw BadInput(d.classes.string() + ": no such classes file (--classes)");
-    } else if (fs::is_regular_file(root / "classes.json", ec)) {
+    } else if (fs::exists(root / "classes.json", ec)) {
+        if (!fs::is_regular_file(root / "classes.json", ec)) throw BadInput((root / "classes.json").string() + ": not a file (a classes file is JSON)");
         d.classes = root / "classes.json";
     }
     return d;
 }
 
+// A name as a message shows it: control characters as \xNN.
+std::string printable(const std::string& s) {
+    std::string out;
+    for (unsigned char ch : s) {
+        if (ch < 0x20 || ch == 0x7f) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+            out += buf;
+        } else {
+            out += static_cast<char>(ch);
+        }
+    }
+    return out;
+}
+
 // LabelMe without a classes file: one made from the labels the files use,
-// kept beside the database; a rerun keeps every value it gave and adds new
-// labels after them, so adding photos moves no class.
-fs::path labelme_classes_file(const Dataset& d, const std::vector<fs::path>& images, const fs::path& out_dir) {
-    const fs::path file = out_dir / "classes.json";
+// kept beside the database (written only once the run goes ahead); a rerun
+// keeps every value it gave and adds new labels after them, so adding photos
+// moves no class.
+ClassSet labelme_classes(const Dataset& d, const std::vector<fs::path>& images, const fs::path& kept) {
     annotations::PhotoSource s;
     s.format = Format::Labelme;
     ClassSet set;
     std::error_code ec;
-    if (fs::exists(file, ec)) set = annotations::read_classes_file(file);
-    std::set<std::string> labels;
+    if (fs::exists(kept, ec)) set = annotations::read_classes_file(kept);
+    std::map<std::string, fs::path> labels;  // label -> the first file that uses it
     for (const auto& image : images) {
         s.image = image;
         const fs::path json = annotations::annotation_path(s);
         if (!fs::exists(json, ec)) throw BadInput(json.string() + ": no LabelMe file for " + image.filename().string());
-        for (const std::string& l : annotations::labelme_labels(json)) labels.insert(l);
+        for (const std::string& l : annotations::labelme_labels(json)) labels.emplace(l, json);
     }
-    bool changed = false;
-    for (const std::string& l : labels)  // new labels in name order, after the values already given
+    for (const auto& [l, file] : labels)  // new labels in name order, after the values already given
         if (!set.find(l)) {
             const int next = set.classes.empty() ? 1 : set.classes.back().value + 1;
             if (next > 254) throw BadInput(d.listing.root.string() + ": more than 254 LabelMe labels");
             set.classes.push_back({static_cast<std::uint8_t>(next), l, std::nullopt});
-            changed = true;
+            try {
+                check_classes(set);
+            } catch (const std::invalid_argument& e) {
+                throw BadInput(file.string() + ": label '" + printable(l) + "' cannot name a class: " + printable(e.what()));
+            }
         }
     if (set.classes.empty()) throw BadInput(d.listing.images_dir.string() + ": the LabelMe files label no shapes");
-    if (changed || !fs::exists(file, ec)) scaleout::write_atomically(file, annotations::classes_file_text(set));
-    return file;
+    return set;
 }
 
 // "a.png\n# comment\nb.png": names of the dataset's photos.
@@ -205,6 +240,8 @@ std::vector<fs::path> read_list(const fs::path& list, const Listing& l) {
         const fs::path p = l.images_dir / fs::path(line).filename();
         if (std::find(l.images.begin(), l.images.end(), p) == l.images.end())
             throw BadInput(list.string() + ": line " + std::to_string(n) + ": '" + line + "' is not a photo of " + l.images_dir.string());
+        if (const auto seen = std::find(out.begin(), out.end(), p); seen != out.end())
+            throw BadInput(list.string() + ": line " + std::to_string(n) + ": '" + line + "' is listed twice");
         out.push_back(p);
     }
     if (out.empty()) throw BadInput(list.string() + ": the training list names no photo");
@@ -341,6 +378,8 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
     FoldPlan folds;
     std::string protocol;
     fs::path out_dir, db_path, manifest_path;
+    fs::path kept_classes, scratch;  // LabelMe without a classes file: the one kept beside the database, and the copy checked
+    std::string made_classes;
     std::vector<std::string> spaces;
     std::vector<int> bins;
     try {
@@ -410,15 +449,36 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
             }
         }
         if (photos.empty()) throw BadInput(d.listing.images_dir.string() + ": no photo is left to score");
-        fs::create_directories(db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path());
+        if ((!a.train.empty() || !a.chart.empty()) && a.folds_given)
+            throw BadInput("--folds is cross-validation's; --train and --chart make the templates another way: give one");
+        // A training photo that is also scored (the same file, or the same bytes) would put its own pixels in its templates.
+        if (!train.empty()) {
+            std::map<std::string, fs::path> scored;
+            for (const auto& p : photos) scored.emplace(pipeline::hash_file(p.string()).hex(), p);
+            for (const auto& t : train) {
+                const auto it = scored.find(pipeline::hash_file(t.string()).hex());
+                if (it != scored.end())
+                    throw BadInput(t.string() + ": this training photo is also scored (" + it->second.string() +
+                                   (fs::equivalent(t, it->second, ec) ? ")" : ", the same bytes)") + ": templates would see the photo they score");
+            }
+        }
+        if (!out_dir.empty() && fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec)) throw BadInput("--out " + out_dir.string() + ": not a folder");
         if (d.format == Format::Labelme && d.classes.empty()) {
             std::vector<fs::path> all = photos;
             all.insert(all.end(), train.begin(), train.end());
             if (!chart.empty()) all.push_back(chart);
-            d.classes = fs::absolute(labelme_classes_file(d, all, db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path()));
+            kept_classes = fs::absolute(db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path()) / "classes.json";
+            const ClassSet set = labelme_classes(d, all, kept_classes);
+            made_classes = annotations::classes_file_text(set);
+            // Checked against a copy; the kept file changes only once the run goes ahead.
+            scratch = fs::temp_directory_path() / ("chromasweep-classes-" + std::to_string(::getpid()) + ".json");
+            scaleout::write_atomically(scratch, made_classes);
+            d.classes = scratch;
         }
-        // Every annotation checked before anything runs: each problem named, then exit 2.
+        // Every annotation checked before anything runs: each problem named once, then exit 2.
         std::vector<std::string> problems;
+        std::set<std::string> said;
+        std::size_t photos_with_problems = 0;
         std::vector<fs::path> every = photos;
         every.insert(every.end(), train.begin(), train.end());
         if (!chart.empty()) every.push_back(chart);
@@ -430,14 +490,19 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
                 for (int y = 0; y < mask.rows; ++y)
                     for (int x = 0; x < mask.cols; ++x) present.insert(mask.at<std::uint8_t>(y, x));
             } catch (const std::exception& e) {
-                if (problems.size() < 50) problems.push_back(e.what());
+                ++photos_with_problems;
+                const std::string what = printable(e.what());
+                if (said.insert(what).second && problems.size() < 50) problems.push_back(what);
             }
         }
+        if (!scratch.empty()) fs::remove(scratch, ec);
         if (!problems.empty()) {
             for (const auto& p : problems) std::cerr << "chromasweep: " << p << '\n';
-            std::cerr << "chromasweep: " << problems.size() << (problems.size() == 50 ? "+" : "") << " annotation problem(s); nothing was run or written\n";
+            std::cerr << "chromasweep: " << said.size() << " annotation problem(s) in " << photos_with_problems << " of " << every.size()
+                      << " photos; nothing was run or written\n";
             return kBadInput;
         }
+        if (!kept_classes.empty()) d.classes = kept_classes;
         present.erase(kBackgroundLabel);
         present.erase(kIgnoreLabel);
         if (present.empty()) throw BadInput(d.listing.images_dir.string() + ": no photo has a labelled pixel of any class");
@@ -492,12 +557,22 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
     nodes[detect] = {{"stage", "backproject"}, {"inputs", {"convert", "template"}}, {"sweep", {{"bins", bins}}}};
     nodes["cluster"] = {{"stage", "cluster"}, {"inputs", {"convert"}}};
     m["nodes"] = nodes;
+    // Nothing is written until the database is ours: a run refused here (the
+    // database in use, not a database) leaves the manifest and classes file as they were.
+    install_signal_handlers();
+    const fs::path db_dir = db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path();
+    fs::create_directories(db_dir);
+    auto lock = lock_db(db_path.string(), c.wait);
+    if (!lock) return kBusy;
+    db::Store store = open_for_writing(db_path.string(), reg);
     try {
+        if (!made_classes.empty()) scaleout::write_atomically(kept_classes, made_classes);
         scaleout::write_atomically(manifest_path, m.dump(2) + "\n");
     } catch (const std::exception& e) {
         std::cerr << "chromasweep: " << manifest_path.string() << ": cannot write the manifest: " << e.what() << '\n';
         return kBadInput;
     }
+    const pipeline::Manifest manifest = pipeline::load_manifest(manifest_path, reg);
     std::cout << "dataset " << d.listing.root.string() << ": " << photos.size() << " photos scored, " << format_name(d.format) << " annotations ("
               << (d.how.empty() ? "given" : d.how) << ")" << (d.classes.empty() ? "" : ", classes " + d.classes.string()) << "\n"
               << "templates: " << protocol << "\n"
@@ -505,11 +580,12 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
               << db_path.string() << ")\n";
     std::cout.flush();
     c.db = db_path.string();
-    const int status = submit_manifest(manifest_path.string(), false, c, reg);
+    const auto row = store.upsert_experiment(manifest.experiment, manifest.text, fs::absolute(manifest_path).string(),
+                                             fs::absolute(manifest.base_dir).string(), db::RunStatus::Running);
+    const int status = run_experiment(manifest, store, row, c);
     if (status != 0 && status != 1) return status;
 
     // The answer, per class, from the stored rankings.
-    db::Store store(db_path.string(), db::Store::Mode::ReadOnly);
     const std::vector<report::RankedConfig> conf = report::confidence_of(store.db(), experiment);
     double theta = 0;
     std::set<std::string> classes;

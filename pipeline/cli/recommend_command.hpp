@@ -29,6 +29,7 @@ struct RecommendArgs {
     std::string format;        // png | voc | labelme | coco; "": found from the folder
     std::string annotations;   // coco: the COCO file; "": DATASET/annotations.json or the one COCO file in DATASET
     std::string folds = "5";   // K, or "loo"
+    bool folds_given = false;  // --folds on the command line (it does not go with --train or --chart)
     std::uint64_t seed = 1;    // of the fold assignment
     std::string train;         // a file list or a folder: a named training split instead of folds
     std::string chart;         // an image of the set whose labelled patches are the templates instead

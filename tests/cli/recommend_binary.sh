@@ -133,6 +133,30 @@ check "an unknown space is exit 2 naming it" "[ $st = 2 ] && [[ \"\$out\" == *'H
 out=$("$bin" recommend "$d/made/png" --out "$d/r-x" --bins 16,48 2>&1); st=$?
 check "a bin count that does not divide 128 is exit 2" "[ $st = 2 ] && [[ \"\$out\" == *'--bins 48'* ]]"
 
+cp -r "$d/made/png" "$d/mixed"; rm "$d/mixed/classes.json"; cp "$d/made/voc/labels/photo100.png" "$d/mixed/labels/photo100.png"
+out=$("$bin" recommend "$d/mixed" --out "$d/r-mixed" 2>&1); st=$?
+check "palette and index masks mixed are exit 2 naming one of each (not VOC names for all)" "[ $st = 2 ] && [[ \"\$out\" == *'a mix of palette PNGs (photo100.png, Pascal VOC) and index masks'* ]]"
+cp -r "$d/made/labelme" "$d/lmnoclasses"; rm "$d/lmnoclasses/classes.json"
+out=$("$bin" recommend "$d/lmnoclasses" --out "$d/r-lmnc" "${small[@]}" 2>&1); st=$?
+check "LabelMe without a classes file: one is made from the labels and kept beside the database" "[ $st = 0 ] && grep -q '\"name\": \"forklift\"' $d/r-lmnc/classes.json"
+kept=$(md5sum < "$d/r-lmnc/classes.json")
+sed -i 's/"label": "vest"/"label": "newlabel"/; 0,/"shape_type": "polygon"/s//"shape_type": "hexagon"/' "$d/lmnoclasses/images/photo102.json"
+out=$("$bin" recommend "$d/lmnoclasses" --out "$d/r-lmnc" "${small[@]}" 2>&1); st=$?
+check "a refused LabelMe run (a bad shape) leaves the kept classes file as it was" "[ $st = 2 ] && [[ \"\$out\" == *'photo102.json'*'hexagon'* ]] && [ \"\$(md5sum < $d/r-lmnc/classes.json)\" = \"$kept\" ]"
+cp -r "$d/made/labelme" "$d/lmempty"; rm "$d/lmempty/classes.json"; sed -i '0,/"label": "[a-z]*"/s//"label": ""/' "$d/lmempty/images/photo101.json"
+out=$("$bin" recommend "$d/lmempty" --out "$d/r-lmempty" 2>&1); st=$?
+check "an empty LabelMe label is exit 2 naming the file" "[ $st = 2 ] && [[ \"\$out\" == *'photo101.json: label '\"''\"' cannot name a class'* ]] && [ ! -e $d/r-lmempty ]"
+man_before=$(md5sum < "$d/r-png/recommend.manifest.json")
+echo "not a database" > "$d/notdb.sqlite"
+out=$("$bin" recommend "$d/made/png" --db "$d/notdb.sqlite" "${small[@]}" 2>&1); st=$?
+check "a --db that is no database is exit 2 and writes no manifest" "[ $st = 2 ] && [ ! -e $d/notdb.manifest.json ]"
+out=$("$bin" recommend "$d/made/png" --out "$d/r-png" --train "$d/made/png" --spaces Lab --bins 16 2>&1); st=$?
+check "a training folder that is the scored set itself is exit 2: templates would see the photos they score" "[ $st = 2 ] && [[ \"\$out\" == *'this training photo is also scored'* ]]"
+printf 'photo100.png\nphoto100.png\n' > "$d/dup.txt"
+out=$("$bin" recommend "$d/made/png" --out "$d/r-png" --train "$d/dup.txt" 2>&1); st=$?
+check "a training list naming a photo twice is exit 2 naming the line" "[ $st = 2 ] && [[ \"\$out\" == *'dup.txt: line 2: '\"'photo100.png'\"' is listed twice'* ]]"
+check "and the refused runs left the manifest beside the database as it was" "[ \"\$(md5sum < $d/r-png/recommend.manifest.json)\" = \"$man_before\" ]"
+
 # ---- the other template protocols ---------------------------------------------------
 printf 'photo100.png\nphoto101.png\n# a comment\nphoto102.png\n' > "$d/train.txt"
 out=$("$bin" recommend "$d/made/png" --out "$d/r-split" --train "$d/train.txt" --spaces Lab --bins 16 --progress none 2>&1); st=$?

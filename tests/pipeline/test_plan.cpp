@@ -226,6 +226,24 @@ TEST(Plan, AGatheredJobJoinsOthersOnTheDimensionsItKeeps) {
     }
 }
 
+TEST(Plan, AGatheredInputHoldsEachDistinctJobOnce) {
+    StageRegistry reg;
+    struct P {
+        std::int64_t value = 0, fold = 0;
+    };
+    Declaration<P, std::int64_t> d("toy.placed", "1", "");
+    d.param("value", &P::value, 0, {0, 100}, "");
+    d.param("fold", &P::fold, 0, {0, 100}, "").placement();
+    d.run([](const P& p) { return p.value; });
+    reg.add(d.build());
+    testing::register_toy_stages(reg, "1");
+    // Value 1 under folds 0 and 1: one job twice. Pooled over everything it counts once.
+    const auto p = plan_of(R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.placed", "zip": [{"value": [1, 1, 2], "fold": [0, 1, 1]}]},
+        "all": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": ["value", "fold"]}]}}})", reg);
+    EXPECT_EQ(p.first_of("all").inputs.size(), 2u);
+}
+
 TEST(Plan, APlacementParameterIsACoordinateAndNeverInTheKey) {
     StageRegistry reg;
     struct P {
