@@ -225,4 +225,14 @@ done_jobs=$(q1 "$f/c.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'")
 error=$(q1 "$f/c.sqlite" "SELECT count(*) FROM jobs WHERE status = 'failed' AND error <> ''")
 check "the other shards' results are kept ($done_jobs of 24 jobs done; the failure recorded with its message)" "[ \"$done_jobs\" = 23 ] && [ \"$error\" = 1 ]"
 check "and the experiment is failed, not complete" "\"$toy\" status --db $f/c.sqlite | grep -q 'experiment fails: failed'"
+
+# ---- recommend's manifest (gathered inputs, cross-validated templates) on the cluster --------------
+r="$d/recommend"
+"$bin" make-dataset "$r/data" --photos 6 > /dev/null
+"$bin" recommend "$r/data/coco" --out "$r/local" --folds 3 --spaces Lab,rg --bins 16,32 --progress none > /dev/null 2>&1
+out=$("$bin" submit "$r/local/recommend.manifest.json" --db "$r/cluster.sqlite" --backend slurm --shards 3 --wait --poll-seconds 0.5 2>&1); st=$?
+views() { "$bin" query --db "$1" --format csv "SELECT space, normalised, bins, colour, images, tp, fp, fn, printf('%.12f', ap) FROM detectability ORDER BY 1, 2, 3, 4"
+          "$bin" query --db "$1" --format csv "SELECT label, measure, subset, printf('%.12f', value), printf('%.12f', lo), printf('%.12f', hi), tied FROM rankings ORDER BY node, analysis, measure, subset, scope, label"; }
+check "recommend's manifest (pools of gathered conversions, fold holdouts) runs through Slurm (exit $st)" "[ $st = 0 ]"
+check "and gives the local run's detectability and rankings, byte for byte" "[ \"\$(views $r/local/recommend.sqlite)\" = \"\$(views $r/cluster.sqlite)\" ] && [ \$(views $r/cluster.sqlite | wc -l) -gt 100 ]"
 exit $fail
