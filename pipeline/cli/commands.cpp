@@ -637,7 +637,9 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     recommend->add_option("--annotations", rec.annotations, "coco: the COCO file (default: the one COCO file in DATASET or DATASET/annotations/)");
     recommend->add_option("--folds", rec.folds, "Cross-validation folds K, or loo (leave-one-out; used by itself when a fold would hold fewer than 2 photos)")
         ->capture_default_str();
-    recommend->add_option("--seed", rec.seed, "Seed of the fold assignment (a hash of each file name: adding photos moves none)")->capture_default_str();
+    recommend->add_option("--seed", rec.seed, "Seed of the fold assignment (a hash of each file name: adding photos moves none)")
+        ->check([](const std::string& v) { return v.find_first_not_of("0123456789") == std::string::npos ? std::string() : "a whole number >= 0"; })
+        ->capture_default_str();
     recommend->add_option("--train", rec.train, "Templates from a named training split instead: a file listing photos of DATASET (the rest are scored), or a folder of its own");
     recommend->add_option("--chart", rec.chart, "Templates from this photo of DATASET (a colour chart's labelled patches) instead; it is not scored");
     recommend->add_option("--spaces", rec.spaces, "study | all | a list: Lab,HSV,rg (each also normalised)")->capture_default_str();
