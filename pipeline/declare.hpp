@@ -254,7 +254,7 @@ public:
     // (ParamSpec::omit_default): at its default it leaves keys as they were.
     Declaration& omit_at_default() {
         if (def_.params.empty() || def_.params.back().default_value.is_null())
-            throw std::logic_error("stage " + def_.name + ": omit_at_default() follows a parameter with a default");
+            throw std::logic_error("stage " + def_.name + ": omit_at_default() must follow a parameter with a default");
         def_.params.back().omit_default = true;
         return *this;
     }
@@ -263,7 +263,7 @@ public:
     // it places a job, never changes its result, and is never in the key.
     Declaration& placement() {
         if (def_.params.empty() || def_.params.back().default_value.is_null())
-            throw std::logic_error("stage " + def_.name + ": placement() follows a parameter with a default");
+            throw std::logic_error("stage " + def_.name + ": placement() must follow a parameter with a default");
         def_.params.back().placement = true;
         return *this;
     }
@@ -292,7 +292,7 @@ public:
     // (ParamSpec::read_in_part); key_text says what of it a job reads.
     Declaration& read_in_part() {
         if (def_.params.empty() || def_.params.back().type != ParamType::Path)
-            throw std::logic_error("stage " + def_.name + ": read_in_part() follows a path parameter");
+            throw std::logic_error("stage " + def_.name + ": read_in_part() must follow a path parameter");
         def_.params.back().read_in_part = true;
         return *this;
     }

@@ -98,10 +98,7 @@ int export_annotations_command(const ExportAnnotationsArgs& a) {
         std::error_code ec;
         if (!fs::is_directory(root / "images", ec) || !fs::is_directory(root / "labels", ec))
             throw std::runtime_error(root.string() + ": expected DATASET/images/ and DATASET/labels/ (index masks)");
-        std::vector<fs::path> images;
-        for (const auto& e : fs::directory_iterator(root / "images", ec))
-            if (e.is_regular_file(ec)) images.push_back(e.path());
-        std::sort(images.begin(), images.end());
+        const std::vector<fs::path> images = annotations::list_photos(root / "images");
         if (images.empty()) throw std::runtime_error((root / "images").string() + ": no photos");
         annotations::PhotoSource s;
         s.format = annotations::Format::Png;
@@ -116,6 +113,10 @@ int export_annotations_command(const ExportAnnotationsArgs& a) {
             for (std::size_t i = 0; i < images.size(); ++i) {
                 s.image = images[i];
                 const LabelledImage img = annotations::read_annotated_photo(s);
+                if (const int ignored = cv::countNonZero(img.labels == kIgnoreLabel); ignored > 0)
+                    throw std::runtime_error(annotations::annotation_path(s).string() + ": " + std::to_string(ignored) +
+                                             " pixels are labelled 255 (ignore), which COCO cannot say (they would become background); "
+                                             "--to voc keeps them");
                 coco["images"].push_back({{"id", i + 1}, {"file_name", images[i].filename().string()}, {"width", img.rgb.cols}, {"height", img.rgb.rows}});
                 for (const auto& c : classes.classes) {
                     const cv::Mat binary = img.labels == c.value;

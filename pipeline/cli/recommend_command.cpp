@@ -36,19 +36,16 @@ struct BadInput : std::runtime_error {
 
 const char* format_name(Format f) {
     switch (f) {
-        case Format::Png: return "png";
-        case Format::Voc: return "voc";
-        case Format::Labelme: return "labelme";
-        case Format::Coco: return "coco";
+        case Format::Png:
+            return "png";
+        case Format::Voc:
+            return "voc";
+        case Format::Labelme:
+            return "labelme";
+        case Format::Coco:
+            return "coco";
     }
     return "?";
-}
-
-bool is_image_file(const fs::path& p) {
-    std::string ext = p.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    static const std::set<std::string> kExt = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"};
-    return kExt.count(ext) > 0;
 }
 
 // The images of a dataset folder: DIR/images, VOC's DIR/JPEGImages, else DIR itself; sorted.
@@ -59,15 +56,18 @@ struct Listing {
 
 Listing list_images(const fs::path& root_in) {
     std::error_code ec;
-    if (!fs::is_directory(root_in, ec)) throw BadInput(root_in.string() + ": no such dataset folder");
+    if (!fs::is_directory(root_in, ec))
+        throw BadInput(root_in.string() + ": no such dataset folder");
     Listing l;
     l.root = fs::weakly_canonical(fs::absolute(root_in));
-    l.images_dir = fs::is_directory(l.root / "images", ec) ? l.root / "images" : fs::is_directory(l.root / "JPEGImages", ec) ? l.root / "JPEGImages" : l.root;
-    for (const auto& e : fs::directory_iterator(l.images_dir, ec))
-        if (e.is_regular_file(ec) && is_image_file(e.path())) l.images.push_back(e.path());
-    std::sort(l.images.begin(), l.images.end());
+    l.images_dir = fs::is_directory(l.root / "images", ec)       ? l.root / "images"
+                   : fs::is_directory(l.root / "JPEGImages", ec) ? l.root / "JPEGImages"
+                                                                 : l.root;
+    l.images = annotations::list_photos(l.images_dir);
     if (l.images.empty())
-        throw BadInput(l.images_dir.string() + ": no photos here (PNG, JPEG, TIFF, BMP or WebP files, in DATASET/images/, DATASET/JPEGImages/ or DATASET/)");
+        throw BadInput(l.images_dir.string() +
+                       ": no photos here (PNG, JPEG, TIFF, BMP or WebP files, in DATASET/images/, "
+                       "DATASET/JPEGImages/ or DATASET/)");
     return l;
 }
 
@@ -78,7 +78,8 @@ bool looks_like_coco(const fs::path& p) {
     std::string head(65536, '\0');
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
     head.resize(static_cast<std::size_t>(in.gcount()));
-    const bool coco_key = head.find("\"images\"") != std::string::npos || head.find("\"annotations\"") != std::string::npos ||
+    const bool coco_key = head.find("\"images\"") != std::string::npos ||
+                          head.find("\"annotations\"") != std::string::npos ||
                           head.find("\"categories\"") != std::string::npos;
     return coco_key && head.find("\"shapes\"") == std::string::npos;
 }
@@ -106,12 +107,17 @@ Dataset find_dataset(const RecommendArgs& a) {
     auto given = [&](const std::string& p) { return fs::weakly_canonical(fs::absolute(p)); };
     if (!a.annotations.empty()) {
         d.annotations = given(a.annotations);
-        if (!fs::is_regular_file(d.annotations, ec)) throw BadInput(d.annotations.string() + ": no such COCO file (--annotations)");
+        if (!fs::is_regular_file(d.annotations, ec))
+            throw BadInput(d.annotations.string() + ": no such COCO file (--annotations)");
     }
     if (!a.format.empty()) {
-        static const std::map<std::string, Format> kFormats = {{"png", Format::Png}, {"voc", Format::Voc}, {"labelme", Format::Labelme}, {"coco", Format::Coco}};
+        static const std::map<std::string, Format> kFormats = {{"png", Format::Png},
+                                                               {"voc", Format::Voc},
+                                                               {"labelme", Format::Labelme},
+                                                               {"coco", Format::Coco}};
         const auto it = kFormats.find(a.format);
-        if (it == kFormats.end()) throw BadInput("--format " + a.format + ": one of png, voc, labelme, coco");
+        if (it == kFormats.end())
+            throw BadInput("--format " + a.format + ": one of png, voc, labelme, coco");
         d.format = it->second;
         d.how = "--format " + a.format;
     } else if (!d.annotations.empty()) {
@@ -121,23 +127,30 @@ Dataset find_dataset(const RecommendArgs& a) {
         const fs::path& first = d.listing.images.front();
         const std::string stem = first.stem().string();
         std::vector<fs::path> coco_files;
-        for (const auto& e : fs::directory_iterator(root, ec))  // annotations.json is taken for COCO by its name: its own errors will say what is wrong
-            if (e.is_regular_file(ec) && e.path().extension() == ".json" && e.path().filename() != "classes.json" &&
+        for (const auto& e :
+             fs::directory_iterator(root, ec))  // annotations.json is taken for COCO by its name:
+                                                // its own errors will say what is wrong
+            if (e.is_regular_file(ec) && e.path().extension() == ".json" &&
+                e.path().filename() != "classes.json" &&
                 (e.path().filename() == "annotations.json" || looks_like_coco(e.path())))
                 coco_files.push_back(e.path());
         if (fs::is_directory(root / "annotations", ec))
             for (const auto& e : fs::directory_iterator(root / "annotations", ec))
-                if (e.is_regular_file(ec) && e.path().extension() == ".json" && looks_like_coco(e.path())) coco_files.push_back(e.path());
+                if (e.is_regular_file(ec) && e.path().extension() == ".json" &&
+                    looks_like_coco(e.path()))
+                    coco_files.push_back(e.path());
         if (coco_files.size() > 1) {
             std::string names;
             for (const auto& f : coco_files) names += (names.empty() ? "" : ", ") + f.string();
-            throw BadInput(root.string() + ": several COCO files (" + names + "): name one with --annotations");
+            throw BadInput(root.string() + ": several COCO files (" + names +
+                           "): name one with --annotations");
         }
         if (coco_files.size() == 1) {
             d.format = Format::Coco;
             d.annotations = coco_files.front();
             d.how = "found the COCO file " + d.annotations.filename().string();
-        } else if (fs::exists(first.parent_path() / (stem + ".json"), ec) || fs::exists(root / "labels" / (stem + ".json"), ec)) {
+        } else if (fs::exists(first.parent_path() / (stem + ".json"), ec) ||
+                   fs::exists(root / "labels" / (stem + ".json"), ec)) {
             d.format = Format::Labelme;
             d.how = "found LabelMe files (" + stem + ".json)";
         } else if (fs::exists(root / "SegmentationClass" / (stem + ".png"), ec)) {
@@ -149,32 +162,48 @@ Dataset find_dataset(const RecommendArgs& a) {
             const fs::path* palette = nullptr;
             const fs::path* index = nullptr;
             std::vector<fs::path> masks;
-            for (const auto& image : d.listing.images) masks.push_back(root / "labels" / (image.stem().string() + ".png"));
+            for (const auto& image : d.listing.images)
+                masks.push_back(root / "labels" / (image.stem().string() + ".png"));
             for (const auto& m : masks) {
                 if (!fs::exists(m, ec)) continue;  // the checks name a missing mask
                 (is_palette_png(m) ? palette : index) = &m;
                 if (palette && index) break;
             }
             if (palette && index)
-                throw BadInput(root.string() + "/labels: a mix of palette PNGs (" + palette->filename().string() + ", Pascal VOC) and index masks (" +
-                               index->filename().string() + "): make them one kind, or say which with --format");
+                throw BadInput(root.string() + "/labels: a mix of palette PNGs (" +
+                               palette->filename().string() + ", Pascal VOC) and index masks (" +
+                               index->filename().string() +
+                               "): make them one kind, or say which with --format");
             d.format = palette ? Format::Voc : Format::Png;
-            d.how = d.format == Format::Voc ? "labels/ holds palette PNGs (Pascal VOC)" : "labels/ holds index PNGs";
+            d.how = d.format == Format::Voc ? "labels/ holds palette PNGs (Pascal VOC)"
+                                            : "labels/ holds index PNGs";
         } else {
-            throw BadInput(first.string() + ": no annotations found for it (looked for a COCO file in " + root.string() + ", " + stem + ".json beside it or in labels/, " +
-                           "labels/" + stem + ".png, SegmentationClass/" + stem + ".png); say where with --format and --annotations");
+            throw BadInput(first.string() +
+                           ": no annotations found for it (looked for a COCO file in " +
+                           root.string() + ", " + stem + ".json beside it or in labels/, " +
+                           "labels/" + stem + ".png, SegmentationClass/" + stem +
+                           ".png); say where with --format and --annotations");
         }
     }
     if (d.format == Format::Coco && d.annotations.empty()) {
-        if (fs::is_regular_file(root / "annotations.json", ec)) d.annotations = root / "annotations.json";
-        else throw BadInput(root.string() + ": --format coco needs the COCO file: --annotations FILE (or DATASET/annotations.json)");
+        if (fs::is_regular_file(root / "annotations.json", ec))
+            d.annotations = root / "annotations.json";
+        else
+            throw BadInput(root.string() +
+                           ": --format coco needs the COCO file: --annotations FILE (or "
+                           "DATASET/annotations.json)");
     }
-    if (d.format != Format::Coco && !d.annotations.empty()) throw BadInput("--annotations is the COCO file of --format coco, not of " + std::string(format_name(d.format)));
+    if (d.format != Format::Coco && !d.annotations.empty())
+        throw BadInput("--annotations is the COCO file of --format coco, not of " +
+                       std::string(format_name(d.format)));
     if (!a.classes.empty()) {
         d.classes = given(a.classes);
-        if (!fs::is_regular_file(d.classes, ec)) throw BadInput(d.classes.string() + ": no such classes file (--classes)");
+        if (!fs::is_regular_file(d.classes, ec))
+            throw BadInput(d.classes.string() + ": no such classes file (--classes)");
     } else if (fs::exists(root / "classes.json", ec)) {
-        if (!fs::is_regular_file(root / "classes.json", ec)) throw BadInput((root / "classes.json").string() + ": not a file (a classes file is JSON)");
+        if (!fs::is_regular_file(root / "classes.json", ec))
+            throw BadInput((root / "classes.json").string() +
+                           ": not a file (a classes file is JSON)");
         d.classes = root / "classes.json";
     }
     return d;
@@ -199,7 +228,8 @@ std::string printable(const std::string& s) {
 // kept beside the database (written only once the run goes ahead); a rerun
 // keeps every value it gave and adds new labels after them, so adding photos
 // moves no class.
-ClassSet labelme_classes(const Dataset& d, const std::vector<fs::path>& images, const fs::path& kept) {
+ClassSet labelme_classes(const Dataset& d, const std::vector<fs::path>& images,
+                         const fs::path& kept) {
     annotations::PhotoSource s;
     s.format = Format::Labelme;
     ClassSet set;
@@ -209,21 +239,26 @@ ClassSet labelme_classes(const Dataset& d, const std::vector<fs::path>& images, 
     for (const auto& image : images) {
         s.image = image;
         const fs::path json = annotations::annotation_path(s);
-        if (!fs::exists(json, ec)) throw BadInput(json.string() + ": no LabelMe file for " + image.filename().string());
+        if (!fs::exists(json, ec))
+            throw BadInput(json.string() + ": no LabelMe file for " + image.filename().string());
         for (const std::string& l : annotations::labelme_labels(json)) labels.emplace(l, json);
     }
-    for (const auto& [l, file] : labels)  // new labels in name order, after the values already given
+    for (const auto& [l, file] :
+         labels)  // new labels in name order, after the values already given
         if (!set.find(l)) {
             const int next = set.classes.empty() ? 1 : set.classes.back().value + 1;
-            if (next > 254) throw BadInput(d.listing.root.string() + ": more than 254 LabelMe labels");
+            if (next > 254)
+                throw BadInput(d.listing.root.string() + ": more than 254 LabelMe labels");
             set.classes.push_back({static_cast<std::uint8_t>(next), l, std::nullopt});
             try {
                 check_classes(set);
             } catch (const std::invalid_argument& e) {
-                throw BadInput(file.string() + ": label '" + printable(l) + "' cannot name a class: " + printable(e.what()));
+                throw BadInput(file.string() + ": label '" + printable(l) +
+                               "' cannot name a class: " + printable(e.what()));
             }
         }
-    if (set.classes.empty()) throw BadInput(d.listing.images_dir.string() + ": the LabelMe files label no shapes");
+    if (set.classes.empty())
+        throw BadInput(d.listing.images_dir.string() + ": the LabelMe files label no shapes");
     return set;
 }
 
@@ -239,9 +274,11 @@ std::vector<fs::path> read_list(const fs::path& list, const Listing& l) {
         if (line.empty() || line[0] == '#') continue;
         const fs::path p = l.images_dir / fs::path(line).filename();
         if (std::find(l.images.begin(), l.images.end(), p) == l.images.end())
-            throw BadInput(list.string() + ": line " + std::to_string(n) + ": '" + line + "' is not a photo of " + l.images_dir.string());
+            throw BadInput(list.string() + ": line " + std::to_string(n) + ": '" + line +
+                           "' is not a photo of " + l.images_dir.string());
         if (const auto seen = std::find(out.begin(), out.end(), p); seen != out.end())
-            throw BadInput(list.string() + ": line " + std::to_string(n) + ": '" + line + "' is listed twice");
+            throw BadInput(list.string() + ": line " + std::to_string(n) + ": '" + line +
+                           "' is listed twice");
         out.push_back(p);
     }
     if (out.empty()) throw BadInput(list.string() + ": the training list names no photo");
@@ -270,7 +307,8 @@ std::vector<std::string> space_list(const std::string& text, const pipeline::Sta
         std::string error;
         const pipeline::Json v = pipeline::validate_param_value(*spec, s, ".", error);
         if (!error.empty()) throw BadInput("--spaces " + s + ": " + error);
-        if (std::find(out.begin(), out.end(), v.get<std::string>()) == out.end()) out.push_back(v.get<std::string>());
+        if (std::find(out.begin(), out.end(), v.get<std::string>()) == out.end())
+            out.push_back(v.get<std::string>());
     }
     if (out.empty()) throw BadInput("--spaces: study, all, or a list such as Lab,HSV,rg");
     return out;
@@ -286,7 +324,9 @@ std::vector<int> bins_list(const std::string& text) {
             if (used != s.size()) b = 0;
         } catch (const std::exception&) {
         }
-        if (b < 1 || 128 % b != 0) throw BadInput("--bins " + s + ": a bin count divides the conversions' 128 (1, 2, 4, ..., 128)");
+        if (b < 1 || 128 % b != 0)
+            throw BadInput("--bins " + s +
+                           ": a bin count divides the conversions' 128 (1, 2, 4, ..., 128)");
         if (std::find(out.begin(), out.end(), b) == out.end()) out.push_back(b);
     }
     if (out.empty()) throw BadInput("--bins: a list such as 16,32,64,128");
@@ -295,7 +335,11 @@ std::vector<int> bins_list(const std::string& text) {
 
 std::string experiment_name(const fs::path& root) {
     std::string name = "recommend-";
-    for (char ch : root.filename().string()) name += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.') ? ch : '_';
+    for (char ch : root.filename().string())
+        name +=
+            (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.')
+                ? ch
+                : '_';
     return name;
 }
 
@@ -315,27 +359,36 @@ OJson photo_params(const Dataset& d) {
 }
 
 // normalise and convert nodes reading `from`, named prefix + normalise/convert.
-void add_conversions(OJson& nodes, const std::string& prefix, const std::string& from, const std::vector<std::string>& spaces) {
-    nodes[prefix + "normalise"] = {{"stage", "normalise"}, {"inputs", {from}}, {"sweep", {{"mode", {"none", "pixelwise"}}}}};
-    nodes[prefix + "convert"] = {{"stage", "convert"}, {"inputs", {prefix + "normalise"}}, {"sweep", {{"space", spaces}}}};
+void add_conversions(OJson& nodes, const std::string& prefix, const std::string& from,
+                     const std::vector<std::string>& spaces) {
+    nodes[prefix + "normalise"] = {
+        {"stage", "normalise"}, {"inputs", {from}}, {"sweep", {{"mode", {"none", "pixelwise"}}}}};
+    nodes[prefix + "convert"] = {
+        {"stage", "convert"}, {"inputs", {prefix + "normalise"}}, {"sweep", {{"space", spaces}}}};
 }
 
 std::string interval(const report::RankedConfig& r, int digits = 3) {
-    return report::fixed(r.value, digits) + " [" + report::fixed(r.lo, digits) + ", " + report::fixed(r.hi, digits) + "]";
+    return report::fixed(r.value, digits) + " [" + report::fixed(r.lo, digits) + ", " +
+           report::fixed(r.hi, digits) + "]";
 }
 
 // "XYZ' 0.612 [0.55, 0.66], rg' 0.60 [...]" for the tied group, best first.
-std::string tied_with_intervals(const std::vector<const report::RankedConfig*>& rows, std::size_t at_most = 6) {
+std::string tied_with_intervals(const std::vector<const report::RankedConfig*>& rows,
+                                std::size_t at_most = 6) {
     std::vector<const report::RankedConfig*> tied;
     for (const auto* r : rows)
         if (r->tied) tied.push_back(r);
     std::sort(tied.begin(), tied.end(), [](const auto* a, const auto* b) {
-        return a->value != b->value ? (a->lower_is_better ? a->value < b->value : a->value > b->value) : a->label < b->label;
+        return a->value != b->value
+                   ? (a->lower_is_better ? a->value < b->value : a->value > b->value)
+                   : a->label < b->label;
     });
     std::string out;
-    for (std::size_t i = 0; i < tied.size() && i < at_most; ++i) out += (i ? ", " : "") + tied[i]->label + " " + interval(*tied[i]);
+    for (std::size_t i = 0; i < tied.size() && i < at_most; ++i)
+        out += (i ? ", " : "") + tied[i]->label + " " + interval(*tied[i]);
     if (tied.size() > at_most) out += ", and " + std::to_string(tied.size() - at_most) + " more";
-    return out + " (" + std::to_string(tied.size()) + " of " + std::to_string(rows.size()) + " tied)";
+    return out + " (" + std::to_string(tied.size()) + " of " + std::to_string(rows.size()) +
+           " tied)";
 }
 
 const report::RankedConfig* best_of(const std::vector<const report::RankedConfig*>& rows) {
@@ -351,12 +404,20 @@ std::string normalisation_effect(const std::vector<const report::RankedConfig*>&
     const report::RankedConfig *orig = nullptr, *norm = nullptr;
     for (const auto* r : combined) {
         auto& slot = r->normalised ? norm : orig;
-        if (!slot || r->value > slot->value || (r->value == slot->value && r->label < slot->label)) slot = r;
+        if (!slot || r->value > slot->value || (r->value == slot->value && r->label < slot->label))
+            slot = r;
     }
     if (!orig || !norm) return "";
-    if (orig->tied && norm->tied) return "normalisation makes no real difference (best original " + orig->label + " and normalised " + norm->label + " tied)";
-    if (norm->tied) return "normalisation helps (" + norm->label + " " + report::fixed(norm->value) + " vs the best original, " + orig->label + " " + report::fixed(orig->value) + ", not tied)";
-    return "normalisation hurts (" + orig->label + " " + report::fixed(orig->value) + " vs the best normalised, " + norm->label + " " + report::fixed(norm->value) + ", not tied)";
+    if (orig->tied && norm->tied)
+        return "normalisation makes no real difference (best original " + orig->label +
+               " and normalised " + norm->label + " tied)";
+    if (norm->tied)
+        return "normalisation helps (" + norm->label + " " + report::fixed(norm->value) +
+               " vs the best original, " + orig->label + " " + report::fixed(orig->value) +
+               ", not tied)";
+    return "normalisation hurts (" + orig->label + " " + report::fixed(orig->value) +
+           " vs the best normalised, " + norm->label + " " + report::fixed(norm->value) +
+           ", not tied)";
 }
 
 }  // namespace
@@ -370,7 +431,9 @@ int fold_of_name(const std::string& file_name, std::uint64_t seed, int folds) {
     return static_cast<int>(v % static_cast<std::uint64_t>(folds));
 }
 
-int recommend_command(const RecommendArgs& a, const Common& common, const pipeline::StageRegistry& reg, const std::vector<report::Section>& sections) {
+int recommend_command(const RecommendArgs& a, const Common& common,
+                      const pipeline::StageRegistry& reg,
+                      const std::vector<report::Section>& sections) {
     Common c = common;
     Dataset d;
     std::vector<fs::path> photos, train;  // scored; the split's training photos
@@ -378,12 +441,23 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
     FoldPlan folds;
     std::string protocol;
     fs::path out_dir, db_path, manifest_path;
-    fs::path kept_classes, scratch;  // LabelMe without a classes file: the one kept beside the database, and the copy checked
+    fs::path kept_classes, scratch;  // LabelMe without a classes file: the one kept beside the
+                                     // database, and the copy checked
     std::string made_classes;
+    Dataset train_d;  // --train DIR: the training folder, with its own annotations
+    bool train_folder = false;
+    struct RemoveScratch {
+        fs::path& file;
+        ~RemoveScratch() {
+            std::error_code ec;
+            if (!file.empty()) fs::remove(file, ec);
+        }
+    } remove_scratch{scratch};
     std::vector<std::string> spaces;
     std::vector<int> bins;
     try {
-        if (!a.train.empty() && !a.chart.empty()) throw BadInput("--train and --chart are two ways to make templates: give one");
+        if (!a.train.empty() && !a.chart.empty())
+            throw BadInput("--train and --chart are two ways to make templates: give one");
         d = find_dataset(a);
         spaces = space_list(a.spaces, reg);
         bins = bins_list(a.bins);
@@ -399,26 +473,37 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
                 for (const auto& p : photos)
                     if (p.stem() == a.chart) chart = p;
             if (std::find(photos.begin(), photos.end(), chart) == photos.end())
-                throw BadInput("--chart " + a.chart + ": not a photo of " + d.listing.images_dir.string());
+                throw BadInput("--chart " + a.chart + ": not a photo of " +
+                               d.listing.images_dir.string());
             photos.erase(std::find(photos.begin(), photos.end(), chart));
-            protocol = "templates from the labelled patches of the chart photo " + chart.filename().string() + " (not scored)";
+            protocol = "templates from the labelled patches of the chart photo " +
+                       chart.filename().string() + " (not scored)";
         } else if (!a.train.empty()) {
             if (fs::is_directory(a.train, ec)) {
                 RecommendArgs ta = a;
                 ta.dataset = a.train;
-                const Dataset td = find_dataset(ta);
-                if (td.format != d.format) throw BadInput(a.train + ": the training folder's annotations are " + format_name(td.format) + ", the dataset's " + format_name(d.format));
-                train = td.listing.images;
-                protocol = "templates from the training folder " + td.listing.root.string() + " (" + std::to_string(train.size()) + " photos), every photo of the dataset scored";
+                train_d = find_dataset(ta);
+                train_folder = true;
+                if (train_d.format != d.format)
+                    throw BadInput(a.train + ": the training folder's annotations are " +
+                                   format_name(train_d.format) + ", the dataset's " +
+                                   format_name(d.format));
+                train = train_d.listing.images;
+                protocol = "templates from the training folder " + train_d.listing.root.string() +
+                           " (" + std::to_string(train.size()) +
+                           " photos), every photo of the dataset scored";
             } else {
                 train = read_list(a.train, d.listing);
-                for (const auto& t : train) photos.erase(std::remove(photos.begin(), photos.end(), t), photos.end());
-                protocol = "templates from the " + std::to_string(train.size()) + " photos listed in " + a.train + ", the other " +
+                for (const auto& t : train)
+                    photos.erase(std::remove(photos.begin(), photos.end(), t), photos.end());
+                protocol = "templates from the " + std::to_string(train.size()) +
+                           " photos listed in " + a.train + ", the other " +
                            std::to_string(photos.size()) + " scored";
             }
         } else {
             int k = 0;
-            if (a.folds == "loo") k = 0;
+            if (a.folds == "loo")
+                k = 0;
             else {
                 try {
                     std::size_t used = 0;
@@ -427,53 +512,88 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
                 } catch (const std::exception&) {
                     k = -1;
                 }
-                if (k < 2) throw BadInput("--folds " + a.folds + ": 2 or more folds, or loo (leave-one-out)");
+                if (k < 2)
+                    throw BadInput("--folds " + a.folds +
+                                   ": 2 or more folds, or loo (leave-one-out)");
             }
             const int n = static_cast<int>(photos.size());
-            if (n < 2) throw BadInput(d.listing.images_dir.string() + ": cross-validation needs 2 or more photos (give --train or --chart for one)");
+            if (n < 2)
+                throw BadInput(
+                    d.listing.images_dir.string() +
+                    ": cross-validation needs 2 or more photos (give --train or --chart for one)");
             folds.leave_one_out = k == 0 || n < 2 * k;
             folds.folds = folds.leave_one_out ? n : k;
             for (int i = 0; i < n; ++i)
-                folds.fold_of.push_back(folds.leave_one_out ? i : fold_of_name(photos[static_cast<std::size_t>(i)].filename().string(), a.seed, k));
+                folds.fold_of.push_back(
+                    folds.leave_one_out
+                        ? i
+                        : fold_of_name(photos[static_cast<std::size_t>(i)].filename().string(),
+                                       a.seed, k));
+            if (!folds.leave_one_out &&
+                std::all_of(folds.fold_of.begin(), folds.fold_of.end(),
+                            [&](int f) { return f == folds.fold_of.front(); }))
+                throw BadInput(
+                    "all " + std::to_string(n) + " photos fall in fold " +
+                    std::to_string(folds.fold_of.front()) + " with --seed " +
+                    std::to_string(a.seed) +
+                    ": no fold would have training photos; give another --seed, or --folds loo");
             if (folds.leave_one_out) {
-                protocol = "leave-one-out cross-validation over the " + std::to_string(n) + " photos" +
-                           (k == 0 ? std::string() : " (fewer than 2 photos a fold with " + std::to_string(k) + " folds)") +
-                           ": each photo scored with templates from all the others";
+                protocol =
+                    "leave-one-out cross-validation over the " + std::to_string(n) + " photos" +
+                    (k == 0
+                         ? std::string()
+                         : " (fewer than 2 photos a fold with " + std::to_string(k) + " folds)") +
+                    ": each photo scored with templates from all the others";
             } else {
                 std::vector<int> size(static_cast<std::size_t>(k), 0);
                 for (int f : folds.fold_of) ++size[static_cast<std::size_t>(f)];
                 std::string sizes;
                 for (int s : size) sizes += (sizes.empty() ? "" : ", ") + std::to_string(s);
-                protocol = std::to_string(k) + "-fold cross-validation (folds of " + sizes + " photos, from a hash of each file name with seed " +
-                           std::to_string(a.seed) + "): each photo scored with templates from the other folds' photos only";
+                protocol = std::to_string(k) + "-fold cross-validation (folds of " + sizes +
+                           " photos, from a hash of each file name with seed " +
+                           std::to_string(a.seed) +
+                           "): each photo scored with templates from the other folds' photos only";
             }
         }
-        if (photos.empty()) throw BadInput(d.listing.images_dir.string() + ": no photo is left to score");
+        if (photos.empty())
+            throw BadInput(d.listing.images_dir.string() + ": no photo is left to score");
         if ((!a.train.empty() || !a.chart.empty()) && a.folds_given)
-            throw BadInput("--folds is cross-validation's; --train and --chart make the templates another way: give one");
-        // A training photo that is also scored (the same file, or the same bytes) would put its own pixels in its templates.
+            throw BadInput(
+                "--folds is cross-validation's; --train and --chart make the templates another "
+                "way: give one");
+        // A training photo that is also scored (the same file, or the same bytes) would put its own
+        // pixels in its templates.
         if (!train.empty()) {
             std::map<std::string, fs::path> scored;
             for (const auto& p : photos) scored.emplace(pipeline::hash_file(p.string()).hex(), p);
             for (const auto& t : train) {
                 const auto it = scored.find(pipeline::hash_file(t.string()).hex());
                 if (it != scored.end())
-                    throw BadInput(t.string() + ": this training photo is also scored (" + it->second.string() +
-                                   (fs::equivalent(t, it->second, ec) ? ")" : ", the same bytes)") + ": templates would see the photo they score");
+                    throw BadInput(t.string() + ": this training photo is also scored (" +
+                                   it->second.string() +
+                                   (fs::equivalent(t, it->second, ec) ? ")" : ", the same bytes)") +
+                                   ": templates would see the photo they score");
             }
         }
-        if (!out_dir.empty() && fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec)) throw BadInput("--out " + out_dir.string() + ": not a folder");
+        if (!out_dir.empty() && fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+            throw BadInput("--out " + out_dir.string() + ": not a folder");
         if (d.format == Format::Labelme && d.classes.empty()) {
             std::vector<fs::path> all = photos;
             all.insert(all.end(), train.begin(), train.end());
             if (!chart.empty()) all.push_back(chart);
-            kept_classes = fs::absolute(db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path()) / "classes.json";
+            kept_classes = fs::absolute(db_path.parent_path().empty() ? fs::path(".")
+                                                                      : db_path.parent_path()) /
+                           "classes.json";
             const ClassSet set = labelme_classes(d, all, kept_classes);
             made_classes = annotations::classes_file_text(set);
             // Checked against a copy; the kept file changes only once the run goes ahead.
-            scratch = fs::temp_directory_path() / ("chromasweep-classes-" + std::to_string(::getpid()) + ".json");
+            scratch = fs::temp_directory_path() /
+                      ("chromasweep-classes-" + std::to_string(::getpid()) + ".json");
             scaleout::write_atomically(scratch, made_classes);
             d.classes = scratch;
+            if (train_folder && train_d.classes.empty())
+                train_d.classes =
+                    scratch;  // one set for both: the templates must name what they score
         }
         // Every annotation checked before anything runs: each problem named once, then exit 2.
         std::vector<std::string> problems;
@@ -484,7 +604,10 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
         if (!chart.empty()) every.push_back(chart);
         std::set<std::uint8_t> present;
         for (const auto& image : every) {
-            annotations::PhotoSource s{image, d.format, d.annotations, d.classes};
+            const bool training =
+                train_folder && std::find(train.begin(), train.end(), image) != train.end();
+            const Dataset& of = training ? train_d : d;
+            annotations::PhotoSource s{image, of.format, of.annotations, of.classes};
             try {
                 const cv::Mat mask = annotations::check_annotated_photo(s);
                 for (int y = 0; y < mask.rows; ++y)
@@ -495,17 +618,32 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
                 if (said.insert(what).second && problems.size() < 50) problems.push_back(what);
             }
         }
-        if (!scratch.empty()) fs::remove(scratch, ec);
         if (!problems.empty()) {
             for (const auto& p : problems) std::cerr << "chromasweep: " << p << '\n';
-            std::cerr << "chromasweep: " << said.size() << " annotation problem(s) in " << photos_with_problems << " of " << every.size()
+            std::cerr << "chromasweep: " << said.size() << " annotation problem(s) in "
+                      << photos_with_problems << " of " << every.size()
                       << " photos; nothing was run or written\n";
             return kBadInput;
         }
-        if (!kept_classes.empty()) d.classes = kept_classes;
+        if (train_folder) {  // the templates must name the classes they score by
+            const auto mine =
+                annotations::photo_classes({photos.front(), d.format, d.annotations, d.classes});
+            const auto theirs = annotations::photo_classes(
+                {train.front(), train_d.format, train_d.annotations, train_d.classes});
+            if (classes_or_wheel(mine) != classes_or_wheel(theirs))
+                throw BadInput(a.train + ": the training folder's classes (" +
+                               classes_or_wheel(theirs).names() + ") are not the dataset's (" +
+                               classes_or_wheel(mine).names() + ")");
+        }
+        if (!kept_classes.empty()) {
+            if (train_folder && train_d.classes == scratch) train_d.classes = kept_classes;
+            d.classes = kept_classes;
+        }
         present.erase(kBackgroundLabel);
         present.erase(kIgnoreLabel);
-        if (present.empty()) throw BadInput(d.listing.images_dir.string() + ": no photo has a labelled pixel of any class");
+        if (present.empty())
+            throw BadInput(d.listing.images_dir.string() +
+                           ": no photo has a labelled pixel of any class");
     } catch (const BadInput& e) {
         std::cerr << "chromasweep: " << e.what() << '\n';
         return kBadInput;
@@ -514,52 +652,90 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
         return kBadInput;
     }
 
-    // The manifest: editable, rerun with submit.
+    // The manifest: editable, rerun with submit. `classes`: the file its photo
+    // nodes name (the kept one; the checked copy to validate before it is written).
     const std::string experiment = experiment_name(d.listing.root);
-    OJson m;
-    m["experiment"] = experiment;
-    m["description"] = "chromasweep recommend " + d.listing.root.string() + " (" + format_name(d.format) + " annotations" +
-                       (d.classes.empty() ? "" : ", classes " + d.classes.string()) + "). Templates: " + protocol + ".";
-    OJson nodes = OJson::object();
-    auto image_list = [&](const std::vector<fs::path>& v) {
-        OJson list = OJson::array();
-        for (const auto& p : v) list.push_back(p.string());
-        return list;
-    };
-    OJson photo = {{"stage", "photo"}, {"params", photo_params(d)}};
-    const std::string detect = folds.folds ? (folds.leave_one_out ? "backproject_loo" : "backproject_cv") : !train.empty() ? "backproject_split" : "backproject_chart";
-    if (folds.folds) {
-        OJson fold_values = OJson::array();
-        for (int f : folds.fold_of) fold_values.push_back(f);
-        photo["zip"] = OJson::array({{{"image", image_list(photos)}, {"fold", fold_values}}});
-        nodes["photo"] = photo;
-        add_conversions(nodes, "", "photo", spaces);
-        nodes["pool_all"] = {{"stage", "pool"}, {"doc", "every photo's pixels, per class"}, {"inputs", OJson::array({{{"node", "convert"}, {"gather", {"image", "fold"}}}})}};
-        nodes["pool_fold"] = {{"stage", "pool"}, {"doc", "each fold's photos' pixels, per class"}, {"inputs", OJson::array({{{"node", "convert"}, {"gather", {"image"}}}})}};
-        nodes["template"] = {{"stage", "holdout"}, {"doc", "a fold's templates: every photo's pixels less the fold's"}, {"inputs", {"pool_all", "pool_fold"}}};
-    } else {
-        photo["sweep"] = {{"image", image_list(photos)}};
-        nodes["photo"] = photo;
-        add_conversions(nodes, "", "photo", spaces);
-        if (!train.empty()) {
-            OJson tp = {{"stage", "photo"}, {"params", photo_params(d)}, {"sweep", {{"image", image_list(train)}}}};
-            nodes["train_photo"] = tp;
-            add_conversions(nodes, "train_", "train_photo", spaces);
-            nodes["template"] = {{"stage", "pool"}, {"doc", "the training photos' pixels, per class"}, {"inputs", OJson::array({{{"node", "train_convert"}, {"gather", {"image"}}}})}};
-        } else {
-            OJson cp = photo_params(d);
-            cp["image"] = chart.string();
-            nodes["chart_photo"] = {{"stage", "photo"}, {"params", cp}};
-            add_conversions(nodes, "chart_", "chart_photo", spaces);
-            nodes["template"] = {{"stage", "template"}, {"inputs", {"chart_convert"}}};
+    const std::string detect = folds.folds
+                                   ? (folds.leave_one_out ? "backproject_loo" : "backproject_cv")
+                               : !train.empty() ? "backproject_split"
+                                                : "backproject_chart";
+    auto manifest_text = [&](const fs::path& classes) {
+        Dataset dd = d, tt = train_d;
+        if (!kept_classes.empty()) {
+            dd.classes = classes;
+            if (tt.classes == kept_classes) tt.classes = classes;
         }
-    }
-    nodes[detect] = {{"stage", "backproject"}, {"inputs", {"convert", "template"}}, {"sweep", {{"bins", bins}}}};
-    nodes["cluster"] = {{"stage", "cluster"}, {"inputs", {"convert"}}};
-    m["nodes"] = nodes;
+        OJson m;
+        m["experiment"] = experiment;
+        m["description"] = "chromasweep recommend " + d.listing.root.string() + " (" +
+                           format_name(d.format) + " annotations" +
+                           (d.classes.empty() ? "" : ", classes " + d.classes.string()) +
+                           "). Templates: " + protocol + ".";
+        OJson nodes = OJson::object();
+        auto image_list = [&](const std::vector<fs::path>& v) {
+            OJson list = OJson::array();
+            for (const auto& p : v) list.push_back(p.string());
+            return list;
+        };
+        OJson photo = {{"stage", "photo"}, {"params", photo_params(dd)}};
+        if (folds.folds) {
+            OJson fold_values = OJson::array();
+            for (int f : folds.fold_of) fold_values.push_back(f);
+            photo["zip"] = OJson::array({{{"image", image_list(photos)}, {"fold", fold_values}}});
+            nodes["photo"] = photo;
+            add_conversions(nodes, "", "photo", spaces);
+            nodes["pool_all"] = {
+                {"stage", "pool"},
+                {"doc", "every photo's pixels, per class"},
+                {"inputs", OJson::array({{{"node", "convert"}, {"gather", {"image", "fold"}}}})}};
+            nodes["pool_fold"] = {
+                {"stage", "pool"},
+                {"doc", "each fold's photos' pixels, per class"},
+                {"inputs", OJson::array({{{"node", "convert"}, {"gather", {"image"}}}})}};
+            nodes["template"] = {
+                {"stage", "holdout"},
+                {"doc", "a fold's templates: every photo's pixels less the fold's"},
+                {"inputs", {"pool_all", "pool_fold"}}};
+        } else {
+            photo["sweep"] = {{"image", image_list(photos)}};
+            nodes["photo"] = photo;
+            add_conversions(nodes, "", "photo", spaces);
+            if (!train.empty()) {
+                OJson tp = {{"stage", "photo"},
+                            {"params", photo_params(train_folder ? tt : dd)},
+                            {"sweep", {{"image", image_list(train)}}}};
+                nodes["train_photo"] = tp;
+                add_conversions(nodes, "train_", "train_photo", spaces);
+                nodes["template"] = {
+                    {"stage", "pool"},
+                    {"doc", "the training photos' pixels, per class"},
+                    {"inputs", OJson::array({{{"node", "train_convert"}, {"gather", {"image"}}}})}};
+            } else {
+                OJson cp = photo_params(dd);
+                cp["image"] = chart.string();
+                nodes["chart_photo"] = {{"stage", "photo"}, {"params", cp}};
+                add_conversions(nodes, "chart_", "chart_photo", spaces);
+                nodes["template"] = {{"stage", "template"}, {"inputs", {"chart_convert"}}};
+            }
+        }
+        nodes[detect] = {{"stage", "backproject"},
+                         {"inputs", {"convert", "template"}},
+                         {"sweep", {{"bins", bins}}}};
+        nodes["cluster"] = {{"stage", "cluster"}, {"inputs", {"convert"}}};
+        m["nodes"] = nodes;
+        return m.dump(2) + "\n";
+    };
+    const std::string text = manifest_text(d.classes);
+    // Validated and planned before anything is written, as submit does: a refusal
+    // here (too many jobs, a file changed since the checks) leaves everything as it was.
+    install_signal_handlers();
+    pipeline::make_plan(pipeline::parse_manifest(
+                            made_classes.empty() ? text : manifest_text(scratch),
+                            manifest_path.string(), fs::absolute(manifest_path).parent_path(), reg),
+                        plan_options(c));
+    if (stop_requested()) return stopped_before_start();
     // Nothing is written until the database is ours: a run refused here (the
     // database in use, not a database) leaves the manifest and classes file as they were.
-    install_signal_handlers();
     const fs::path db_dir = db_path.parent_path().empty() ? fs::path(".") : db_path.parent_path();
     fs::create_directories(db_dir);
     auto lock = lock_db(db_path.string(), c.wait);
@@ -567,21 +743,25 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
     db::Store store = open_for_writing(db_path.string(), reg);
     try {
         if (!made_classes.empty()) scaleout::write_atomically(kept_classes, made_classes);
-        scaleout::write_atomically(manifest_path, m.dump(2) + "\n");
+        scaleout::write_atomically(manifest_path, text);
     } catch (const std::exception& e) {
-        std::cerr << "chromasweep: " << manifest_path.string() << ": cannot write the manifest: " << e.what() << '\n';
+        std::cerr << "chromasweep: " << manifest_path.string()
+                  << ": cannot write the manifest: " << e.what() << '\n';
         return kBadInput;
     }
     const pipeline::Manifest manifest = pipeline::load_manifest(manifest_path, reg);
-    std::cout << "dataset " << d.listing.root.string() << ": " << photos.size() << " photos scored, " << format_name(d.format) << " annotations ("
-              << (d.how.empty() ? "given" : d.how) << ")" << (d.classes.empty() ? "" : ", classes " + d.classes.string()) << "\n"
+    std::cout << "dataset " << d.listing.root.string() << ": " << photos.size()
+              << " photos scored, " << format_name(d.format) << " annotations ("
+              << (d.how.empty() ? "given" : d.how) << ")"
+              << (d.classes.empty() ? "" : ", classes " + d.classes.string()) << "\n"
               << "templates: " << protocol << "\n"
-              << "manifest " << manifest_path.string() << " (edit and rerun it: chromasweep submit " << manifest_path.string() << " --db "
-              << db_path.string() << ")\n";
+              << "manifest " << manifest_path.string() << " (edit and rerun it: chromasweep submit "
+              << manifest_path.string() << " --db " << db_path.string() << ")\n";
     std::cout.flush();
     c.db = db_path.string();
-    const auto row = store.upsert_experiment(manifest.experiment, manifest.text, fs::absolute(manifest_path).string(),
-                                             fs::absolute(manifest.base_dir).string(), db::RunStatus::Running);
+    const auto row = store.upsert_experiment(
+        manifest.experiment, manifest.text, fs::absolute(manifest_path).string(),
+        fs::absolute(manifest.base_dir).string(), db::RunStatus::Running);
     const int status = run_experiment(manifest, store, row, c);
     if (status != 0 && status != 1) return status;
 
@@ -596,12 +776,14 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
         }
     std::vector<std::string> ordered(classes.begin(), classes.end());
     std::sort(ordered.begin(), ordered.end(), report::colour_before);
-    auto rank = [&](const std::string& measure, const std::string& scope, const std::string& subset) {
+    auto rank = [&](const std::string& measure, const std::string& scope,
+                    const std::string& subset) {
         return report::ranking(conf, "detectability", detect, measure, scope, subset, theta);
     };
     std::cout << "\n";
     if (ordered.empty()) {
-        std::cout << "no detectability rankings: no class has a template and a scored pixel (see the failures above)\n";
+        std::cout << "no detectability rankings: no class has a template and a scored pixel (see "
+                     "the failures above)\n";
     } else {
         const auto overall = rank("f_measure", "combined", "");
         if (!overall.empty()) std::cout << report::confidence_note(*overall.front()) << "\n\n";
@@ -610,16 +792,19 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
             if (f.empty()) continue;
             const auto* top = best_of(f);
             if (top && top->value == 0 && top->hi == 0) {
-                std::cout << cls << "\n  no space detects it with these templates (F 0 in all " << f.size()
+                std::cout << cls << "\n  no space detects it with these templates (F 0 in all "
+                          << f.size()
                           << "): too few of its pixels in the other photos, or none where it is\n";
                 continue;
             }
             std::cout << cls << "\n  best by F:  " << tied_with_intervals(f) << "\n";
-            if (!ap.empty() && best_of(ap) && !std::isnan(best_of(ap)->value)) std::cout << "  best by AP: " << tied_with_intervals(ap) << "\n";
+            if (!ap.empty() && best_of(ap) && !std::isnan(best_of(ap)->value))
+                std::cout << "  best by AP: " << tied_with_intervals(ap) << "\n";
             const std::string norm = normalisation_effect(f);
             if (!norm.empty()) std::cout << "  " << norm << "\n";
         }
-        if (!overall.empty()) std::cout << "\nall classes\n  best by F:  " << tied_with_intervals(overall) << "\n";
+        if (!overall.empty())
+            std::cout << "\nall classes\n  best by F:  " << tied_with_intervals(overall) << "\n";
         const auto overall_ap = rank("ap", "combined", "");
         if (!overall_ap.empty() && best_of(overall_ap) && !std::isnan(best_of(overall_ap)->value))
             std::cout << "  best by AP: " << tied_with_intervals(overall_ap) << "\n";
@@ -627,11 +812,17 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
     // Discriminability: the cluster node's ranking at its bins.
     std::vector<const report::RankedConfig*> disc;
     for (const auto& r : conf)
-        if (r.analysis == "discriminability" && r.node == "cluster" && r.scope == "combined" && r.subset.empty()) disc.push_back(&r);
+        if (r.analysis == "discriminability" && r.node == "cluster" && r.scope == "combined" &&
+            r.subset.empty())
+            disc.push_back(&r);
     if (!disc.empty()) {
-        std::sort(disc.begin(), disc.end(), [](const auto* x, const auto* y) { return x->value != y->value ? x->value > y->value : x->label < y->label; });
-        std::cout << "\ndiscriminability (EM silhouette, mean over photos), top " << std::min<std::size_t>(static_cast<std::size_t>(a.top), disc.size()) << ": ";
-        for (std::size_t i = 0; i < disc.size() && i < static_cast<std::size_t>(a.top); ++i) std::cout << (i ? ", " : "") << disc[i]->label << " " << interval(*disc[i]);
+        std::sort(disc.begin(), disc.end(), [](const auto* x, const auto* y) {
+            return x->value != y->value ? x->value > y->value : x->label < y->label;
+        });
+        std::cout << "\ndiscriminability (EM silhouette, mean over photos), top "
+                  << std::min<std::size_t>(static_cast<std::size_t>(a.top), disc.size()) << ": ";
+        for (std::size_t i = 0; i < disc.size() && i < static_cast<std::size_t>(a.top); ++i)
+            std::cout << (i ? ", " : "") << disc[i]->label << " " << interval(*disc[i]);
         std::size_t tied = 0;
         for (const auto* r : disc) tied += r->tied;
         std::cout << " (" << tied << " of " << disc.size() << " tied with the best)\n";
@@ -652,14 +843,16 @@ int recommend_command(const RecommendArgs& a, const Common& common, const pipeli
                 const auto* best = best_of(f);
                 if (row && best && !row->tied) own.push_back(cls + ": " + best->label);
             }
-            if (!own.empty()) advice << "; where it is not tied with the best, per class: " << joined(own, "; ");
+            if (!own.empty())
+                advice << "; where it is not tied with the best, per class: " << joined(own, "; ");
             const std::string norm = normalisation_effect(overall);
             if (!norm.empty()) advice << "; over all classes " << norm;
         }
         std::cout << "\n" << advice.str() << "\n";
     }
     try {
-        const report::HtmlReportResult r = report::write_html_report({db_path.string(), (out_dir / "report").string(), experiment}, sections);
+        const report::HtmlReportResult r = report::write_html_report(
+            {db_path.string(), (out_dir / "report").string(), experiment}, sections);
         std::cout << "\nreport " << r.index << "\ndatabase " << db_path.string() << "\n";
     } catch (const std::exception& e) {
         std::cerr << "chromasweep: the report: " << e.what() << '\n';

@@ -1,6 +1,9 @@
 #include "stages/annotations/annotated_photo.hpp"
 
 #include <map>
+#include <algorithm>
+#include <cctype>
+#include <future>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -12,24 +15,46 @@
 namespace chromasweep::annotations {
 namespace {
 
-// A parsed COCO file, once a process while the file is unchanged.
+// A parsed COCO file, once a process while the file is unchanged (its size
+// and modification time, to the nanosecond): the first thread to ask parses
+// it, outside the lock, and every other thread asking meanwhile waits for
+// that parse (one DOM of a 450 MB file, not one a thread); a parse that
+// failed fails alike for all of them.
 std::shared_ptr<const CocoFile> cached_coco(const std::filesystem::path& file) {
+    struct Entry {
+        std::uintmax_t size;
+        std::filesystem::file_time_type time;
+        std::shared_future<std::shared_ptr<const CocoFile>> parsed;
+    };
     static std::mutex mutex;
-    static std::map<std::string, std::tuple<std::uintmax_t, std::filesystem::file_time_type, std::shared_ptr<const CocoFile>>> cache;
+    static std::map<std::string, Entry> cache;
     std::error_code ec;
     const auto size = std::filesystem::file_size(file, ec);
     if (ec) throw std::runtime_error(file.string() + ": cannot read the COCO file (" + ec.message() + ")");
     const auto time = std::filesystem::last_write_time(file, ec);
+    std::promise<std::shared_ptr<const CocoFile>> mine;
+    std::shared_future<std::shared_ptr<const CocoFile>> parsed;
+    bool parse_here = false;
     {
         std::lock_guard lock(mutex);
         const auto it = cache.find(file.string());
-        if (it != cache.end() && std::get<0>(it->second) == size && std::get<1>(it->second) == time) return std::get<2>(it->second);
+        if (it != cache.end() && it->second.size == size && it->second.time == time) {
+            parsed = it->second.parsed;
+        } else {
+            if (cache.size() >= 16) cache.clear();  // the futures stay valid for whoever holds them
+            parsed = mine.get_future().share();
+            cache[file.string()] = {size, time, parsed};
+            parse_here = true;
+        }
     }
-    auto parsed = read_coco(file);  // outside the lock: a slow parse does not hold up other files
-    std::lock_guard lock(mutex);
-    if (cache.size() > 16) cache.clear();
-    cache[file.string()] = {size, time, parsed};
-    return parsed;
+    if (parse_here) {
+        try {
+            mine.set_value(read_coco(file));
+        } catch (...) {
+            mine.set_exception(std::current_exception());
+        }
+    }
+    return parsed.get();
 }
 
 const CocoImage& coco_record(const CocoFile& coco, const PhotoSource& s) {
@@ -51,6 +76,19 @@ const ClassSet& voc_classes() {
         return s;
     }();
     return set;
+}
+
+std::vector<std::filesystem::path> list_photos(const std::filesystem::path& folder) {
+    static const std::vector<std::string> kExtensions = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"};
+    std::vector<std::filesystem::path> out;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
+        std::string ext = e.path().extension().string();
+        for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        if (e.is_regular_file(ec) && std::find(kExtensions.begin(), kExtensions.end(), ext) != kExtensions.end()) out.push_back(e.path());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
 }
 
 std::filesystem::path annotation_path(const PhotoSource& s) {
@@ -83,7 +121,10 @@ std::string coco_key_text(const PhotoSource& s) {
     return coco_image_text(*coco, coco_record(*coco, s));
 }
 
-std::shared_ptr<const ClassSet> photo_classes(const PhotoSource& s) {
+namespace {
+
+// The classes of a photo, the COCO file (coco) being `coco`.
+std::shared_ptr<const ClassSet> classes_of(const PhotoSource& s, const CocoFile* coco) {
     if (!s.classes.empty()) return std::make_shared<const ClassSet>(read_classes_file(s.classes));
     switch (s.format) {
         case Format::Png: return nullptr;
@@ -91,15 +132,13 @@ std::shared_ptr<const ClassSet> photo_classes(const PhotoSource& s) {
         case Format::Labelme:
             throw std::runtime_error(annotation_path(s).string() + ": LabelMe labels need a classes file (classes: {\"classes\": [{\"value\": 1, \"name\": ...}]}) "
                                      "so that a label's value does not depend on which files use it");
-        case Format::Coco: return std::make_shared<const ClassSet>(coco_classes(*cached_coco(s.annotations)));
+        case Format::Coco: return std::make_shared<const ClassSet>(coco_classes(*coco));
     }
     return nullptr;
 }
 
-namespace {
-
-// The mask of a photo of `size`, checked.
-cv::Mat read_mask(const PhotoSource& s, cv::Size size, const ClassSet& set) {
+// The mask of a photo of `size`, checked; `coco` the COCO file (coco).
+cv::Mat read_mask(const PhotoSource& s, cv::Size size, const ClassSet& set, const CocoFile* coco) {
     const auto file = annotation_path(s);
     cv::Mat labels;
     switch (s.format) {
@@ -107,7 +146,6 @@ cv::Mat read_mask(const PhotoSource& s, cv::Size size, const ClassSet& set) {
         case Format::Voc: labels = read_voc_mask(file, size); break;
         case Format::Labelme: labels = labelme_mask(file, set, size); break;
         case Format::Coco: {
-            const auto coco = cached_coco(s.annotations);
             if (!s.classes.empty() && set != coco_classes(*coco))
                 throw std::runtime_error(s.classes.string() + ": the classes file (" + set.names() + ") is not the COCO file's categories (" +
                                          coco_classes(*coco).names() + "); leave it out: a COCO file's categories are its classes");
@@ -119,28 +157,37 @@ cv::Mat read_mask(const PhotoSource& s, cv::Size size, const ClassSet& set) {
     return labels;
 }
 
+// One photo read with one look at the COCO file (its classes and its mask from the same parse).
+struct Reading {
+    std::shared_ptr<const CocoFile> coco;
+    std::shared_ptr<const ClassSet> classes;
+    explicit Reading(const PhotoSource& s)
+        : coco(s.format == Format::Coco ? cached_coco(s.annotations) : nullptr), classes(classes_of(s, coco.get())) {}
+};
+
 }  // namespace
 
+std::shared_ptr<const ClassSet> photo_classes(const PhotoSource& s) { return Reading(s).classes; }
+
 LabelledImage read_annotated_photo(const PhotoSource& s) {
-    auto classes = photo_classes(s);
-    const ClassSet& set = classes_or_wheel(classes);
+    const Reading r(s);
+    const ClassSet& set = classes_or_wheel(r.classes);
     LabelledImage img;
     if (s.format == Format::Png) {
         img = read_photo(s.image, annotation_path(s), &set);
     } else {
         img.rgb = read_rgb_image(s.image.string());
-        img.labels = read_mask(s, img.rgb.size(), set);
+        img.labels = read_mask(s, img.rgb.size(), set, r.coco.get());
     }
-    img.classes = is_colour_wheel(classes.get()) ? nullptr : classes;
+    img.classes = is_colour_wheel(r.classes.get()) ? nullptr : r.classes;
     return img;
 }
 
 cv::Mat check_annotated_photo(const PhotoSource& s) {
-    const auto classes = photo_classes(s);
-    const ClassSet& set = classes_or_wheel(classes);
     std::optional<cv::Size> size = image_header_size(s.image.string());
     if (s.format == Format::Png || !size) return read_annotated_photo(s).labels;
-    return read_mask(s, *size, set);
+    const Reading r(s);
+    return read_mask(s, *size, classes_or_wheel(r.classes), r.coco.get());
 }
 
 }  // namespace chromasweep::annotations

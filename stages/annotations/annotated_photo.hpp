@@ -64,6 +64,12 @@ LabelledImage read_annotated_photo(const PhotoSource& s);
 // whole dataset before anything is computed. Returns the mask.
 cv::Mat check_annotated_photo(const PhotoSource& s);
 
+// The photos of a folder: its regular files named as images (.png, .jpg,
+// .jpeg, .tif, .tiff, .bmp, .webp, any case), sorted; what recommend and
+// export-annotations take for a dataset's photos (the photo stage then reads
+// each by its content).
+std::vector<std::filesystem::path> list_photos(const std::filesystem::path& folder);
+
 // VOC's twenty classes (values 1..20, VOC's colour map); 0 is background.
 const ClassSet& voc_classes();
 

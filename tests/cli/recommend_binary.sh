@@ -162,6 +162,15 @@ printf 'photo100.png\nphoto101.png\n# a comment\nphoto102.png\n' > "$d/train.txt
 out=$("$bin" recommend "$d/made/png" --out "$d/r-split" --train "$d/train.txt" --spaces Lab --bins 16 --progress none 2>&1); st=$?
 scored=$(q "$d/r-split/recommend.sqlite" "SELECT count(*) FROM experiment_jobs WHERE node = 'photo'")
 check "a named training split: templates from the 3 listed photos, the other 5 scored ($scored)" "[ $st = 0 ] && [ $scored = 5 ] && [[ \"\$out\" == *'templates from the 3 photos listed in'* ]]"
+# A training folder of its own: its photos read with its own COCO file (the file names are the dataset's too).
+"$bin" make-dataset "$d/other" --photos 5 --seed 7 > /dev/null
+out=$("$bin" recommend "$d/made/coco" --out "$d/r-trainset" --train "$d/other/coco" --spaces Lab --bins 16 --progress none 2>&1); st=$?
+own=$(/usr/bin/python3 -c "import json, sys; n = json.load(open(sys.argv[1]))['nodes']; print(len(n['train_photo']['sweep']['image']) if n['train_photo']['params']['annotations'] == sys.argv[2] else 0)" "$d/r-trainset/recommend.manifest.json" "$(cd $d/other/coco && pwd -P)/annotations.json")
+tpl=$(q "$d/r-trainset/recommend.sqlite" "SELECT sum(pixels) FROM pool_templates WHERE space = 'Lab' AND normalised = 0")
+labelled=$(q "$d/r-trainset/recommend.sqlite" "SELECT sum(s.labelled_pixels) FROM photo_summary s JOIN experiment_jobs ej ON ej.job_key = s.job_key WHERE ej.node = 'train_photo'")
+check "--train DIR: its 5 photos read with its own COCO file ($own), the templates its labelled pixels ($tpl of $labelled)" "[ $st = 0 ] && [ $own = 5 ] && [ $tpl = $labelled ]"
+out=$("$bin" recommend "$d/made/png" --out "$d/r-toomany" --max-jobs 10 2>&1); st=$?
+check "a run refused at planning (--max-jobs) is exit 2 and creates nothing: no database, manifest or folder" "[ $st = 2 ] && [ ! -e $d/r-toomany ]"
 out=$("$bin" recommend "$d/made/png" --out "$d/r-loo" --folds loo --spaces Lab --bins 16 --progress none 2>&1); st=$?
 check "leave-one-out: one fold a photo" "[ $st = 0 ] && [[ \"\$out\" == *'leave-one-out cross-validation over the 8 photos'* ]] && [ \$(q $d/r-loo/recommend.sqlite \"SELECT count(DISTINCT json_extract(coords, '\\\$.fold')) FROM experiment_jobs WHERE node = 'photo'\") = 8 ]"
 out=$("$bin" submit "$d/r-png/recommend.manifest.json" --db "$d/r-png/recommend.sqlite" --quiet 2>&1); st=$?

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "pipeline/plan.hpp"
+#include "temp_dir.hpp"
 #include "toy_stages.hpp"
 
 namespace chromasweep::pipeline {
@@ -283,10 +284,11 @@ TEST(Plan, AnOptionalFileAtItsDefaultLeavesTheKeyAsItWas) {
     const auto before = make(false), after = make(true);
     const std::string text = R"({"experiment": "e", "nodes": {"a": {"stage": "toy.optional", "params": {"value": 3}}}})";
     EXPECT_EQ(plan_of(text, before).first_of("a").key, plan_of(text, after).first_of("a").key);
-    std::ofstream("/tmp/chromasweep_optional_extra.txt") << "x";
-    const auto given = plan_of(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.optional", "params": {"value": 3, "extra": "/tmp/chromasweep_optional_extra.txt"}}}})", after);
+    const chromasweep::testing::TempDir dir("chromasweep_optional_file");
+    const std::string extra = (dir.path() / "extra.txt").string();
+    std::ofstream(extra) << "x";
+    const auto given = plan_of(R"({"experiment": "e", "nodes": {"a": {"stage": "toy.optional", "params": {"value": 3, "extra": ")" + extra + R"("}}}})", after);
     EXPECT_NE(given.first_of("a").key, plan_of(text, after).first_of("a").key);
-    std::filesystem::remove("/tmp/chromasweep_optional_extra.txt");
 }
 
 }  // namespace

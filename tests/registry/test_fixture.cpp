@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "fixture.hpp"
 #include "pipeline/executor.hpp"
 #include "pipeline/manifest.hpp"
 #include "pipeline/plan.hpp"
 #include "pipeline/registry/registry.hpp"
+#include "pipeline/registry/types.hpp"
 
 namespace chromasweep::registry {
 namespace {
@@ -96,6 +98,41 @@ TEST(PreviousVersion, EveryOneOfItsJobsIsCachedHere) {
     for (std::size_t j = 0; j < decisions.size(); ++j)
         EXPECT_FALSE(decisions[j].run) << st->plan.node_of(st->plan.jobs[j]).name << " " << st->plan.coords_text(st->plan.jobs[j])
                                        << ": the job key changed";
+}
+
+TEST(PreviousVersion, EveryStoredArtifactReencodesToItsOwnBytes) {
+    // The values that now carry a class set store nothing for the colour
+    // wheel's: what the previous version wrote reads back and writes the same bytes.
+    const TempDir dir("previous_version_bytes");
+    const std::string path = previous_version_copy(dir);
+    db::Store s(path, db::Store::Mode::ReadOnly);
+    std::map<std::string, const pipeline::DataType*> types;
+    for (const pipeline::DataType* t : {&pipeline::data_type<LabelledImage>(), &pipeline::data_type<CellCounts>(), &pipeline::data_type<Templates>(),
+                                        &pipeline::data_type<Detections>(), &pipeline::data_type<Discriminability>(),
+                                        &pipeline::data_type<search::TrialRecord>()})
+        types[t->name] = t;
+    db::Statement st(s.db(), "SELECT job_key, type FROM artifacts ORDER BY job_key");
+    std::map<std::string, int> checked;
+    while (st.step()) {
+        const std::string key = st.column_text(0), type = st.column_text(1);
+        const auto it = types.find(type);
+        ASSERT_NE(it, types.end()) << "artifact type " << type;
+        const auto bytes = s.read_artifact(key);
+        ASSERT_TRUE(bytes) << key;
+        const auto value = it->second->decode(*bytes);
+        const std::vector<std::uint8_t> again = it->second->encode(value.get());
+        if (type == "LabelledImage") {
+            // PNG planes re-encode to other bytes by design; the pixels, labels and the absent set are what must hold.
+            const auto& a = *static_cast<const LabelledImage*>(value.get());
+            const LabelledImage b = decode_labelled_image(again);
+            EXPECT_EQ(b.classes, nullptr);
+            EXPECT_EQ(cv::countNonZero(a.labels != b.labels), 0);
+        } else {
+            EXPECT_EQ(again, *bytes) << type << " " << key;
+        }
+        ++checked[type];
+    }
+    for (const char* t : {"LabelledImage", "CellCounts", "Templates", "Detections"}) EXPECT_GT(checked[t], 0) << t;
 }
 
 // The cluster stage's table as a later version might declare it: a column
