@@ -21,8 +21,8 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 DEPS := cmake make g++ pkg-config python3 \
 	libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
 	libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libsqlite3-dev \
-	libgtest-dev libgmock-dev libbenchmark-dev
-OPTIONAL_DEPS := python3-numpy python3-skimage python3-sklearn python3-scipy python3-statsmodels povray chromium slurmctld slurmd slurm-client
+	libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
+OPTIONAL_DEPS := python3-numpy python3-pil python3-skimage python3-sklearn python3-scipy python3-statsmodels povray chromium slurmctld slurmd slurm-client
 
 define install_missing
 	@missing=$$(for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
