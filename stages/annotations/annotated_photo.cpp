@@ -59,10 +59,14 @@ std::shared_ptr<const CocoFile> cached_coco(const std::filesystem::path& file) {
 
 const CocoImage& coco_record(const CocoFile& coco, const PhotoSource& s) {
     const CocoImage* rec = coco_find_image(coco, s.image);
-    if (!rec)
-        throw std::runtime_error(s.annotations.string() + ": no image record for " + s.image.filename().string() +
-                                 " (records are matched by file_name, from its last path component)");
-    return *rec;
+    if (rec) return *rec;
+    // Records of this file name whose folders do not match the photo's path: say so, and which.
+    std::string near;
+    if (const auto it = coco.images_by_file_name.find(s.image.filename().string()); it != coco.images_by_file_name.end())
+        for (std::size_t i : it->second) near += (near.empty() ? "" : ", ") + std::string("'") + coco.images[i].file_name + "'";
+    throw std::runtime_error(s.annotations.string() + ": no image record for " + s.image.string() +
+                             (near.empty() ? std::string(" (records are matched by file_name: its path components and the photo's agree from the end)")
+                                           : " (the records named " + near + " are in other folders than the photo)"));
 }
 
 }  // namespace
