@@ -42,6 +42,12 @@ deps:
 
 deps-optional:
 	$(call install_missing,$(OPTIONAL_DEPS))
+	@# colorjs.io and culori, the colour-space references from npm (scripts/check_colorjs.py), pinned.
+	@if command -v npm > /dev/null; then \
+		mkdir -p $(BUILD)/npm && timeout 300 npm install --prefix $(BUILD)/npm --no-audit --no-fund --no-save colorjs.io@0.7.1 culori@4.0.2 > $(BUILD)/npm/install.log 2>&1 \
+		&& echo "colorjs.io 0.7.1 and culori 4.0.2 in $(BUILD)/npm (the colour-space cross-check)" \
+		|| echo "npm could not install colorjs.io and culori ($(BUILD)/npm/install.log): their cross-check will be skipped"; \
+	else echo "no npm: the colorjs.io and culori cross-check will be skipped"; fi
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release

@@ -75,6 +75,10 @@ chromasweep_optional_check(sklearn_silhouette check_sklearn_silhouette.py)    # 
 chromasweep_optional_check(sklearn_cluster check_sklearn_cluster.py)          # EM, silhouettes, ARI, NMI against scikit-learn
 chromasweep_optional_check(chromium_report check_report_browser.py)           # the HTML report opened in headless Chromium
 chromasweep_optional_check(scipy_stats check_stats_scipy.py)                   # Wilcoxon, Holm, bootstrap against SciPy and statsmodels
+# The colour spaces against colorjs.io and culori (npm, run with node; make deps-optional installs them into build/npm).
+add_test(NAME optional.colorjs_culori
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_colorjs.py" "$<TARGET_FILE:chromasweep>" "${CMAKE_BINARY_DIR}/npm")
+set_tests_properties(optional.colorjs_culori PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # The committed manifest schema is what the stages say it is.
 add_test(NAME experiments.schema_is_current
