@@ -39,6 +39,11 @@ for f in voc labelme coco; do
 done
 check "the results name the classes of the classes file" "grep -q '^Lab,0,16,forklift,' $d/png.txt && grep -q ',vest,' $d/png.txt && grep -q ',bin,' $d/png.txt"
 
+# One worker or two: the same views and rankings, byte for byte.
+"$bin" recommend "$d/made/coco" --out "$d/r-j1" "${small[@]}" --jobs 1 > /dev/null 2>&1
+ranked() { q "$1" "SELECT label, measure, subset, scope, printf('%.15g', value), printf('%.15g', lo), printf('%.15g', hi), tied FROM rankings ORDER BY seq"; }
+check "one worker gives the two workers' results and rankings, byte for byte" "[ \"\$(results $d/r-j1/recommend.sqlite)\" = \"\$(cat $d/coco.txt)\" ] && [ \"\$(ranked $d/r-j1/recommend.sqlite)\" = \"\$(ranked $d/r-coco/recommend.sqlite)\" ]"
+
 # ---- cross-validation on the stored jobs --------------------------------------
 db="$d/r-png/recommend.sqlite"
 # Each backprojection's template is its own fold's holdout.
