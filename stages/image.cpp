@@ -114,18 +114,31 @@ cv::Mat read_rgb_image(const std::string& path) {
     return rgb;
 }
 
-std::optional<cv::Size> image_header_size(const std::string& path) {
+namespace {
+
+std::uint32_t be32(const unsigned char* p) { return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3]; }
+
+}  // namespace
+
+std::optional<PngInfo> png_info(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     unsigned char h[26] = {};
     in.read(reinterpret_cast<char*>(h), sizeof h);
-    const std::streamsize got = in.gcount();
-    auto be32 = [](const unsigned char* p) { return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3]; };
+    static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (in.gcount() < 26 || std::memcmp(h, png, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0) return std::nullopt;
+    return PngInfo{be32(h + 16), be32(h + 20), h[24], h[25]};
+}
+
+std::optional<cv::Size> image_header_size(const std::string& path) {
     auto as_size = [](std::uint64_t w, std::uint64_t h2) -> std::optional<cv::Size> {
         if (w == 0 || h2 == 0 || w > (1u << 30) || h2 > (1u << 30)) return std::nullopt;
         return cv::Size(static_cast<int>(w), static_cast<int>(h2));
     };
-    static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (got >= 24 && std::memcmp(h, png, 8) == 0 && std::memcmp(h + 12, "IHDR", 4) == 0) return as_size(be32(h + 16), be32(h + 20));
+    if (const auto p = png_info(path)) return as_size(p->width, p->height);
+    std::ifstream in(path, std::ios::binary);
+    unsigned char h[26] = {};
+    in.read(reinterpret_cast<char*>(h), sizeof h);
+    const std::streamsize got = in.gcount();
     if (got >= 26 && h[0] == 'B' && h[1] == 'M') {
         std::int32_t w, hh;
         std::memcpy(&w, h + 18, 4);

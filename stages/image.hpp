@@ -55,6 +55,14 @@ cv::Mat read_rgb_image(const std::string& path);
 // decoding its pixels; nullopt for another format or an unreadable header.
 std::optional<cv::Size> image_header_size(const std::string& path);
 
+// A PNG file's header (IHDR), read without decoding: nullopt for a file that
+// is not a PNG. colour_type 3 is a palette image (a Pascal VOC mask), 0 grey.
+struct PngInfo {
+    std::uint32_t width = 0, height = 0;
+    int bit_depth = 0, colour_type = 0;
+};
+std::optional<PngInfo> png_info(const std::string& path);
+
 // PNG (fast compression) for both planes, then the class set unless it is
 // the wheel's; decode checks sizes and types.
 std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img);

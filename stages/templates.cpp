@@ -23,16 +23,37 @@ const ColourTemplate* Templates::find(std::uint8_t label) const {
     return nullptr;
 }
 
-Templates make_templates(const CellCounts& ref) {
+namespace {
+
+// Templates described as the counts they are made from (space, conventions,
+// bins, classes), without a colour yet.
+Templates described_as(const CellCounts& c) {
     Templates t;
-    t.space = ref.space;
-    t.normalised = ref.normalised;
-    t.black = ref.black;
-    t.rounded = ref.rounded;
-    t.conversion = ref.conversion;
-    t.bins = ref.bins;
-    t.channels = ref.channels;
-    t.classes = ref.classes;
+    t.space = c.space;
+    t.normalised = c.normalised;
+    t.black = c.black;
+    t.rounded = c.rounded;
+    t.conversion = c.conversion;
+    t.bins = c.bins;
+    t.channels = c.channels;
+    t.classes = c.classes;
+    return t;
+}
+
+// What two records must agree in to be added or subtracted; "" when they do.
+std::string disagreement(const Templates& a, const Templates& b) {
+    if (a.space != b.space || a.normalised != b.normalised || a.black != b.black || a.rounded != b.rounded || a.conversion != b.conversion)
+        return display_name(a.space, a.normalised) + " vs " + display_name(b.space, b.normalised) + " (or their conventions)";
+    if (a.bins != b.bins || a.channels != b.channels) return std::to_string(a.bins) + " bins vs " + std::to_string(b.bins);
+    if (classes_or_wheel(a.classes) != classes_or_wheel(b.classes))
+        return "classes " + classes_or_wheel(a.classes).names() + " vs " + classes_or_wheel(b.classes).names();
+    return "";
+}
+
+}  // namespace
+
+Templates make_templates(const CellCounts& ref) {
+    Templates t = described_as(ref);
     std::map<std::uint8_t, ColourTemplate> by_label;
     // ref is sorted by (cell, label): each label's cells come out ascending.
     for (std::size_t i = 0; i < ref.cells.size(); ++i) {
@@ -47,38 +68,13 @@ Templates make_templates(const CellCounts& ref) {
     return t;
 }
 
-namespace {
-
-// What two records must agree in to be added or subtracted.
-std::string disagreement(Space space, bool normalised, BlackConvention black, bool rounded, Conversion conversion, int bins, int channels,
-                         const std::shared_ptr<const ClassSet>& classes, const Templates& t) {
-    if (space != t.space || normalised != t.normalised || black != t.black || rounded != t.rounded || conversion != t.conversion)
-        return display_name(space, normalised) + " vs " + display_name(t.space, t.normalised) + " (or their conventions)";
-    if (bins != t.bins || channels != t.channels) return std::to_string(bins) + " bins vs " + std::to_string(t.bins);
-    if (classes_or_wheel(classes) != classes_or_wheel(t.classes))
-        return "classes " + classes_or_wheel(classes).names() + " vs " + classes_or_wheel(t.classes).names();
-    return "";
-}
-
-}  // namespace
-
 Templates pool_templates(const std::vector<const CellCounts*>& images) {
     if (images.empty()) throw std::invalid_argument("pool: no images to pool");
-    Templates t;
-    const CellCounts& first = *images.front();
-    t.space = first.space;
-    t.normalised = first.normalised;
-    t.black = first.black;
-    t.rounded = first.rounded;
-    t.conversion = first.conversion;
-    t.bins = first.bins;
-    t.channels = first.channels;
-    t.classes = first.classes;
+    Templates t = described_as(*images.front());
     std::map<std::uint8_t, std::map<std::uint32_t, std::uint64_t>> by_label;
     for (std::size_t k = 0; k < images.size(); ++k) {
         const CellCounts& c = *images[k];
-        const std::string differs =
-            disagreement(c.space, c.normalised, c.black, c.rounded, c.conversion, c.bins, c.channels, c.classes, t);
+        const std::string differs = disagreement(described_as(c), t);
         if (!differs.empty()) throw std::invalid_argument("pool: image " + std::to_string(k + 1) + " of " + std::to_string(images.size()) + " differs from the first: " + differs);
         for (std::size_t i = 0; i < c.cells.size(); ++i)
             if (c.labels[i] != kBackgroundLabel) by_label[c.labels[i]][c.cells[i]] += c.counts[i];
@@ -98,8 +94,7 @@ Templates pool_templates(const std::vector<const CellCounts*>& images) {
 }
 
 Templates holdout_templates(const Templates& all, const Templates& part) {
-    const std::string differs =
-        disagreement(part.space, part.normalised, part.black, part.rounded, part.conversion, part.bins, part.channels, part.classes, all);
+    const std::string differs = disagreement(part, all);
     if (!differs.empty()) throw std::invalid_argument("holdout: the fold's templates differ from the whole set's: " + differs);
     Templates t = all;
     t.colours.clear();

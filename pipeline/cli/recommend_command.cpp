@@ -86,10 +86,8 @@ bool looks_like_coco(const fs::path& p) {
 
 // PNG colour type 3: a palette image (a VOC mask), else an index mask.
 bool is_palette_png(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    unsigned char h[26] = {};
-    in.read(reinterpret_cast<char*>(h), sizeof h);
-    return in.gcount() == 26 && std::memcmp(h + 12, "IHDR", 4) == 0 && h[25] == 3;
+    const auto png = png_info(p.string());
+    return png && png->colour_type == 3;
 }
 
 struct Dataset {
@@ -602,7 +600,7 @@ int recommend_command(const RecommendArgs& a, const Common& common,
         std::vector<fs::path> every = photos;
         every.insert(every.end(), train.begin(), train.end());
         if (!chart.empty()) every.push_back(chart);
-        std::set<std::uint8_t> present;
+        bool labelled = false;  // some photo has a pixel of a class
         for (const auto& image : every) {
             const bool training =
                 train_folder && std::find(train.begin(), train.end(), image) != train.end();
@@ -610,8 +608,7 @@ int recommend_command(const RecommendArgs& a, const Common& common,
             annotations::PhotoSource s{image, of.format, of.annotations, of.classes};
             try {
                 const cv::Mat mask = annotations::check_annotated_photo(s);
-                for (int y = 0; y < mask.rows; ++y)
-                    for (int x = 0; x < mask.cols; ++x) present.insert(mask.at<std::uint8_t>(y, x));
+                if (!labelled) labelled = cv::countNonZero((mask != kBackgroundLabel) & (mask != kIgnoreLabel)) > 0;
             } catch (const std::exception& e) {
                 ++photos_with_problems;
                 const std::string what = printable(e.what());
@@ -639,9 +636,7 @@ int recommend_command(const RecommendArgs& a, const Common& common,
             if (train_folder && train_d.classes == scratch) train_d.classes = kept_classes;
             d.classes = kept_classes;
         }
-        present.erase(kBackgroundLabel);
-        present.erase(kIgnoreLabel);
-        if (present.empty())
+        if (!labelled)
             throw BadInput(d.listing.images_dir.string() +
                            ": no photo has a labelled pixel of any class");
     } catch (const BadInput& e) {
@@ -839,9 +834,9 @@ int recommend_command(const RecommendArgs& a, const Common& common,
             std::vector<std::string> own;
             for (const std::string& cls : ordered) {
                 const auto f = rank("f_measure", "combined", cls);
-                const auto* row = report::row_of(f, b->label);
+                const auto* overall_best = report::row_of(f, b->label);
                 const auto* best = best_of(f);
-                if (row && best && !row->tied) own.push_back(cls + ": " + best->label);
+                if (overall_best && best && !overall_best->tied) own.push_back(cls + ": " + best->label);
             }
             if (!own.empty())
                 advice << "; where it is not tied with the best, per class: " << joined(own, "; ");

@@ -227,7 +227,8 @@ TEST(Plan, AGatheredJobJoinsOthersOnTheDimensionsItKeeps) {
     }
 }
 
-TEST(Plan, AGatheredInputHoldsEachDistinctJobOnce) {
+// The toy stages and toy.placed: a value, and a fold that only places it.
+StageRegistry with_placed_stage() {
     StageRegistry reg;
     struct P {
         std::int64_t value = 0, fold = 0;
@@ -238,6 +239,11 @@ TEST(Plan, AGatheredInputHoldsEachDistinctJobOnce) {
     d.run([](const P& p) { return p.value; });
     reg.add(d.build());
     testing::register_toy_stages(reg, "1");
+    return reg;
+}
+
+TEST(Plan, AGatheredInputHoldsEachDistinctJobOnce) {
+    const StageRegistry reg = with_placed_stage();
     // Value 1 under folds 0 and 1: one job twice. Pooled over everything it counts once.
     const auto p = plan_of(R"({"experiment": "e", "nodes": {
         "a": {"stage": "toy.placed", "zip": [{"value": [1, 1, 2], "fold": [0, 1, 1]}]},
@@ -246,16 +252,7 @@ TEST(Plan, AGatheredInputHoldsEachDistinctJobOnce) {
 }
 
 TEST(Plan, APlacementParameterIsACoordinateAndNeverInTheKey) {
-    StageRegistry reg;
-    struct P {
-        std::int64_t value = 0, fold = 0;
-    };
-    Declaration<P, std::int64_t> d("toy.placed", "1", "");
-    d.param("value", &P::value, 0, {0, 100}, "");
-    d.param("fold", &P::fold, 0, {0, 100}, "").placement();
-    d.run([](const P& p) { return p.value; });
-    reg.add(d.build());
-    testing::register_toy_stages(reg, "1");
+    const StageRegistry reg = with_placed_stage();
     const auto p = plan_of(R"({"experiment": "e", "nodes": {
         "a": {"stage": "toy.placed", "zip": [{"value": [1, 1, 2], "fold": [0, 1, 1]}]},
         "pool": {"stage": "toy.sum", "inputs": [{"node": "a", "gather": "value"}]}}})", reg);
