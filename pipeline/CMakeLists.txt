@@ -56,6 +56,7 @@ add_library(chromasweep_registry STATIC
   registry/normalise.cpp
   registry/convert.cpp
   registry/template.cpp
+  registry/learn.cpp
   registry/backproject.cpp
   registry/cluster.cpp
   registry/search.cpp

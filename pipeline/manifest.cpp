@@ -345,7 +345,7 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
         issue(at, "a node is an object with \"stage\", \"inputs\", \"params\", \"sweep\", \"zip\"; got " + type_name(node));
         return;
     }
-    static const std::vector<std::string> kNodeKeys = {"stage", "inputs", "params", "sweep", "zip", "doc"};
+    static const std::vector<std::string> kNodeKeys = {"stage", "inputs", "params", "sweep", "zip", "doc", "rank_with"};
     for (const auto& [k, _] : node.items())
         if (std::find(kNodeKeys.begin(), kNodeKeys.end(), k) == kNodeKeys.end())
             issue(at + "/" + escape_pointer(k), "unknown key '" + k + "' in a node (known: " + join(kNodeKeys) + ")" + suggest(k, kNodeKeys));
@@ -354,6 +354,10 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
         return;
     }
     if (node.contains("doc") && !node["doc"].is_string()) issue(at + "/doc", "doc is a string, got " + type_name(node["doc"]));
+    if (node.contains("rank_with")) {
+        if (node["rank_with"].is_string()) out.rank_with = node["rank_with"].get<std::string>();
+        else issue(at + "/rank_with", "rank_with names a node, got " + type_name(node["rank_with"]));
+    }
     const std::string stage_name = node["stage"].get<std::string>();
     out.stage = reg_.find(stage_name);
     if (!out.stage) {
@@ -580,6 +584,18 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
     std::map<std::string, std::map<std::string, std::string>> dims;  // node -> dim -> node that sweeps it
     std::vector<std::string> names;  // every node's, when a missing input needs them
     int suggested = 0;
+    for (const auto& n : nodes) {
+        if (n.rank_with.empty()) continue;
+        const std::string at = "/nodes/" + escape_pointer(n.name) + "/rank_with";
+        const auto it = by_name.find(n.rank_with);
+        if (it == by_name.end()) issue(at, "no node '" + n.rank_with + "' to rank with");
+        else if (it->second == &n) issue(at, "a node ranks with another node, not itself");
+        else if (!it->second->rank_with.empty())
+            issue(at, "node '" + n.rank_with + "' ranks with '" + it->second->rank_with + "' itself: name that node");
+        else if (n.stage && it->second->stage && n.stage != it->second->stage)
+            issue(at, "node '" + n.rank_with + "' is a " + it->second->stage->name + " node, this one " + n.stage->name +
+                          ": rankings join results of one stage");
+    }
     for (const auto& n : nodes) {
         const std::string at = "/nodes/" + escape_pointer(n.name);
         if (!n.stage) continue;

@@ -38,6 +38,9 @@ struct NodeSpec {
     std::vector<std::vector<std::string>> gather;
     Json params = Json::object();  // fixed values, validated and normalised
     std::vector<Dimension> dims;
+    // Another node of the same stage whose rankings this node's results join
+    // (a learned space's detections ranked beside the fixed spaces'); empty: its own.
+    std::string rank_with;
 };
 
 struct Manifest {

@@ -22,6 +22,30 @@ size of the one convention the two sides differ in (docs/colour-spaces.md):
               the colour is not grey, whose hue one side leaves undefined).
   YIQ         culori's YIQ is FCC's rounded matrix (Y = 0.29889531 R ...),
               chromasweep's the NTSC 1953 one of the study (0.299, 0.587, 0.114): 1e-3.
+  Oklab       both libraries: Ottosson's M1 and M2 to 16 digits (colorjs.io's
+              M1 through its XYZ), which the 10 digits of Ottosson's post move by
+              3.7e-8 (b of white): 1e-7.
+  OkLCh       the same in L and C: 1e-7; in h (degrees, compared where the
+              colour is not grey) that error over the chroma, down to 0.0011 for
+              (254, 255, 255): 1.9e-3 over all 2^24 colours, so 5e-3.
+  CAM16UCS    colorjs.io only (culori has no CAM16); J' a' b' from its J, M, h.
+              Its default viewing conditions are chromasweep's (L_A = 64/pi * 0.2,
+              Y_b = 20, average, D from the formula) but for the white, that of
+              its own sRGB matrix (0.9504559, 1, 1.0890578): what is left is the
+              6-digit matrix, 5.4e-3 in J', 3e-3 in a', 4.1e-3 in b' over all
+              2^24 colours: 0.01.
+  CAM16UCS@matched  colorjs.io with chromasweep's white set (environment()),
+              which is not the white of colorjs.io's own XYZ (Z 1.0890578): near
+              white b' moves by 0.023 over all 2^24 colours: 0.03.
+  Jzazbz      both at 203 cd/m2, Safdar's matrices and d0: the 6-digit matrix
+              moves Jz az bz by up to 3.6e-5; culori also sets az = bz = 0 for
+              greys, where Safdar's model has az = -1.6e-4, bz = -1.2e-4 at
+              white (not neutral at D65): 2e-4.
+  ICtCp       both: BT.2100's LMS and PQ, 203 cd/m2, XYZ to LMS through the
+              BT.2020 matrix from its primaries: the 6-digit matrix, 5e-5 over
+              all 2^24 colours: 1e-4.
+  IPT         in neither library: not compared.
+Spaces chromasweep does not list yet (`colour --list`) are reported, not failed.
 """
 import json
 import os
@@ -30,7 +54,16 @@ import shutil
 import subprocess
 import sys
 
-TOLERANCE = {"XYZ": 5e-4, "xyY": 2e-4, "Lab": 0.02, "Luv": 0.05, "HSV": 1e-7, "HSL": 1e-7, "YIQ": 1e-3}
+TOLERANCE = {"XYZ": 5e-4, "xyY": 2e-4, "Lab": 0.02, "Luv": 0.05, "HSV": 1e-7, "HSL": 1e-7, "YIQ": 1e-3,
+             "Oklab": 1e-7, "OkLCh": (1e-7, 1e-7, 5e-3), "CAM16UCS": 0.01, "CAM16UCS@matched": 0.03,
+             "Jzazbz": 2e-4, "ICtCp": 1e-4, "IPT": None}
+# Channel of each space that is a hue in degrees: circular, not compared for greys.
+HUE = {"HSV": 0, "HSL": 0, "OkLCh": 2}
+
+
+def chromasweep_spaces(exe):
+    out = subprocess.run([exe, "colour", "--list"], capture_output=True, text=True, check=True).stdout
+    return {line.split()[0] for line in out.splitlines() if line.strip() and not line.startswith("#")}
 
 
 def main():
@@ -46,30 +79,47 @@ def main():
     ref = json.loads(subprocess.run([node, os.path.join(os.path.dirname(os.path.abspath(__file__)), "colour_reference.mjs"), npm],
                                     input=json.dumps({"rgb": colours}), capture_output=True, text=True, check=True).stdout)
     lines = "".join(f"{r} {g} {b}\n" for r, g, b in colours)
+    listed = chromasweep_spaces(exe)
+    base = lambda key: key.split("@")[0]  # "CAM16UCS@matched": chromasweep's CAM16UCS
     ours = {}
-    for space in TOLERANCE:
+    for space in dict.fromkeys(base(key) for key in TOLERANCE):
+        if space not in listed:
+            continue
         out = subprocess.run([exe, "colour", space], input=lines, capture_output=True, text=True, check=True).stdout.split("\n")
         ours[space] = [[float(x) for x in line.split()] for line in out if line.strip()]
         assert len(ours[space]) == len(colours), space
     failed = False
     print(f"{len(colours)} colours; colorjs.io {ref['versions']['colorjs']}, culori {ref['versions']['culori']}")
-    print(f"{'space':6} {'library':8} {'worst |deviation| per channel':44} tolerance  verdict")
+    width = max(len(key) for key in TOLERANCE)
+    print(f"{'space':{width}} {'library':8} {'worst |deviation| per channel':44} tolerance  verdict")
     for lib in ("colorjs", "culori"):
-        for space, rows in ref[lib].items():
+        for key, rows in ref[lib].items():
+            space = base(key)
+            if space not in ours:
+                continue
             worst = [0.0, 0.0, 0.0]
-            hue = space in ("HSV", "HSL")
+            hue = HUE.get(space)
             for k, (a, b) in enumerate(zip(ours[space], rows)):
                 grey = colours[k][0] == colours[k][1] == colours[k][2]
                 for ch in range(3):
-                    if b[ch] is None or (hue and ch == 0 and grey):
+                    if b[ch] is None or (ch == hue and grey):
                         continue
                     d = abs(a[ch] - b[ch])
-                    if hue and ch == 0:
+                    if ch == hue:
                         d = min(d, 360 - d)
                     worst[ch] = max(worst[ch], d)
-            ok = max(worst) <= TOLERANCE[space]
+            tol = TOLERANCE[key]
+            tols = tol if isinstance(tol, tuple) else (tol,) * 3
+            ok = all(w <= t for w, t in zip(worst, tols))
             failed |= not ok
-            print(f"{space:6} {lib:8} {'  '.join(f'{w:.3g}' for w in worst):44} {TOLERANCE[space]:<9g}  {'ok' if ok else 'FAIL'}")
+            shown = ",".join(f"{t:g}" for t in tol) if isinstance(tol, tuple) else f"{tol:g}"
+            print(f"{key:{width}} {lib:8} {'  '.join(f'{w:.3g}' for w in worst):44} {shown:<9}  {'ok' if ok else 'FAIL'}")
+    offered = {base(key) for lib in ("colorjs", "culori") for key in ref[lib]}
+    for space in dict.fromkeys(base(key) for key in TOLERANCE):
+        if space not in listed:
+            print(f"{space}: not in chromasweep yet" + ("" if space in offered else " (and in neither library)"))
+        elif space not in offered:
+            print(f"{space}: in neither library, not compared")
     return 1 if failed else 0
 
 

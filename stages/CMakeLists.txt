@@ -22,6 +22,7 @@ add_library(chromasweep_stages STATIC
   convert.cpp
   distinct.cpp
   templates.cpp
+  learned.cpp
   backproject.cpp
   silhouette.cpp
   gaussian_mixture.cpp

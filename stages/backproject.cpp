@@ -55,6 +55,29 @@ int bins_per_channel(const BackprojectParams& p) {
 }
 
 Detections detect(const CellCounts& image, const Templates& templates, const BackprojectParams& p) {
+    if (templates.learned) {
+        // Each class in its own learned space: the image's RGB counts mapped
+        // through the class's projection, then backprojected as any space's.
+        if (image.normalised != templates.normalised || image.black != templates.black)
+            throw std::invalid_argument("backproject: the image is " + display_name(image.space, image.normalised) +
+                                        ", the learned templates were trained on " + display_name(Space::RGB, templates.normalised));
+        Detections out;
+        for (const ColourTemplate& t : templates.colours) {
+            const ClassProjection* proj = templates.learned->find(t.label);
+            if (!proj) throw std::invalid_argument("backproject: learned templates without a projection for label " + std::to_string(t.label));
+            const CellCounts counts = project_counts(image, *templates.learned, *proj, templates.space, templates.bins);
+            Templates one = templates;
+            one.learned = nullptr;
+            one.colours = {t};
+            Detections d = detect(counts, one, p);
+            if (out.colours.empty()) {
+                out = d;
+                out.colours.clear();
+            }
+            out.colours.push_back(d.colours.front());
+        }
+        return out;
+    }
     if (image.space != templates.space || image.normalised != templates.normalised || image.black != templates.black ||
         image.bins != templates.bins)
         throw std::invalid_argument("backproject: the image is in " + display_name(image.space, image.normalised) + " at " +

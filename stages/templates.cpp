@@ -147,6 +147,7 @@ std::vector<std::uint8_t> encode_templates(const Templates& t) {
             detail::put_raw(out, c.counts[i]);
         }
     }
+    if (t.learned) encode_projections(out, *t.learned);
     append_class_trailer(out, t.classes);
     return out;
 }
@@ -180,6 +181,13 @@ Templates decode_templates(std::span<const std::uint8_t> b) {
             c.counts[i] = detail::get_raw<std::uint32_t>(b, at, kWhat);
         }
         t.colours.push_back(std::move(c));
+    }
+    if (next_is_projections(b, at)) {
+        t.learned = std::make_shared<const LearnedProjections>(decode_projections(b, at, kWhat));
+        if (!is_learned(t.space) || t.learned->classes.size() != t.colours.size())
+            throw std::runtime_error("templates: projections that do not match the record's space or classes");
+    } else if (is_learned(t.space)) {
+        throw std::runtime_error("templates: a learned space's record without its projections");
     }
     t.classes = read_class_trailer(b, at, kWhat);
     return t;

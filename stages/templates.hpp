@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "stages/convert.hpp"
+#include "stages/learned.hpp"
 
 namespace chromasweep {
 
@@ -32,6 +33,9 @@ struct Templates {
     int channels = 3;
     std::vector<ColourTemplate> colours;  // ascending label, only labels with pixels
     std::shared_ptr<const ClassSet> classes;  // names the labels; nullptr: the colour wheel's
+    // Learned templates (space FisherLin, FisherLog; learned.hpp): each class's
+    // projection, its cells in it. nullptr for every fixed space.
+    std::shared_ptr<const LearnedProjections> learned;
 
     const ColourTemplate* find(std::uint8_t label) const;
 };

@@ -21,9 +21,12 @@ chromasweep_test(test_colour
     stages/colour/test_kernel.cpp
     stages/colour/test_cube.cpp
     stages/colour/test_exact_bins.cpp
+    stages/colour/test_beyond.cpp
+    stages/test_vector_math.cpp
     stages/test_convert.cpp
     stages/test_conventions.cpp
     stages/test_backproject.cpp
+    stages/test_learned.cpp
     stages/test_silhouette.cpp
     stages/test_gaussian_mixture.cpp
     stages/test_cluster.cpp
@@ -98,6 +101,8 @@ add_test(NAME cli.photo_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/photo_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.recommend_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/recommend_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
+add_test(NAME cli.beyond_binary
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/beyond_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.detect_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/detect_binary.sh" "$<TARGET_FILE:chromasweep>")
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.

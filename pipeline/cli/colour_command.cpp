@@ -1,5 +1,7 @@
 #include "pipeline/cli/colour_command.hpp"
 
+#include <algorithm>
+
 #include <cctype>
 #include <charconv>
 #include <cstdio>
@@ -77,10 +79,12 @@ void print_space_list(std::ostream& out) {
     out << "# space  channels: exact range over all 2^24 8-bit colours "
            "(black: grey-axis limit)\n";
     for (const SpaceInfo& s : all_spaces()) {
+        if (static_cast<std::size_t>(s.space) == kStudySpaceCount)
+            out << "# beyond the study (docs/colour-spaces.md, \"Beyond the study\")\n";
         for (const bool primed : {false, true}) {
             const ConvertOptions opt{primed, BlackConvention::Grey};
             std::string line = display_name(s.space, primed);
-            line.resize(9, ' ');
+            line.resize(std::max<std::size_t>(line.size(), 9), ' ');
             for (int c = 0; c < s.channels; ++c) line += "  " + format_range(s, c, opt);
             out << line << '\n';
         }

@@ -297,7 +297,7 @@ std::vector<std::string> split_list(const std::string& text) {
 std::vector<std::string> space_list(const std::string& text, const pipeline::StageRegistry& reg) {
     std::vector<std::string> out;
     if (text == "study" || text == "all") {
-        for (const SpaceInfo& s : all_spaces()) out.emplace_back(s.name);
+        for (const SpaceInfo& s : text == "study" ? study_spaces() : all_spaces()) out.emplace_back(s.name);
         return out;
     }
     const pipeline::ParamSpec* spec = reg.find("convert")->param("space");

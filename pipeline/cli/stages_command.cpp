@@ -93,6 +93,7 @@ Json manifest_schema(const pipeline::StageRegistry& reg) {
             {"properties",
              {{"stage", {{"const", name}}},
               {"doc", {{"type", "string"}}},
+              {"rank_with", {{"type", "string"}, {"description", "a node of the same stage whose rankings this node's results join"}}},
               {"inputs",
                {{"type", "array"},
                 {"items",

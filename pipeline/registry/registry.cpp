@@ -15,6 +15,7 @@ void register_stages(Catalogue& c) {
     declare_normalise(c);
     declare_convert(c);
     declare_template(c);
+    declare_learn(c);
     declare_backproject(c);
     declare_cluster(c);
     declare_search(c);

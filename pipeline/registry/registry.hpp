@@ -21,6 +21,7 @@ void declare_normalise(Catalogue& c);
 void declare_convert(Catalogue& c);
 void declare_template(Catalogue& c);
 void declare_backproject(Catalogue& c);
+void declare_learn(Catalogue& c);
 void declare_cluster(Catalogue& c);
 void declare_search(Catalogue& c);
 void declare_clipping(Catalogue& c);

@@ -331,10 +331,26 @@ double score(Score m, const double* v) {
 // The mean of the defined values (SQL's avg); none: NaN.
 double mean_defined(double sum, int n) { return n ? sum / n : kNaN; }
 
+// Node -> the node whose rankings its results join (a manifest node's
+// "rank_with"), from the experiment's stored manifest. Nodes not named rank as themselves.
+std::map<std::string, std::string> ranked_with(db::Database& d, std::int64_t experiment_id) {
+    std::map<std::string, std::string> out;
+    db::Statement st(d, "SELECT manifest FROM experiments WHERE id = ?");
+    st.bind(1, experiment_id);
+    if (!st.step()) return out;
+    const nlohmann::json m = nlohmann::json::parse(st.column_text(0), nullptr, false);
+    if (!m.is_object() || !m.contains("nodes") || !m["nodes"].is_object()) return out;
+    for (const auto& [name, node] : m["nodes"].items())
+        if (node.is_object() && node.contains("rank_with") && node["rank_with"].is_string()) out[name] = node["rank_with"].get<std::string>();
+    return out;
+}
+
 void detectability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
     if (!has_table(d, "backproject_counts")) return;
+    const std::map<std::string, std::string> joins = ranked_with(d, experiment_id);
     std::map<std::pair<std::string, double>, Collected> blocks;  // (node, theta)
-    UnitOf unit_of({"space", "mode", "normalised", "bins", "theta", "fold"});  // a fold is a photo's placement, not more of the unit
+    // A fold is a photo's placement, not more of the unit; a learned space's input is its configuration.
+    UnitOf unit_of({"space", "mode", "normalised", "bins", "theta", "fold", "input"});
     db::Statement st(d, "SELECT ej.node, ej.coords, r.theta, r.space, r.normalised, r.bins, r.colour, r.tp, r.fp, r.fn, r.ap "
                         "FROM experiment_jobs ej JOIN backproject_counts r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
     st.bind(1, experiment_id);
@@ -350,7 +366,8 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         const std::string& u = unit_of(st.column_view(1));
         if (!block || n != node || th != theta || unit_of.fresh) {
             node.assign(n), theta = th;
-            block = &blocks[{node, theta}];
+            const auto joined = joins.find(node);
+            block = &blocks[{joined == joins.end() ? node : joined->second, theta}];
             if (block->unit_name.empty()) block->unit_name = unit_name_of(unit_of.last_json);
             unit = block->units(u);
             space.assign(st.column_view(3));
@@ -501,9 +518,16 @@ std::int64_t latest_run(db::Database& d, std::int64_t experiment_id) {
     return st.step() ? st.column_int(0) : 0;
 }
 
+// The manifest's rank_with joins as text: rankings made under other joins are stale.
+std::string joins_text(db::Database& d, std::int64_t experiment_id) {
+    return nlohmann::json(ranked_with(d, experiment_id)).dump();
+}
+
 void record_run(db::Database& d, std::int64_t experiment_id) {
     db::Statement st(d, "INSERT INTO meta(key, value) VALUES(?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value");
     st.bind(1, "rankings_run:" + std::to_string(experiment_id)).bind(2, std::to_string(latest_run(d, experiment_id))).run();
+    st.reset();
+    st.bind(1, "rankings_joins:" + std::to_string(experiment_id)).bind(2, joins_text(d, experiment_id)).run();
 }
 
 constexpr const char* kColumns =
@@ -605,6 +629,11 @@ bool confidence_is_current(db::Database& d, const std::string& experiment, const
     db::Statement st(d, "SELECT value FROM meta WHERE key = ?");
     st.bind(1, "rankings_run:" + std::to_string(id));
     if (!st.step() || st.column_text(0) != std::to_string(latest_run(d, id))) return false;
+    db::Statement joins(d, "SELECT value FROM meta WHERE key = ?");
+    joins.bind(1, "rankings_joins:" + std::to_string(id));
+    // Rankings stored before joins were recorded were made without any.
+    const std::string stored = joins.step() ? joins.column_text(0) : "{}";
+    if (stored != joins_text(d, id)) return false;
     if (!o) return true;
     db::Statement opts(d, "SELECT count(*) FROM rankings WHERE experiment_id = ? AND (resamples != ? OR seed != ? OR level != ?)");
     opts.bind(1, id).bind(2, static_cast<std::int64_t>(o->resamples)).bind(3, static_cast<std::int64_t>(o->seed)).bind(4, o->level);
@@ -629,13 +658,15 @@ std::vector<RankedConfig> confidence_of(db::Database& d, const std::string& expe
 }
 
 std::uint64_t membership_digest(db::Database& d, const std::string& experiment) {
-    std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a over every (node, coords, job key), in key order
+    // FNV-1a over every (node, coords, job key), in key order.
+    std::uint64_t h = 0xcbf29ce484222325ull;
     auto add = [&h](std::string_view text) {
         for (unsigned char ch : text) h = (h ^ ch) * 0x100000001b3ull;
         h = (h ^ 0xff) * 0x100000001b3ull;
     };
+    const std::int64_t id = experiment_id(d, experiment);
     db::Statement st(d, "SELECT node, coords, job_key FROM experiment_jobs WHERE experiment_id = ? ORDER BY node, coords");
-    st.bind(1, experiment_id(d, experiment));
+    st.bind(1, id);
     while (st.step()) add(st.column_view(0)), add(st.column_view(1)), add(st.column_view(2));
     return h;
 }

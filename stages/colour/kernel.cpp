@@ -13,16 +13,22 @@ namespace detail {
 const KernelTables& kernel_tables() {
     static const KernelTables tables = [] {
         static std::vector<float> ratio(766 * 256, 0.0f);
+        static std::vector<double> ratio_d(766 * 256, 0.0);
         KernelTables t{};
         for (int v = 0; v < 256; ++v) {
-            t.linear[v] = static_cast<float>(srgb_to_linear(v / 255.0));
+            t.linear_d[v] = srgb_to_linear(v / 255.0);
+            t.linear[v] = static_cast<float>(t.linear_d[v]);
         }
         for (int s = 1; s <= 765; ++s)
-            for (int v = 0; v <= std::min(s, 255); ++v)
-                ratio[static_cast<std::size_t>(s) * 256 + v] =
-                    static_cast<float>(srgb_to_linear(static_cast<double>(v) / s));
+            for (int v = 0; v <= std::min(s, 255); ++v) {
+                const std::size_t i = static_cast<std::size_t>(s) * 256 + v;
+                ratio_d[i] = srgb_to_linear(static_cast<double>(v) / s);
+                ratio[i] = static_cast<float>(ratio_d[i]);
+            }
         t.linear_ratio = ratio.data();
-        t.linear_third = static_cast<float>(srgb_to_linear(1.0 / 3.0));
+        t.linear_ratio_d = ratio_d.data();
+        t.linear_third_d = srgb_to_linear(1.0 / 3.0);
+        t.linear_third = static_cast<float>(t.linear_third_d);
         return t;
     }();
     return tables;
@@ -45,6 +51,9 @@ const detail::ConvertFn kKernel = choose_kernel();
 
 void convert_pixels(Space s, const std::uint8_t* rgb, std::size_t n, float* out,
                     const ConvertOptions& opt) {
+    if (is_learned(s))
+        throw std::invalid_argument("convert_pixels: " + std::string(name(s)) +
+                                    " is learned per class, not a conversion of a pixel");
     kKernel(s, rgb, n, out, opt, detail::kernel_tables());
 }
 

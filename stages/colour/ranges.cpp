@@ -1,5 +1,8 @@
 #include "stages/colour/ranges.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace chromasweep {
 namespace {
 
@@ -11,6 +14,8 @@ constexpr SpaceRanges kCubeRanges[kSpaceCount][2][2] = {
 }  // namespace
 
 const SpaceRanges& cube_ranges(Space s, const ConvertOptions& opt) {
+    if (is_learned(s))
+        throw std::logic_error("cube_ranges: " + std::string(name(s)) + " is learned per class; its ranges are its projections'");
     return kCubeRanges[static_cast<std::size_t>(s)][opt.normalised ? 1 : 0]
                       [opt.black == BlackConvention::Grey ? 0 : 1];
 }

@@ -1,6 +1,10 @@
 #include "stages/colour/reference.hpp"
 
+#include "stages/colour/beyond.hpp"
+
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <cmath>
 #include <numbers>
 
@@ -59,7 +63,48 @@ constexpr double kWhiteV1976 = 9.0 * kWhiteY / kWhiteDenUcs;  // v'n
 constexpr double kWhiteU1960 = 4.0 * kWhiteX / kWhiteDenUcs;  // u0
 constexpr double kWhiteV1960 = 6.0 * kWhiteY / kWhiteDenUcs;  // v0
 
+// The C library's functions, for the formulas of beyond.hpp.
+struct StdMath {
+    static double cbrt(double x) { return std::cbrt(x); }
+    static double pow(double x, double y) { return std::pow(x, y); }
+    static double log(double x) { return std::log(x); }
+    static double sqrt(double x) { return std::sqrt(x); }
+    static double atan2_degrees(double y, double x) { return to_hue_degrees(std::atan2(y, x)); }
+};
+
+Channels from(const beyond::Vec3& v) { return {v[0], v[1], v[2]}; }
+
 }  // namespace
+
+namespace beyond {
+
+const Cam16Environment& cam16_environment() {
+    static const Cam16Environment env = [] {
+        Cam16Environment e{};
+        e.la = 64.0 / kPi * 0.2;
+        e.yb = 20.0;
+        e.f = 1.0, e.c = 0.69, e.nc = 1.0;  // average surround
+        const Vec3 white{100.0 * kWhiteX, 100.0 * kWhiteY, 100.0 * kWhiteZ};
+        const Vec3 rgb_w = mul(kCam16M, white);
+        e.d = std::clamp(e.f * (1.0 - 1.0 / 3.6 * std::exp((-e.la - 42.0) / 92.0)), 0.0, 1.0);
+        for (int i = 0; i < 3; ++i) e.d_rgb[i] = e.d * white[1] / rgb_w[i] + 1.0 - e.d;
+        const double k = 1.0 / (5.0 * e.la + 1.0), k4 = k * k * k * k;
+        e.fl = 0.2 * k4 * (5.0 * e.la) + 0.1 * (1.0 - k4) * (1.0 - k4) * std::cbrt(5.0 * e.la);
+        e.fl4 = std::pow(e.fl, 0.25);
+        e.n = e.yb / white[1];
+        e.z = 1.48 + std::sqrt(e.n);
+        e.nbb = 0.725 * std::pow(e.n, -0.2);
+        e.cz = e.c * e.z;
+        e.chroma_k = std::pow(1.64 - std::pow(0.29, e.n), 0.73);
+        double aw[3];
+        for (int i = 0; i < 3; ++i) aw[i] = cam16_compress<StdMath>(e.d_rgb[i] * rgb_w[i], e.fl);
+        e.aw = (2.0 * aw[0] + aw[1] + aw[2] / 20.0 - 0.305) * e.nbb;
+        return e;
+    }();
+    return env;
+}
+
+}  // namespace beyond
 
 double srgb_to_linear(double c) {
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
@@ -212,6 +257,34 @@ Channels convert_reference(Space s, const PixelInput& p, BlackConvention black) 
             const double u = 4.0 * c.x / den, v = 6.0 * c.y / den;
             return {13.0 * w * (u - kWhiteU1960), 13.0 * w * (v - kWhiteV1960), w};
         }
+        case Space::Oklab:
+            return from(beyond::oklab<StdMath>({p.lr, p.lg, p.lb}));
+        case Space::OkLCh:
+            return from(beyond::oklch<StdMath>({p.lr, p.lg, p.lb}, ir == ig && ig == ib));
+        case Space::CAM16UCS: {
+            const Xyz c = to_xyz(p);
+            return from(beyond::cam16_ucs<StdMath>({c.x, c.y, c.z}));
+        }
+        case Space::Jzazbz: {
+            const Xyz c = to_xyz(p);
+            return from(beyond::jzazbz<StdMath>({c.x, c.y, c.z}));
+        }
+        case Space::ICtCp: {
+            const Xyz c = to_xyz(p);
+            return from(beyond::ictcp<StdMath>({c.x, c.y, c.z}));
+        }
+        case Space::IPT: {
+            const Xyz c = to_xyz(p);
+            return from(beyond::ipt<StdMath>({c.x, c.y, c.z}));
+        }
+        case Space::LogChroma:
+            return from(beyond::log_chroma<StdMath>({p.lr, p.lg, p.lb}));
+        case Space::LogInv:
+            return from(beyond::log_invariant<StdMath>({p.lr, p.lg, p.lb}));
+        case Space::FisherLin:
+        case Space::FisherLog:
+            throw std::logic_error("convert_reference: " + std::string(name(s)) +
+                                   " is learned per class, not a conversion of a pixel");
     }
     return {0.0, 0.0, 0.0};  // unreachable: every enumerator is handled above
 }

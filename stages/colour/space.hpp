@@ -1,4 +1,5 @@
-// The 21 colour spaces of the study: their names, channels and conventions.
+// The colour spaces: the study's 21 and the eight added since (issue 21):
+// their names, channels and conventions.
 //
 // This header is the registry: every other piece of code finds a space by its
 // `Space` value or by name through `find_space`. The formulas live in
@@ -39,9 +40,30 @@ enum class Space : int {
     HSL,
     UVW,
     xyY,
+    // Beyond the study (docs/colour-spaces.md, "Beyond the study"). Appended,
+    // so the study's spaces keep their numbers in stored records.
+    Oklab,
+    OkLCh,
+    CAM16UCS,
+    Jzazbz,
+    ICtCp,
+    IPT,
+    LogChroma,
+    LogInv,
+    // Learned for each class from training images (stages/learned.hpp): not
+    // conversions of a pixel but a projection per class, so they are not in
+    // all_spaces(), have no cube ranges and no kernel; detections name them.
+    FisherLin,  // Fisher's discriminant of linear RGB
+    FisherLog,  // Fisher's discriminant of log RGB
 };
 
-inline constexpr std::size_t kSpaceCount = 21;
+// The fixed spaces: every pixel has one value in them (all_spaces()).
+inline constexpr std::size_t kSpaceCount = 29;
+// The learned ones after them; records store any of the kRecordSpaceCount.
+inline constexpr std::size_t kLearnedSpaceCount = 2;
+inline constexpr std::size_t kRecordSpaceCount = kSpaceCount + kLearnedSpaceCount;
+// The study's: RGB and the 20 of its Table 1, the first 21 enumerators.
+inline constexpr std::size_t kStudySpaceCount = 21;
 
 // How black (R = G = B = 0), where several formulas divide by zero, is mapped.
 enum class BlackConvention : int {
@@ -62,7 +84,7 @@ struct ConvertOptions {
 struct SpaceInfo {
     Space space;
     std::string_view name;  // canonical spelling, as in the study's Table 1
-    int channels;           // 2 or 3
+    int channels;           // 1, 2 or 3
     std::array<std::string_view, 3> channel_names;
     // Channel index whose values are angles on a circle (hues, degrees in
     // [0, 360)), or -1. Histograms treat it as circular.
@@ -71,8 +93,15 @@ struct SpaceInfo {
     std::string_view units;  // short description of the natural units
 };
 
-// All spaces in the order of the enum (RGB first, then the study's Table 1).
+// All spaces in the order of the enum (RGB first, then the study's Table 1,
+// then the spaces beyond the study).
 std::span<const SpaceInfo> all_spaces();
+// The study's 21: the first kStudySpaceCount of all_spaces().
+std::span<const SpaceInfo> study_spaces();
+bool is_study_space(Space s);
+// FisherLin, FisherLog: learned per class (info() knows them; all_spaces() does not).
+std::span<const SpaceInfo> learned_spaces();
+bool is_learned(Space s);
 const SpaceInfo& info(Space s);
 std::string_view name(Space s);
 int channel_count(Space s);

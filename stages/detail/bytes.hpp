@@ -46,7 +46,7 @@ inline void expect_header(std::span<const std::uint8_t> b, std::size_t& at, cons
 // A colour space stored as an int32; throws "<what>: unknown space N".
 inline Space get_space(std::span<const std::uint8_t> b, std::size_t& at, const char* what) {
     const auto v = get_raw<std::int32_t>(b, at, what);
-    if (v < 0 || v >= static_cast<std::int32_t>(kSpaceCount)) throw std::runtime_error(std::string(what) + ": unknown space " + std::to_string(v));
+    if (v < 0 || v >= static_cast<std::int32_t>(kRecordSpaceCount)) throw std::runtime_error(std::string(what) + ": unknown space " + std::to_string(v));
     return static_cast<Space>(v);
 }
 

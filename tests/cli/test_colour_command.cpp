@@ -112,10 +112,13 @@ TEST(ColourCommand, ListShowsEverySpaceOriginalAndPrimedWithRanges) {
     EXPECT_EQ(r.status, 0);
     for (const char* line : {"\nXYZ        X [0, 0.950456]", "\nXYZ'", "\nI1I2I3'    I1 [0.333333, 0.333333]",
                              "\nLab        L [0, 100]  a [-86.1813, 98.2352]  b [-107.862, 94.4758]",
-                             "H [0, 359.765] (circular", "\nxyY'"})
+                             "H [0, 359.765] (circular", "\nxyY'", "\n# beyond the study",
+                             "\nOklab      L [0, 1]", "\nOkLCh'", "h [0, 360] (circular",
+                             "\nLogChroma' ", "\nLogInv     inv [-12.0006, 12.0006]"})
         EXPECT_NE(r.out.find(line), std::string::npos) << line;
-    // A header plus 42 lines.
-    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 43);
+    // A header, the study's 42 lines, a heading and the 16 lines beyond the study.
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 60);
+    EXPECT_EQ(r.out.find("FisherLin"), std::string::npos);  // learned, not a conversion
 }
 
 }  // namespace

@@ -43,6 +43,13 @@ TEST(Manifest, ValidManifestParsesWithDefaultsFilled) {
     EXPECT_EQ(m.nodes[1].dims[0].values.size(), 2u);
 }
 
+TEST(Manifest, RankWithIsKeptOnTheNode) {
+    const Manifest m = parse(R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "params": {"value": 3}},
+        "b": {"stage": "toy.constant", "params": {"value": 4}, "rank_with": "a"}}})");
+    for (const NodeSpec& n : m.nodes) EXPECT_EQ(n.rank_with, n.name == "b" ? "a" : "");
+}
+
 TEST(Manifest, NodesAreOrderedInputsFirst) {
     const Manifest m = parse(R"({"experiment": "e", "nodes": {
         "late": {"stage": "toy.sum", "inputs": ["early"]},
@@ -175,6 +182,19 @@ const BadCase kBad[] = {
      "/nodes/b/inputs/0", "an input is a node name or {\"node\": NAME, \"gather\": [DIMENSION, ...]}, got an integer"},
     {"integer told exactly", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 9000000000000001}}}})",
      "/nodes/a/params/value", "9000000000000001 is outside [-1000000000000000, 1000000000000000]"},
+    {"rank_with an unknown node", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "rank_with": "zz"}}})",
+     "/nodes/a/rank_with", "no node 'zz' to rank with"},
+    {"rank_with itself", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "rank_with": "a"}}})",
+     "/nodes/a/rank_with", "not itself"},
+    {"rank_with a chain", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}},
+        "b": {"stage": "toy.constant", "params": {"value": 2}, "rank_with": "a"},
+        "c": {"stage": "toy.constant", "params": {"value": 3}, "rank_with": "b"}}})",
+     "/nodes/c/rank_with", "node 'b' ranks with 'a' itself: name that node"},
+    {"rank_with another stage", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}},
+        "b": {"stage": "toy.sum", "inputs": ["a"], "rank_with": "a"}}})",
+     "/nodes/b/rank_with", "rankings join results of one stage"},
+    {"rank_with not a string", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "rank_with": 3}}})",
+     "/nodes/a/rank_with", "rank_with names a node, got an integer"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Table, MalformedManifest, ::testing::ValuesIn(kBad), [](const ::testing::TestParamInfo<BadCase>& p) {

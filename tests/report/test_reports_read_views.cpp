@@ -14,6 +14,7 @@
 #include "pipeline/report/common.hpp"
 #include "pipeline/report/html_report.hpp"
 #include "pipeline/report/text_report.hpp"
+#include "stages/colour/space.hpp"
 #include "registry/fixture.hpp"
 
 namespace chromasweep::report {
@@ -302,7 +303,7 @@ TEST(SpaceLabels, TheSqlRuleIsTheCxxRule) {
     db::Database d(":memory:");
     std::vector<std::pair<std::string, bool>> cases{{"none", false}};
     for (const auto& s : catalogue().stages.find("convert")->param("space")->choices) cases.push_back({s, false}), cases.push_back({s, true});
-    ASSERT_EQ(cases.size(), 43u);
+    ASSERT_EQ(cases.size(), 1u + 2u * kSpaceCount);
     for (const auto& [space, normalised] : cases) {
         db::Statement st(d, std::string("SELECT ") + kSpaceLabelSql + " FROM (SELECT ? AS space, ? AS normalised)");
         st.bind(1, space).bind(2, std::int64_t{normalised});

@@ -12,9 +12,11 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "stages/colour/beyond.hpp"
 #include "stages/colour/detail/kernel_tables.hpp"
 #include "stages/colour/fastmath.hpp"
 #include "stages/colour/reference.hpp"
+#include "stages/detail/vector_math.hpp"
 
 namespace {
 
@@ -23,6 +25,7 @@ using chromasweep::BlackConvention;
 using chromasweep::ConvertOptions;
 using chromasweep::Space;
 using chromasweep::detail::KernelTables;
+namespace beyond = chromasweep::beyond;
 
 constexpr int kBlock = 256;
 
@@ -287,20 +290,120 @@ void store(const Block& blk, float* out, int n, int channels) {
             out[3 * i + 1] = blk.o1[i];
             out[3 * i + 2] = blk.o2[i];
         }
-    } else {
+    } else if (channels == 2) {
         for (int i = 0; i < n; ++i) {
             out[2 * i] = blk.o0[i];
             out[2 * i + 1] = blk.o1[i];
         }
+    } else {
+        for (int i = 0; i < n; ++i) out[i] = blk.o0[i];
+    }
+}
+
+// --- The spaces beyond the study, in double (beyond.hpp says why). ---
+
+// beyond.hpp's math policy with vectorisable functions: ln, e^x and x^y of
+// vector_math.hpp, atan2 from fastmath's polynomial evaluated in double
+// (within 3e-7 rad, 2e-5 degrees).
+struct VecMath {
+    static double cbrt(double x) { return x > 0.0 ? chromasweep::detail::pow_positive(x, 1.0 / 3.0) : 0.0; }
+    static double pow(double x, double y) { return chromasweep::detail::pow_positive(x, y); }
+    static double log(double x) { return chromasweep::detail::log_positive(x); }
+    static double sqrt(double x) { return __builtin_sqrt(x); }
+    static double atan2_degrees(double y, double x) {
+        const double ax = x < 0.0 ? -x : x, ay = y < 0.0 ? -y : y;
+        const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
+        const double t = hi > 0.0 ? lo / hi : 0.0, u = t * t;
+        double p = 0.0068117738047342585;
+        p = p * u - 0.03360416764863973;
+        p = p * u + 0.07962362302054879;
+        p = p * u - 0.13233340495591533;
+        p = p * u + 0.19807815671006188;
+        p = p * u - 0.3331736818332066;
+        p = p * u + 0.9999961116780782;
+        double a = t * p;
+        constexpr double kPi = 3.14159265358979323846;
+        a = ay > ax ? kPi / 2.0 - a : a;
+        a = x < 0.0 ? kPi - a : a;
+        a = y < 0.0 ? -a : a;
+        double h = a * (180.0 / kPi);
+        h = h < 0.0 ? h + 360.0 : h;
+        return h >= 360.0 ? h - 360.0 : h;
+    }
+};
+
+constexpr bool is_beyond(Space s) { return static_cast<int>(s) >= static_cast<int>(Space::Oklab); }
+
+struct BlockD {
+    alignas(64) double lr[kBlock];
+    alignas(64) double lg[kBlock];
+    alignas(64) double lb[kBlock];
+    alignas(64) bool grey[kBlock];  // R = G = B (normalised black counts as grey)
+};
+
+void load_d(BlockD& blk, const std::uint8_t* px, int n, const ConvertOptions& opt, const KernelTables& t) {
+    const bool grey = opt.black == BlackConvention::Grey;
+    for (int i = 0; i < n; ++i) {
+        const int r = px[3 * i], g = px[3 * i + 1], b = px[3 * i + 2];
+        blk.grey[i] = r == g && g == b;
+        if (!opt.normalised) {
+            blk.lr[i] = t.linear_d[r];
+            blk.lg[i] = t.linear_d[g];
+            blk.lb[i] = t.linear_d[b];
+            continue;
+        }
+        const int sum = r + g + b;
+        if (sum == 0) {
+            blk.lr[i] = blk.lg[i] = blk.lb[i] = grey ? t.linear_third_d : 0.0;
+            continue;
+        }
+        const double* row = t.linear_ratio_d + static_cast<std::size_t>(sum) * 256;
+        blk.lr[i] = row[r];
+        blk.lg[i] = row[g];
+        blk.lb[i] = row[b];
     }
 }
 
 template <Space S>
-void convert_space(const std::uint8_t* rgb, std::size_t n, float* out, const ConvertOptions& opt,
-                   const KernelTables& t) {
+inline beyond::Vec3 formula_d(double lr, double lg, double lb, bool grey) {
+    const beyond::Vec3 lin{lr, lg, lb};
+    // XYZ as reference.cpp's to_xyz computes it: the same doubles.
+    const beyond::Vec3 xyz = beyond::mul(chromasweep::kRgbToXyz, lin);
+    if constexpr (S == Space::Oklab) return beyond::oklab<VecMath>(lin);
+    else if constexpr (S == Space::OkLCh) return beyond::oklch<VecMath>(lin, grey);
+    else if constexpr (S == Space::CAM16UCS) return beyond::cam16_ucs<VecMath>(xyz);
+    else if constexpr (S == Space::Jzazbz) return beyond::jzazbz<VecMath>(xyz);
+    else if constexpr (S == Space::ICtCp) return beyond::ictcp<VecMath>(xyz);
+    else if constexpr (S == Space::IPT) return beyond::ipt<VecMath>(xyz);
+    else if constexpr (S == Space::LogChroma) return beyond::log_chroma<VecMath>(lin);
+    else return beyond::log_invariant<VecMath>(lin);
+}
+
+template <Space S>
+void convert_space_d(const std::uint8_t* rgb, std::size_t n, float* out, const ConvertOptions& opt,
+                     const KernelTables& t) {
+    const int channels = chromasweep::channel_count(S);
+    BlockD blk;
+    Block o;
+    for (std::size_t start = 0; start < n; start += kBlock) {
+        const int m = static_cast<int>(std::min<std::size_t>(kBlock, n - start));
+        load_d(blk, rgb + 3 * start, m, opt, t);
+        for (int i = 0; i < m; ++i) {
+            const beyond::Vec3 v = formula_d<S>(blk.lr[i], blk.lg[i], blk.lb[i], blk.grey[i]);
+            o.o0[i] = static_cast<float>(v[0]);
+            o.o1[i] = static_cast<float>(v[1]);
+            o.o2[i] = static_cast<float>(v[2]);
+        }
+        store(o, out + channels * start, m, channels);
+    }
+}
+
+template <Space S>
+void convert_space_f(const std::uint8_t* rgb, std::size_t n, float* out, const ConvertOptions& opt,
+                     const KernelTables& t) {
     constexpr bool kLinear = S == Space::XYZ || S == Space::Lab || S == Space::Luv ||
                              S == Space::xyz || S == Space::UVW || S == Space::xyY;
-    const int channels = (S == Space::rg || S == Space::Nopp || S == Space::Copp) ? 2 : 3;
+    const int channels = chromasweep::channel_count(S);
     const bool grey = opt.black == BlackConvention::Grey;
     Block blk;
     if constexpr (!kLinear) {
@@ -315,6 +418,15 @@ void convert_space(const std::uint8_t* rgb, std::size_t n, float* out, const Con
         apply<S>(blk, m, grey);
         store(blk, out + channels * start, m, channels);
     }
+}
+
+template <Space S>
+void convert_space(const std::uint8_t* rgb, std::size_t n, float* out, const ConvertOptions& opt,
+                   const KernelTables& t) {
+    if constexpr (is_beyond(S))
+        convert_space_d<S>(rgb, n, out, opt, t);
+    else
+        convert_space_f<S>(rgb, n, out, opt, t);
 }
 
 void convert_dispatch(Space s, const std::uint8_t* rgb, std::size_t n, float* out,
@@ -344,7 +456,18 @@ void convert_dispatch(Space s, const std::uint8_t* rgb, std::size_t n, float* ou
         CHROMASWEEP_CASE(HSL)
         CHROMASWEEP_CASE(UVW)
         CHROMASWEEP_CASE(xyY)
+        CHROMASWEEP_CASE(Oklab)
+        CHROMASWEEP_CASE(OkLCh)
+        CHROMASWEEP_CASE(CAM16UCS)
+        CHROMASWEEP_CASE(Jzazbz)
+        CHROMASWEEP_CASE(ICtCp)
+        CHROMASWEEP_CASE(IPT)
+        CHROMASWEEP_CASE(LogChroma)
+        CHROMASWEEP_CASE(LogInv)
 #undef CHROMASWEEP_CASE
+        case Space::FisherLin:
+        case Space::FisherLog:
+            break;  // learned per class: convert_pixels refuses them
     }
 }
 

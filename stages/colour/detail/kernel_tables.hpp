@@ -14,6 +14,11 @@ struct KernelTables {
     // srgb_to_linear(v / s) for the normalised input, at [s * 256 + v], s in 1..765.
     const float* linear_ratio;
     float linear_third;  // srgb_to_linear(1/3): normalised black under the grey convention
+    // The same in double, for the spaces beyond the study (beyond.hpp), which
+    // the kernel evaluates in double.
+    double linear_d[256];
+    const double* linear_ratio_d;
+    double linear_third_d;
 };
 
 const KernelTables& kernel_tables();

@@ -8,29 +8,34 @@
 namespace chromasweep {
 namespace {
 
-TEST(Space, TwentyOneSpacesInEnumOrderWithUniqueNames) {
-    ASSERT_EQ(all_spaces().size(), 21u);
+TEST(Space, TheStudys21ThenEightBeyondInEnumOrderWithUniqueNames) {
+    ASSERT_EQ(all_spaces().size(), 29u);
+    ASSERT_EQ(study_spaces().size(), 21u);
+    EXPECT_EQ(study_spaces().back().space, Space::xyY);
+    EXPECT_TRUE(is_study_space(Space::xyY));
+    EXPECT_FALSE(is_study_space(Space::Oklab));
     std::set<std::string> names;
     for (std::size_t i = 0; i < all_spaces().size(); ++i) {
         const SpaceInfo& s = all_spaces()[i];
         EXPECT_EQ(static_cast<std::size_t>(s.space), i);
         EXPECT_TRUE(names.insert(std::string(s.name)).second) << s.name;
-        EXPECT_TRUE(s.channels == 2 || s.channels == 3) << s.name;
+        EXPECT_TRUE(s.channels >= 1 && s.channels <= 3) << s.name;
         for (int c = 0; c < s.channels; ++c) EXPECT_FALSE(s.channel_names[c].empty()) << s.name;
     }
 }
 
-TEST(Space, TwoChannelSpacesAreRgNoppCopp) {
+TEST(Space, TwoChannelSpacesAreRgNoppCoppLogChromaAndLogInvHasOne) {
     for (const SpaceInfo& s : all_spaces()) {
-        const bool two = s.space == Space::rg || s.space == Space::Nopp || s.space == Space::Copp;
-        EXPECT_EQ(s.channels, two ? 2 : 3) << s.name;
+        const bool two = s.space == Space::rg || s.space == Space::Nopp || s.space == Space::Copp ||
+                         s.space == Space::LogChroma;
+        EXPECT_EQ(s.channels, s.space == Space::LogInv ? 1 : two ? 2 : 3) << s.name;
     }
 }
 
 TEST(Space, HuesAreTheOnlyCircularChannels) {
     for (const SpaceInfo& s : all_spaces()) {
         const bool hue = s.space == Space::HSI || s.space == Space::HSV || s.space == Space::HSL;
-        EXPECT_EQ(s.circular_channel, hue ? 0 : -1) << s.name;
+        EXPECT_EQ(s.circular_channel, hue ? 0 : s.space == Space::OkLCh ? 2 : -1) << s.name;
     }
 }
 
@@ -41,6 +46,9 @@ TEST(Space, NamesMatchCaseInsensitively) {
     EXPECT_EQ(find_space("nOpP"), Space::Nopp);
     EXPECT_EQ(find_space("XYY"), Space::xyY);
     EXPECT_EQ(find_space("uvw"), Space::UVW);
+    EXPECT_EQ(find_space("oklch"), Space::OkLCh);
+    EXPECT_EQ(find_space("cam16ucs"), Space::CAM16UCS);
+    EXPECT_EQ(find_space("ictcp"), Space::ICtCp);
 }
 
 TEST(Space, ExactSpellingSeparatesXyzFromXYZ) {
