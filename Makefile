@@ -42,12 +42,12 @@ deps:
 
 deps-optional:
 	$(call install_missing,$(OPTIONAL_DEPS))
-	@# colorjs.io and culori, the colour-space references from npm (scripts/check_colorjs.py), pinned.
+	@# colorjs.io, culori and color-space, the colour-space references from npm (scripts/check_colorjs.py), pinned.
 	@if command -v npm > /dev/null; then \
-		mkdir -p $(BUILD)/npm && timeout 300 npm install --prefix $(BUILD)/npm --no-audit --no-fund --no-save colorjs.io@0.7.1 culori@4.0.2 > $(BUILD)/npm/install.log 2>&1 \
-		&& echo "colorjs.io 0.7.1 and culori 4.0.2 in $(BUILD)/npm (the colour-space cross-check)" \
-		|| echo "npm could not install colorjs.io and culori ($(BUILD)/npm/install.log): their cross-check will be skipped"; \
-	else echo "no npm: the colorjs.io and culori cross-check will be skipped"; fi
+		mkdir -p $(BUILD)/npm && timeout 300 npm install --prefix $(BUILD)/npm --no-audit --no-fund --no-save colorjs.io@0.7.1 culori@4.0.2 color-space@3.1.0 > $(BUILD)/npm/install.log 2>&1 \
+		&& echo "colorjs.io 0.7.1, culori 4.0.2 and color-space 3.1.0 in $(BUILD)/npm (the colour-space cross-check)" \
+		|| echo "npm could not install colorjs.io, culori and color-space ($(BUILD)/npm/install.log): their cross-check will be skipped"; \
+	else echo "no npm: the colorjs.io, culori and color-space cross-check will be skipped"; fi
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
@@ -72,6 +72,7 @@ bench: deps build
 	/usr/bin/python3 scripts/bench_search_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_rankings_report.py $(BUILD)
 	/usr/bin/python3 scripts/bench_recommend_report.py $(BUILD)
+	/usr/bin/python3 scripts/bench_learned_report.py $(BUILD)
 
 # The study's 4752 renders through the pipeline, then their detectability, then their
 # discriminability (about 25 minutes, a few GB

@@ -54,11 +54,22 @@ import shutil
 import subprocess
 import sys
 
-TOLERANCE = {"XYZ": 5e-4, "xyY": 2e-4, "Lab": 0.02, "Luv": 0.05, "HSV": 1e-7, "HSL": 1e-7, "YIQ": 1e-3,
-             "Oklab": 1e-7, "OkLCh": (1e-7, 1e-7, 5e-3), "CAM16UCS": 0.01, "CAM16UCS@matched": 0.03,
-             "Jzazbz": 2e-4, "ICtCp": 1e-4, "IPT": None}
+# The npm package behind each key of colour_reference.mjs's output.
+PACKAGES = {"colorjs": "colorjs.io", "culori": "culori", "colorspace": "color-space"}
+# colorjs.io and culori (the same conventions, the same tolerances).
+CSS_LIBRARIES = {"XYZ": 5e-4, "xyY": 2e-4, "Lab": 0.02, "Luv": 0.05, "HSV": 1e-7, "HSL": 1e-7, "YIQ": 1e-3,
+                 "Oklab": 1e-7, "OkLCh": (1e-7, 1e-7, 5e-3), "CAM16UCS": 0.01, "CAM16UCS@matched": 0.03,
+                 "Jzazbz": 2e-4, "ICtCp": 1e-4}
+TOLERANCE = {"colorjs": CSS_LIBRARIES, "culori": CSS_LIBRARIES,
+             "colorspace": {"XYZ": 5e-4, "xyY": 2e-4, "Lab": 0.02, "Luv": 0.05, "UVW": float("inf"), "HSV": 1e-7,
+                            "HSL": 1e-7, "HSI": float("inf"), "YIQ": float("inf"), "YUV": float("inf"), "YES": float("inf"),
+                            "I1I2I3": float("inf"), "rg": float("inf"), "CMY": float("inf"), "Oklab": float("inf"),
+                            "OkLCh": float("inf"), "Jzazbz": float("inf"), "ICtCp": float("inf"), "IPT": float("inf"),
+                            "CAM16UCS": float("inf"), "CAM16UCS@matched": float("inf")}}
 # Channel of each space that is a hue in degrees: circular, not compared for greys.
-HUE = {"HSV": 0, "HSL": 0, "OkLCh": 2}
+HUE = {"HSV": 0, "HSL": 0, "HSI": 0, "OkLCh": 2}
+# chromasweep's spaces beyond the study that no library may have: reported when none does.
+OURS_ONLY = ("IPT",)
 
 
 def chromasweep_spaces(exe):
@@ -69,8 +80,10 @@ def chromasweep_spaces(exe):
 def main():
     exe, npm = sys.argv[1], sys.argv[2]
     node = shutil.which("node") or shutil.which("nodejs")
-    if not node or not all(os.path.isdir(os.path.join(npm, "node_modules", p)) for p in ("colorjs.io", "culori")):
-        print(f"skipped: node, or colorjs.io and culori in {npm}/node_modules, missing (make deps-optional installs them)")
+    present = {lib: pkg for lib, pkg in PACKAGES.items() if os.path.isfile(os.path.join(npm, "node_modules", pkg, "package.json"))}
+    if not node or not present:
+        print(f"skipped: {'node' if not node else 'every reference package'} missing "
+              f"({', '.join(PACKAGES.values())} in {npm}/node_modules; make deps-optional installs them)")
         return 77
     rng = random.Random(1)
     colours = [[r, g, b] for r in (0, 255) for g in (0, 255) for b in (0, 255)]
@@ -78,48 +91,57 @@ def main():
     colours += [[rng.randrange(256) for _ in range(3)] for _ in range(2000)]
     ref = json.loads(subprocess.run([node, os.path.join(os.path.dirname(os.path.abspath(__file__)), "colour_reference.mjs"), npm],
                                     input=json.dumps({"rgb": colours}), capture_output=True, text=True, check=True).stdout)
+    libs = [lib for lib in PACKAGES if lib in ref]
     lines = "".join(f"{r} {g} {b}\n" for r, g, b in colours)
     listed = chromasweep_spaces(exe)
     base = lambda key: key.split("@")[0]  # "CAM16UCS@matched": chromasweep's CAM16UCS
+    wanted = dict.fromkeys(base(key) for lib in PACKAGES for key in TOLERANCE[lib])
+    wanted.update(dict.fromkeys(OURS_ONLY))
     ours = {}
-    for space in dict.fromkeys(base(key) for key in TOLERANCE):
+    for space in wanted:
         if space not in listed:
             continue
         out = subprocess.run([exe, "colour", space], input=lines, capture_output=True, text=True, check=True).stdout.split("\n")
         ours[space] = [[float(x) for x in line.split()] for line in out if line.strip()]
         assert len(ours[space]) == len(colours), space
     failed = False
-    print(f"{len(colours)} colours; colorjs.io {ref['versions']['colorjs']}, culori {ref['versions']['culori']}")
-    width = max(len(key) for key in TOLERANCE)
-    print(f"{'space':{width}} {'library':8} {'worst |deviation| per channel':44} tolerance  verdict")
-    for lib in ("colorjs", "culori"):
+    print(f"{len(colours)} colours; " + ", ".join(f"{PACKAGES[lib]} {ref['versions'][lib]}" for lib in libs)
+          + "".join(f"; {pkg} missing, not compared" for pkg in ref.get("missing", [])))
+    width = max(len(key) for lib in PACKAGES for key in TOLERANCE[lib])
+    print(f"{'space':{width}} {'library':10} {'worst |deviation| per channel':44} tolerance  verdict")
+    for lib in libs:
         for key, rows in ref[lib].items():
             space = base(key)
             if space not in ours:
                 continue
-            worst = [0.0, 0.0, 0.0]
+            if key not in TOLERANCE[lib]:
+                print(f"{key:{width}} {lib:10} no tolerance stated: not compared")
+                continue
+            channels = len(ours[space][0])
+            worst = [0.0] * channels
             hue = HUE.get(space)
             for k, (a, b) in enumerate(zip(ours[space], rows)):
                 grey = colours[k][0] == colours[k][1] == colours[k][2]
-                for ch in range(3):
+                assert len(b) == channels, (lib, key)
+                for ch in range(channels):
                     if b[ch] is None or (ch == hue and grey):
                         continue
                     d = abs(a[ch] - b[ch])
                     if ch == hue:
                         d = min(d, 360 - d)
                     worst[ch] = max(worst[ch], d)
-            tol = TOLERANCE[key]
-            tols = tol if isinstance(tol, tuple) else (tol,) * 3
+            tol = TOLERANCE[lib][key]
+            tols = tol if isinstance(tol, tuple) else (tol,) * channels
             ok = all(w <= t for w, t in zip(worst, tols))
             failed |= not ok
             shown = ",".join(f"{t:g}" for t in tol) if isinstance(tol, tuple) else f"{tol:g}"
-            print(f"{key:{width}} {lib:8} {'  '.join(f'{w:.3g}' for w in worst):44} {shown:<9}  {'ok' if ok else 'FAIL'}")
-    offered = {base(key) for lib in ("colorjs", "culori") for key in ref[lib]}
-    for space in dict.fromkeys(base(key) for key in TOLERANCE):
+            print(f"{key:{width}} {lib:10} {'  '.join(f'{w:.3g}' for w in worst):44} {shown:<9}  {'ok' if ok else 'FAIL'}")
+    offered = {base(key) for lib in libs for key in ref[lib]}
+    for space in wanted:
         if space not in listed:
-            print(f"{space}: not in chromasweep yet" + ("" if space in offered else " (and in neither library)"))
+            print(f"{space}: not in chromasweep yet" + ("" if space in offered else " (and in no library present)"))
         elif space not in offered:
-            print(f"{space}: in neither library, not compared")
+            print(f"{space}: in no library present, not compared")
     return 1 if failed else 0
 
 

@@ -62,12 +62,14 @@ Detections detect(const CellCounts& image, const Templates& templates, const Bac
             throw std::invalid_argument("backproject: the image is " + display_name(image.space, image.normalised) +
                                         ", the learned templates were trained on " + display_name(Space::RGB, templates.normalised));
         Detections out;
+        const auto inputs = learned_inputs(image, *templates.learned);
+        Templates one = templates;
+        one.learned = nullptr;
+        one.colours.clear();
         for (const ColourTemplate& t : templates.colours) {
             const ClassProjection* proj = templates.learned->find(t.label);
             if (!proj) throw std::invalid_argument("backproject: learned templates without a projection for label " + std::to_string(t.label));
-            const CellCounts counts = project_counts(image, *templates.learned, *proj, templates.space, templates.bins);
-            Templates one = templates;
-            one.learned = nullptr;
+            const CellCounts counts = project_counts(image, inputs, *proj, templates.space, templates.bins);
             one.colours = {t};
             Detections d = detect(counts, one, p);
             if (out.colours.empty()) {

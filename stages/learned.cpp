@@ -8,6 +8,7 @@
 #include "stages/colour/beyond.hpp"
 #include "stages/colour/reference.hpp"
 #include "stages/detail/bytes.hpp"
+#include "stages/detail/radix_sort.hpp"
 #include "stages/templates.hpp"
 
 namespace chromasweep {
@@ -152,6 +153,19 @@ int bin_of(double v, const ChannelRange& r, int bins) {
     return static_cast<int>(b);
 }
 
+// learned_input_of_cell's values, each channel's bin centres tabulated once.
+class CentreTable {
+public:
+    CentreTable(int bins, LearnedInput input) : n_(static_cast<std::uint32_t>(bins)), v_(static_cast<std::size_t>(bins)) {
+        for (std::uint32_t v = 0; v < n_; ++v) v_[v] = learned_input_of_cell(v, bins, input)[0];
+    }
+    std::array<double, 3> operator()(std::uint32_t cell) const { return {v_[cell % n_], v_[cell / n_ % n_], v_[cell / n_ / n_]}; }
+
+private:
+    std::uint32_t n_;
+    std::vector<double> v_;
+};
+
 }  // namespace
 
 const ClassProjection* LearnedProjections::find(std::uint8_t label) const {
@@ -186,11 +200,11 @@ Templates learn_templates(const Templates& rgb, const LearnParams& p) {
                                     std::to_string(rgb.colours.size()) + " class(es)");
     if (p.bins < 1 || p.bins > 1024) throw std::invalid_argument("learn: bins must be in [1, 1024]");
     if (!(p.ridge >= 0)) throw std::invalid_argument("learn: ridge must be >= 0");
+    const CentreTable centre(rgb.bins, p.input);
     std::vector<Moments> moments(rgb.colours.size());
     for (std::size_t k = 0; k < rgb.colours.size(); ++k) {
         const ColourTemplate& t = rgb.colours[k];
-        for (std::size_t i = 0; i < t.cells.size(); ++i)
-            moments[k].add(learned_input_of_cell(t.cells[i], rgb.bins, p.input), static_cast<double>(t.counts[i]));
+        for (std::size_t i = 0; i < t.cells.size(); ++i) moments[k].add(centre(t.cells[i]), static_cast<double>(t.counts[i]));
     }
     auto projections = std::make_shared<LearnedProjections>();
     projections->input = p.input;
@@ -216,7 +230,7 @@ Templates learn_templates(const Templates& rgb, const LearnParams& p) {
         std::vector<std::pair<std::uint32_t, std::uint32_t>> cells;
         cells.reserve(t.cells.size());
         for (std::size_t i = 0; i < t.cells.size(); ++i)
-            cells.push_back({learned_cell(proj, learned_input_of_cell(t.cells[i], rgb.bins, p.input), p.bins), t.counts[i]});
+            cells.push_back({learned_cell(proj, centre(t.cells[i]), p.bins), t.counts[i]});
         std::sort(cells.begin(), cells.end());
         ColourTemplate lt;
         lt.label = t.label;
@@ -235,14 +249,20 @@ Templates learn_templates(const Templates& rgb, const LearnParams& p) {
     return out;
 }
 
-CellCounts project_counts(const CellCounts& image, const LearnedProjections& projections, const ClassProjection& c, Space learned,
-                          int bins) {
+std::vector<std::array<double, 3>> learned_inputs(const CellCounts& image, const LearnedProjections& projections) {
     if (image.space != Space::RGB)
-        throw std::invalid_argument("backproject: learned templates (" + std::string(name(learned)) + ") score an image's RGB counts, got " +
-                                    display_name(image.space, image.normalised));
+        throw std::invalid_argument("backproject: learned templates score an image's RGB counts, got " + display_name(image.space, image.normalised));
     if (image.bins != projections.rgb_bins)
         throw std::invalid_argument("backproject: the image's RGB counts are at " + std::to_string(image.bins) + " bins, the learned templates' at " +
                                     std::to_string(projections.rgb_bins));
+    const CentreTable centre(image.bins, projections.input);
+    std::vector<std::array<double, 3>> out(image.cells.size());
+    for (std::size_t i = 0; i < image.cells.size(); ++i) out[i] = centre(image.cells[i]);
+    return out;
+}
+
+CellCounts project_counts(const CellCounts& image, const std::vector<std::array<double, 3>>& inputs, const ClassProjection& c, Space learned,
+                          int bins) {
     CellCounts out;
     out.space = learned;
     out.normalised = image.normalised;
@@ -255,34 +275,34 @@ CellCounts project_counts(const CellCounts& image, const LearnedProjections& pro
     out.distinct_colours = image.distinct_colours;
     out.singular_pixels = image.singular_pixels;
     out.classes = image.classes;
-    struct Entry {
-        std::uint32_t cell;
-        std::uint8_t label;
-        std::uint32_t count;
-    };
-    std::vector<Entry> e;
-    e.reserve(image.cells.size());
-    std::uint32_t last_rgb = 0;
-    std::uint32_t last_cell = 0;
+    // (learned cell, label) in the key bits above a 32-bit count: one radix
+    // sort on the key puts equal pairs together, in (cell, label) order.
+    std::vector<std::uint64_t> e(image.cells.size());
     for (std::size_t i = 0; i < image.cells.size(); ++i) {
-        // Rows come sorted by RGB cell: each cell is projected once.
-        if (i == 0 || image.cells[i] != last_rgb) {
-            last_rgb = image.cells[i];
-            last_cell = learned_cell(c, learned_input_of_cell(last_rgb, image.bins, projections.input), bins);
-        }
-        e.push_back({last_cell, image.labels[i], image.counts[i]});
+        const std::uint64_t cell = learned_cell(c, inputs[i], bins);
+        e[i] = cell << 40 | static_cast<std::uint64_t>(image.labels[i]) << 32 | image.counts[i];
     }
-    std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) { return a.cell != b.cell ? a.cell < b.cell : a.label < b.label; });
-    for (const Entry& x : e) {
-        if (!out.cells.empty() && out.cells.back() == x.cell && out.labels.back() == x.label) {
-            out.counts.back() += x.count;
+    int key_bits = 8;
+    while ((std::uint64_t{1} << (key_bits - 8)) < static_cast<std::uint64_t>(bins) * static_cast<std::uint64_t>(bins)) ++key_bits;
+    detail::radix_sort_bits(e, 32, key_bits);
+    for (const std::uint64_t x : e) {
+        const auto cell = static_cast<std::uint32_t>(x >> 40);
+        const auto label = static_cast<std::uint8_t>(x >> 32);
+        const auto count = static_cast<std::uint32_t>(x);
+        if (!out.cells.empty() && out.cells.back() == cell && out.labels.back() == label) {
+            out.counts.back() += count;
         } else {
-            out.cells.push_back(x.cell);
-            out.labels.push_back(x.label);
-            out.counts.push_back(x.count);
+            out.cells.push_back(cell);
+            out.labels.push_back(label);
+            out.counts.push_back(count);
         }
     }
     return out;
+}
+
+CellCounts project_counts(const CellCounts& image, const LearnedProjections& projections, const ClassProjection& c, Space learned,
+                          int bins) {
+    return project_counts(image, learned_inputs(image, projections), c, learned, bins);
 }
 
 void encode_projections(std::vector<std::uint8_t>& out, const LearnedProjections& p) {

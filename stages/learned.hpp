@@ -87,6 +87,11 @@ std::uint32_t learned_cell(const ClassProjection& c, const std::array<double, 3>
 // sorted by (cell, label)). `image` must be RGB at projections.rgb_bins.
 CellCounts project_counts(const CellCounts& image, const LearnedProjections& projections,
                           const ClassProjection& c, Space learned, int bins);
+// The same in two steps, for projecting one image for every class: each
+// row's input value (checks the image as above), then a class's counts.
+std::vector<std::array<double, 3>> learned_inputs(const CellCounts& image, const LearnedProjections& projections);
+CellCounts project_counts(const CellCounts& image, const std::vector<std::array<double, 3>>& inputs,
+                          const ClassProjection& c, Space learned, int bins);
 
 // The projections as the trailer of a Templates record (templates.cpp).
 void encode_projections(std::vector<std::uint8_t>& out, const LearnedProjections& p);

@@ -645,6 +645,9 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     recommend->add_option("--spaces", rec.spaces, "study | all | a list: Lab,HSV,rg (each also normalised)")->capture_default_str();
     recommend->add_option("--bins", rec.bins, "Backprojection bins per channel, a list")->capture_default_str();
     recommend->add_option("--out", rec.out, "Folder for the database, manifest and report (default results/recommend-<dataset>)");
+    recommend->add_flag("--learned", rec.learned,
+                        "Also learn a space for each class from the templates' photos (Fisher's discriminant of linear and of log RGB) "
+                        "and rank it beside the fixed spaces, scored on the same held-out photos (docs/beyond.md)");
     recommend->add_option("--top", rec.top, "Discriminability: how many spaces to list")->check(CLI::Range(1, 100))->capture_default_str();
     add_common(recommend, common, true, false, true);
 

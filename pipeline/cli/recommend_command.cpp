@@ -716,6 +716,33 @@ int recommend_command(const RecommendArgs& a, const Common& common,
         nodes[detect] = {{"stage", "backproject"},
                          {"inputs", {"convert", "template"}},
                          {"sweep", {{"bins", bins}}}};
+        if (a.learned) {
+            // The same templates in RGB, the projections learned from them,
+            // backprojected over the same photos' RGB counts and ranked with the rest.
+            auto rgb = [](const std::string& from) {
+                return OJson{{"stage", "convert"}, {"inputs", {from}}, {"params", {{"space", "RGB"}}}};
+            };
+            nodes["convert_rgb"] = rgb("normalise");
+            if (folds.folds) {
+                nodes["pool_all_rgb"] = {{"stage", "pool"}, {"inputs", OJson::array({{{"node", "convert_rgb"}, {"gather", {"image", "fold"}}}})}};
+                nodes["pool_fold_rgb"] = {{"stage", "pool"}, {"inputs", OJson::array({{{"node", "convert_rgb"}, {"gather", {"image"}}}})}};
+                nodes["template_rgb"] = {{"stage", "holdout"}, {"inputs", {"pool_all_rgb", "pool_fold_rgb"}}};
+            } else if (!train.empty()) {
+                nodes["train_convert_rgb"] = rgb("train_normalise");
+                nodes["template_rgb"] = {{"stage", "pool"}, {"inputs", OJson::array({{{"node", "train_convert_rgb"}, {"gather", {"image"}}}})}};
+            } else {
+                nodes["chart_convert_rgb"] = rgb("chart_normalise");
+                nodes["template_rgb"] = {{"stage", "template"}, {"inputs", {"chart_convert_rgb"}}};
+            }
+            nodes["learn"] = {{"stage", "learn"},
+                              {"doc", "a space for each class from the templates' pixels, against the other classes'"},
+                              {"inputs", {"template_rgb"}},
+                              {"sweep", {{"input", {"linear", "log"}}}}};
+            nodes["backproject_learned"] = {{"stage", "backproject"},
+                                            {"rank_with", detect},
+                                            {"inputs", {"convert_rgb", "learn"}},
+                                            {"sweep", {{"bins", bins}}}};
+        }
         nodes["cluster"] = {{"stage", "cluster"}, {"inputs", {"convert"}}};
         m["nodes"] = nodes;
         return m.dump(2) + "\n";

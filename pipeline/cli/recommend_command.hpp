@@ -37,6 +37,7 @@ struct RecommendArgs {
     std::string bins = "16,32,64,128";
     std::string out;           // "": results/recommend-<dataset name>
     int top = 5;               // discriminability: how many spaces to list
+    bool learned = false;      // also a space learned per class from the templates' pixels (docs/beyond.md)
 };
 
 // How the photos were split, for the output and the report.
