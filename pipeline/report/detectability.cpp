@@ -35,6 +35,41 @@ std::vector<Block> blocks_of(const std::vector<ColourScore>& all) {
 
 // Which differences are real: the tied-with-the-best groups, every
 // configuration with its interval, and each colour's tied group.
+// Where the spaces beyond the study's 21 (and the learned ones) stand, per
+// colour: the best of each kind with its interval, rank and whether it is
+// tied with the best. Nothing when the rankings hold only the study's spaces.
+template <class Of>
+void text_beyond(const Of& of, const std::vector<std::string>& colours, std::ostream& out) {
+    enum Kind { Study, Beyond, Learned };
+    auto kind = [](const std::string& space) {
+        for (const SpaceInfo& l : learned_spaces())
+            if (l.name == space) return Learned;
+        const auto s = find_space(space);
+        return s && !is_study_space(*s) ? Beyond : Study;
+    };
+    const auto all = of("combined", "", "f_measure");
+    if (std::all_of(all.begin(), all.end(), [&](const RankedConfig* r) { return kind(r->space) == Study; })) return;
+    out << "\nBeyond the study's 21 spaces, by F (combined): per colour the best of each kind, its rank, and whether it is tied with the best\n";
+    std::vector<std::vector<std::string>> table{{"colour", "best", "tied", "the study's best", "beyond the study", "learned"}};
+    auto cell = [](const RankedConfig* r) {
+        if (!r) return std::string("-");
+        return r->label + " " + fixed(r->value) + " (" + std::to_string(r->rank) + (r->tied ? ", tied)" : ")");
+    };
+    std::vector<std::string> subsets{""};
+    subsets.insert(subsets.end(), colours.begin(), colours.end());
+    for (const std::string& code : subsets) {
+        auto f = of("combined", code, "f_measure");
+        std::stable_sort(f.begin(), f.end(), [](const RankedConfig* a, const RankedConfig* b) { return a->rank < b->rank; });
+        if (f.empty() || !(f.front()->value > 0)) continue;  // nothing to tell apart
+        const RankedConfig* best[3] = {nullptr, nullptr, nullptr};
+        for (const RankedConfig* r : f)
+            if (!best[kind(r->space)]) best[kind(r->space)] = r;
+        table.push_back({code.empty() ? "all" : code, f.front()->label + " " + fixed(f.front()->value), std::to_string(tied_group(f).size()) + "/" + std::to_string(f.size()),
+                         cell(best[Study]), cell(best[Beyond]), cell(best[Learned])});
+    }
+    print_columns(table, out);
+}
+
 void text_confidence(const std::vector<RankedConfig>& confidence, const Block& s, std::ostream& out) {
     auto of = [&](const char* scope, std::string_view subset, const char* measure) {
         return ranking(confidence, "detectability", s.node, measure, scope, std::string(subset), s.theta);
@@ -55,6 +90,7 @@ void text_confidence(const std::vector<RankedConfig>& confidence, const Block& s
                          std::to_string(tied_group(of("combined", code, "precision")).size())});
     }
     print_columns(table, out);
+    text_beyond(of, colours_of(s.rows), out);
 }
 
 // The study's Table 2 and rankings, as text.
@@ -100,14 +136,18 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
 
         out << "\nOverall ranking by F-measure (mean over colours and bin counts; R, P, AP beside it)\n";
         std::array<std::vector<std::string>, 3> columns;  // original, normalised, combined
-        for (const SpaceScore& o : rank_spaces(s.rows)) {
+        const std::vector<SpaceScore> ranked = rank_spaces(s.rows);
+        // Labels padded to 9, or one more than the longest (CAM16UCS', LogChroma').
+        std::size_t label_width = 9;
+        for (const SpaceScore& o : ranked) label_width = std::max(label_width, o.label.size() + 1);
+        for (const SpaceScore& o : ranked) {
             std::string line = o.label;
-            line.resize(9, ' ');
+            line.resize(label_width, ' ');
             line += fixed(o.f) + " (R " + fixed_or_dash(o.recall, 2) + " P " + fixed(o.precision, 2) + " AP " + fixed_or_dash(o.ap, 2) + ")";
             columns[o.normalised ? 1 : 0].push_back(line);
             columns[2].push_back(line);
         }
-        const int width = 41;
+        const int width = static_cast<int>(label_width) + 32;
         out << "rank  " << std::left << std::setw(width) << "original" << std::setw(width) << "normalised (')" << "combined\n";
         for (std::size_t r = 0; r < columns[2].size(); ++r) {
             out << std::left << std::setw(6) << (r + 1);

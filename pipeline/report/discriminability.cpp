@@ -39,9 +39,11 @@ void text(db::Database& d, const ReportArgs& a, std::ostream& out) {
             << ", scaled to [0, 1]; silhouettes over all clustered pixels, averaged over images\n\n";
         std::array<std::vector<std::string>, 3> columns;  // original, normalised, combined
         std::array<std::vector<const Separation*>, 3> top;
+        std::size_t label_width = 9;  // or one more than the longest label (CAM16UCS')
+        for (const Separation* r : rows) label_width = std::max(label_width, r->label.size() + 1);
         for (const Separation* r : rows) {
             std::string cell = r->label;
-            cell.resize(9, ' ');
+            cell.resize(label_width, ' ');
             const bool scored = r->scored > 0;
             cell += scored ? fixed(r->em) + " (GT " + fixed_or_dash(r->gt) + " ARI " + fixed_or_dash(r->ari, 2) + " NMI " + fixed_or_dash(r->nmi, 2) + ")"
                            : "-";
