@@ -303,6 +303,12 @@ public:
         return *this;
     }
 
+    // Results ranked unit by unit: nodes may join each other's rankings (rank_with).
+    Declaration& ranked() {
+        def_.ranked = true;
+        return *this;
+    }
+
     // A view: never stored, rebuilt from its inputs when a consumer needs it.
     Declaration& not_stored() {
         def_.persist = false;

@@ -355,7 +355,7 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
     }
     if (node.contains("doc") && !node["doc"].is_string()) issue(at + "/doc", "doc is a string, got " + type_name(node["doc"]));
     if (node.contains("rank_with")) {
-        if (node["rank_with"].is_string()) out.rank_with = node["rank_with"].get<std::string>();
+        if (node["rank_with"].is_string()) out.rank_with = node["rank_with"].get<std::string>(), out.rank_with_given = true;
         else issue(at + "/rank_with", "rank_with names a node, got " + type_name(node["rank_with"]));
     }
     const std::string stage_name = node["stage"].get<std::string>();
@@ -585,18 +585,6 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
     std::vector<std::string> names;  // every node's, when a missing input needs them
     int suggested = 0;
     for (const auto& n : nodes) {
-        if (n.rank_with.empty()) continue;
-        const std::string at = "/nodes/" + escape_pointer(n.name) + "/rank_with";
-        const auto it = by_name.find(n.rank_with);
-        if (it == by_name.end()) issue(at, "no node '" + n.rank_with + "' to rank with");
-        else if (it->second == &n) issue(at, "a node ranks with another node, not itself");
-        else if (!it->second->rank_with.empty())
-            issue(at, "node '" + n.rank_with + "' ranks with '" + it->second->rank_with + "' itself: name that node");
-        else if (n.stage && it->second->stage && n.stage != it->second->stage)
-            issue(at, "node '" + n.rank_with + "' is a " + it->second->stage->name + " node, this one " + n.stage->name +
-                          ": rankings join results of one stage");
-    }
-    for (const auto& n : nodes) {
         const std::string at = "/nodes/" + escape_pointer(n.name);
         if (!n.stage) continue;
         const StageDef& st = *n.stage;
@@ -649,6 +637,55 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
                                   "'; a dimension name must be swept once along a path (rename or move the sweep)");
                 mine[p] = n.name;
             }
+    }
+    // rank_with: a backproject node whose results join another's rankings
+    // must score what that one scores: the same own parameters and sweeps,
+    // the same dimensions along its ancestry but for the configuration's
+    // own (space, a learned space's input).
+    for (const auto& n : nodes) {
+        if (!n.rank_with_given) continue;
+        const std::string at = "/nodes/" + escape_pointer(n.name) + "/rank_with";
+        const auto it = by_name.find(n.rank_with);
+        if (n.rank_with.empty()) {
+            issue(at, "rank_with names a node, got an empty string");
+            continue;
+        }
+        if (it == by_name.end()) {
+            issue(at, "no node '" + n.rank_with + "' to rank with");
+            continue;
+        }
+        const NodeSpec& t = *it->second;
+        if (&t == &n) issue(at, "a node ranks with another node, not itself");
+        else if (!t.rank_with.empty()) issue(at, "node '" + n.rank_with + "' ranks with '" + t.rank_with + "' itself: name that node");
+        else if (n.stage && t.stage && n.stage != t.stage)
+            issue(at, "node '" + n.rank_with + "' is a " + t.stage->name + " node, this one " + n.stage->name + ": rankings join results of one stage");
+        else if (n.stage && !n.stage->ranked)
+            issue(at, "rank_with joins rankings made unit by unit (the backproject stage's); stage " + n.stage->name + " has none");
+        else if (n.params != t.params)
+            issue(at, "node '" + n.rank_with + "' has parameters " + t.params.dump() + ", this one " + n.params.dump() +
+                          ": joined results must be scored alike");
+        else {
+            auto own = [](const NodeSpec& x) {
+                std::map<std::string, std::vector<std::vector<Json>>> out;
+                for (const Dimension& d : x.dims)
+                    for (std::size_t k = 0; k < d.params.size(); ++k) {
+                        std::vector<std::vector<Json>> column;
+                        for (const auto& v : d.values) column.push_back({v[k]});
+                        out[d.params[k]] = column;
+                    }
+                return out;
+            };
+            auto ancestry = [&](const NodeSpec& x) {
+                std::vector<std::string> out;
+                for (const auto& [d, _] : dims[x.name])
+                    if (d != "space" && d != "input") out.push_back(d);
+                return out;
+            };
+            if (own(n) != own(t)) issue(at, "node '" + n.rank_with + "' sweeps its own parameters otherwise: joined results must be scored alike (same bins, theta)");
+            else if (ancestry(n) != ancestry(t))
+                issue(at, "node '" + n.rank_with + "' varies along " + join(ancestry(t)) + ", this one along " + join(ancestry(n)) +
+                              " (besides space and input): joined rankings pair the same units");
+        }
     }
 }
 

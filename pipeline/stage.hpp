@@ -123,6 +123,10 @@ struct StageDef {
     // false: a view, cheap to rebuild: never stored, recomputed when a
     // consumer needs it (memoisation is a scheduling decision).
     bool persist = true;
+    // Its results are ranked with intervals, paired unit by unit (the
+    // backproject stage's detectability): a node of it may join another's
+    // rankings with "rank_with" (manifest.md).
+    bool ranked = false;
     // Canonical params (defaults filled, validated) to the stage's typed
     // params, once per job. Throws ParamError.
     std::function<std::any(const Json&)> parse;

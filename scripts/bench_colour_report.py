@@ -13,7 +13,10 @@ import sys
 
 SHARED = ["Lab", "Luv", "HSV", "HSL", "YCrCb", "XYZ"]
 ORDER = ["RGB", "XYZ", "I1I2I3", "HSI", "YIQ", "Lab", "YCrCb", "rg", "HSV", "C1C2C3", "Opp",
-         "Nopp", "Copp", "Luv", "xyz", "YES", "CMY", "YUV", "HSL", "UVW", "xyY"]
+         "Nopp", "Copp", "Luv", "xyz", "YES", "CMY", "YUV", "HSL", "UVW", "xyY",
+         # beyond the study: evaluated in double inside the kernel (docs/colour-spaces.md)
+         "Oklab", "OkLCh", "CAM16UCS", "Jzazbz", "ICtCp", "IPT", "LogChroma", "LogInv"]
+STUDY = ORDER[:21]
 
 
 def main():
@@ -57,9 +60,14 @@ def main():
         else:
             row += " | | | |"
         print(row)
-    slowest = max(ours, key=ours.get)
+    study = {k: v for k, v in ours.items() if k in STUDY}
+    slowest = max(study, key=study.get)
     print()
-    print(f"slowest space {slowest}: {ours[slowest] / fastest:.2f}× our fastest ({min(ours, key=ours.get)})")
+    print(f"slowest of the study's spaces {slowest}: {ours[slowest] / fastest:.2f}× our fastest ({min(ours, key=ours.get)})")
+    beyond = {k: v for k, v in ours.items() if k not in STUDY}
+    if beyond:
+        b = max(beyond, key=beyond.get)
+        print(f"slowest beyond the study {b}: {ours[b] / fastest:.2f}× our fastest, {ours[b] / ours['Lab']:.2f}× Lab")
     worst = min(SHARED, key=lambda n: ms[f'opencv/{n}'] / ours[n])
     print(f"lowest ratio against OpenCV: {worst} {ms[f'opencv/{worst}'] / ours[worst]:.2f}×")
 

@@ -57,9 +57,9 @@ set_source_files_properties(silhouette.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fope
 # -fno-trapping-math lets its clamp and the argmax selects become blends.
 set_source_files_properties(gaussian_mixture.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd;-fno-math-errno;-fno-trapping-math")
 set_source_files_properties(colour/detail/kernel_baseline.cpp
-  PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+  PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math;-fno-math-errno")
 set_source_files_properties(colour/detail/kernel_avx2.cpp
-  PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma;-ffp-contract=fast;-fno-trapping-math")
+  PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma;-ffp-contract=fast;-fno-trapping-math;-fno-math-errno")
 # The resampled sums are compiled for AVX-512, AVX2 and the baseline (target
 # clones): no fused multiply-add in any of them, so a sum is the same bits on
 # every machine (docs/confidence.md).

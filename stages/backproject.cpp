@@ -58,9 +58,14 @@ Detections detect(const CellCounts& image, const Templates& templates, const Bac
     if (templates.learned) {
         // Each class in its own learned space: the image's RGB counts mapped
         // through the class's projection, then backprojected as any space's.
-        if (image.normalised != templates.normalised || image.black != templates.black)
+        if (image.normalised != templates.normalised)
             throw std::invalid_argument("backproject: the image is " + display_name(image.space, image.normalised) +
                                         ", the learned templates were trained on " + display_name(Space::RGB, templates.normalised));
+        if (image.black != templates.black)
+            throw std::invalid_argument(std::string("backproject: the image's black convention is ") + (image.black == BlackConvention::Grey ? "grey" : "zero") +
+                                        ", the learned templates' " + (templates.black == BlackConvention::Grey ? "grey" : "zero"));
+        if (image.rounded != templates.rounded || image.conversion != templates.conversion)
+            throw std::invalid_argument("backproject: the image and the learned templates were made under different conventions (normalisation rounding or conversion)");
         Detections out;
         const auto inputs = learned_inputs(image, *templates.learned);
         Templates one = templates;

@@ -198,7 +198,12 @@ Templates learn_templates(const Templates& rgb, const LearnParams& p) {
     if (rgb.colours.size() < 2)
         throw std::invalid_argument("learn: a class is learned against the others, and the training templates have " +
                                     std::to_string(rgb.colours.size()) + " class(es)");
-    if (p.bins < 1 || p.bins > 1024) throw std::invalid_argument("learn: bins must be in [1, 1024]");
+    if (p.bins < 2 || p.bins > 1024) throw std::invalid_argument("learn: bins must be in [2, 1024]");
+    if (rgb.bins < 1 || rgb.bins > 1024 || rgb.channels != 3) throw std::invalid_argument("learn: RGB templates with " + std::to_string(rgb.bins) + " bins");
+    const std::uint64_t rgb_cells = static_cast<std::uint64_t>(rgb.bins) * rgb.bins * rgb.bins;
+    for (const ColourTemplate& t : rgb.colours)
+        for (std::uint32_t cell : t.cells)
+            if (cell >= rgb_cells) throw std::invalid_argument("learn: a template cell beyond " + std::to_string(rgb.bins) + " bins a channel");
     if (!(p.ridge >= 0)) throw std::invalid_argument("learn: ridge must be >= 0");
     const CentreTable centre(rgb.bins, p.input);
     std::vector<Moments> moments(rgb.colours.size());
@@ -256,8 +261,12 @@ std::vector<std::array<double, 3>> learned_inputs(const CellCounts& image, const
         throw std::invalid_argument("backproject: the image's RGB counts are at " + std::to_string(image.bins) + " bins, the learned templates' at " +
                                     std::to_string(projections.rgb_bins));
     const CentreTable centre(image.bins, projections.input);
+    const std::uint64_t cells = static_cast<std::uint64_t>(image.bins) * image.bins * image.bins;
     std::vector<std::array<double, 3>> out(image.cells.size());
-    for (std::size_t i = 0; i < image.cells.size(); ++i) out[i] = centre(image.cells[i]);
+    for (std::size_t i = 0; i < image.cells.size(); ++i) {
+        if (image.cells[i] >= cells) throw std::invalid_argument("backproject: an RGB cell beyond " + std::to_string(image.bins) + " bins a channel");
+        out[i] = centre(image.cells[i]);
+    }
     return out;
 }
 
@@ -337,6 +346,8 @@ LearnedProjections decode_projections(std::span<const std::uint8_t> b, std::size
     p.input = static_cast<LearnedInput>(input);
     p.ridge = detail::get_raw<double>(b, at, what);
     p.rgb_bins = detail::get_raw<std::int32_t>(b, at, what);
+    if (p.rgb_bins < 1 || p.rgb_bins > 1024 || !(p.ridge >= 0))
+        throw std::runtime_error(std::string(what) + ": projections with " + std::to_string(p.rgb_bins) + " RGB bins");
     const auto n = detail::get_raw<std::uint32_t>(b, at, what);
     if (n > 255) throw std::runtime_error(std::string(what) + ": more projections than labels");
     for (std::uint32_t k = 0; k < n; ++k) {

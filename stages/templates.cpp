@@ -1,5 +1,7 @@
 #include "stages/templates.hpp"
 
+#include <cmath>
+
 #include <map>
 #include <stdexcept>
 
@@ -182,10 +184,22 @@ Templates decode_templates(std::span<const std::uint8_t> b) {
         }
         t.colours.push_back(std::move(c));
     }
+    if (t.bins < 1 || t.bins > 1024 || t.channels < 1 || t.channels > 3)
+        throw std::runtime_error("templates: " + std::to_string(t.bins) + " bins and " + std::to_string(t.channels) + " channels");
     if (next_is_projections(b, at)) {
         t.learned = std::make_shared<const LearnedProjections>(decode_projections(b, at, kWhat));
-        if (!is_learned(t.space) || t.learned->classes.size() != t.colours.size())
-            throw std::runtime_error("templates: projections that do not match the record's space or classes");
+        const LearnedProjections& l = *t.learned;
+        bool ok = is_learned(t.space) && t.space == learned_space(l.input) && t.channels == 2 && l.classes.size() == t.colours.size();
+        const std::uint64_t cells = static_cast<std::uint64_t>(t.bins) * static_cast<std::uint64_t>(t.bins);
+        for (std::size_t k = 0; ok && k < t.colours.size(); ++k) {
+            const ClassProjection& c = l.classes[k];
+            ok = c.label == t.colours[k].label;
+            for (const auto& w : c.w)
+                for (double x : w) ok = ok && std::isfinite(x);
+            for (const auto& r : c.range) ok = ok && std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo <= r.hi;
+            for (std::uint32_t cell : t.colours[k].cells) ok = ok && cell < cells;
+        }
+        if (!ok) throw std::runtime_error("templates: projections that do not match the record's space, bins or classes");
     } else if (is_learned(t.space)) {
         throw std::runtime_error("templates: a learned space's record without its projections");
     }

@@ -785,7 +785,7 @@ int run_cli(int argc, char** argv, const registry::Catalogue& catalogue) {
     report->add_option("WHAT", report_args.what, what_help)->check(CLI::IsMember(sections))->capture_default_str();
     report->add_option("--experiment", report_args.experiment, "Experiment (default: the only one with such results)");
     report->add_option("--node", report_args.node, "Only this node of the experiment (default: every node)");
-    report->add_option("--top", report_args.top, "Spaces listed per colour and measure")->check(CLI::Range(1, 42))->capture_default_str();
+    report->add_option("--top", report_args.top, "Spaces listed per colour and measure")->check(CLI::Range(1, 100))->capture_default_str();
     report->add_option("--claims", report_args.claims, "claims: judge this claims file instead of the study's (experiments/claims/study-claims.json)");
     auto* report_out_opt = report->add_option("--out", report_out, "Write DIR/index.html and its figures instead (every section with data)");
     add_common(report, common, false, true);

@@ -41,6 +41,7 @@ void declare_backproject(Catalogue& c) {
                                                     ": leave it out (or use threshold theta)");
     });
     d.run([](const P& p, const CellCounts& image, const Templates& templates) { return detect(image, templates, p); });
+    d.ranked();
     d.results<DetectionRow>("backproject_counts",
                             [](const Detections& det) {
                                 std::vector<DetectionRow> rows;

@@ -18,6 +18,7 @@
 #include "pipeline/report/common.hpp"
 #include "pipeline/report/page.hpp"
 #include "stages/backproject.hpp"
+#include "stages/colour/space.hpp"
 
 namespace chromasweep::report {
 namespace {
@@ -236,6 +237,16 @@ ClaimsResult check_claims(db::Database& d, const std::vector<Claim>& claims, con
                 return row.analysis == "detectability" && !row.subset.empty() && wheel_position(row.subset) == kGroupCount;
             }))
             continue;
+        // And about the study's 21 spaces: rankings among more (the spaces beyond
+        // the study, the learned ones: beyond.md) are not the study's rankings.
+        // Such an experiment's study spaces are the jobs of paper-synthetic or
+        // paper-real, cached: judge the claims there.
+        if (std::any_of(all.begin(), all.end(), [](const RankedConfig& row) {
+                if (row.space == "none") return false;  // the search's no-colour baseline
+                const auto s = find_space(row.space);
+                return !s || !is_study_space(*s);
+            }))
+            continue;
         for (const ConventionSet& base : mine) {
             std::set<std::pair<double, std::int64_t>> seen;
             for (const RankedConfig& row : all)
@@ -436,6 +447,8 @@ std::vector<MagnitudeSet> table_magnitudes(db::Database& d, const std::vector<Cl
             st.bind(1, name);
             st.bind(2, base.node);
             while (st.step()) {
+                const auto space = find_space(st.column_text(2));
+                if (!space || !is_study_space(*space)) continue;  // the study's magnitudes are among its own spaces
                 Acc& a = acc[{st.column_double(0), st.column_text(1), space_label(st.column_text(2), st.column_int(3) != 0)}];
                 const double tp = st.column_double(4), fp = st.column_double(5), fn = st.column_double(6);
                 const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -6,6 +6,8 @@
 #include <map>
 #include <ostream>
 #include <numeric>
+#include <set>
+#include <stdexcept>
 #include <tuple>
 #include <unordered_map>
 
@@ -360,6 +362,14 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     int unit = -1, config = -1;
     std::string node, space;
     double theta = kNaN;
+    // Joined blocks (rank_with): which node each configuration comes from, and
+    // each node's units, so that a join cannot add two nodes' counts together
+    // or rank configurations on different units.
+    struct Sources {
+        std::map<int, std::string> node_of_config;
+        std::map<std::string, std::set<int>> units_of_node;
+    };
+    std::map<std::pair<std::string, double>, Sources> sources;
     while (st.step()) {
         const std::string_view n = st.column_view(0);
         const double th = st.column_double(2);
@@ -367,11 +377,21 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         if (!block || n != node || th != theta || unit_of.fresh) {
             node.assign(n), theta = th;
             const auto joined = joins.find(node);
-            block = &blocks[{joined == joins.end() ? node : joined->second, theta}];
+            const std::pair<std::string, double> key{joined == joins.end() ? node : joined->second, theta};
+            block = &blocks[key];
             if (block->unit_name.empty()) block->unit_name = unit_name_of(unit_of.last_json);
             unit = block->units(u);
             space.assign(st.column_view(3));
-            config = block->configs({space, st.column_int(4) != 0});
+            const bool normalised = st.column_int(4) != 0;
+            config = block->configs({space, normalised});
+            if (!joins.empty()) {
+                Sources& src = sources[key];
+                const auto [it, fresh] = src.node_of_config.emplace(config, node);
+                if (!fresh && it->second != node)
+                    throw std::runtime_error("rankings: " + space + (normalised ? "'" : "") + " comes from node " + it->second + " and from node " + node +
+                                             ", which rank_with joins: a configuration must come from one node");
+                src.units_of_node[node].insert(unit);
+            }
         }
         const std::int64_t bins = st.column_int(5);
         const double ap = st.is_null(10) ? kNaN : st.column_double(10);
@@ -379,6 +399,17 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
                               {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9)),
                                std::isnan(ap) ? 0.0 : ap, std::isnan(ap) ? 0.0 : 1.0}});
     }
+    // A joined node with no unit in common with the others is a mistake (other
+    // images, another dataset); partial cover is a failed job's, handled as
+    // any: a configuration missing units is left out of its ranking.
+    for (const auto& [key, src] : sources)
+        for (const auto& [n, units] : src.units_of_node) {
+            const auto& [first, first_units] = *src.units_of_node.begin();
+            if (n == first) continue;
+            if (std::none_of(units.begin(), units.end(), [&](int u) { return first_units.count(u) > 0; }))
+                throw std::runtime_error("rankings: nodes " + first + " and " + n + ", which rank_with joins, score no unit in common (" +
+                                         std::to_string(first_units.size()) + " and " + std::to_string(units.size()) + " units)");
+        }
     for (auto& [key, c] : blocks) {
         // The slots in sorted order: by bins, then colour.
         const std::vector<Slot> slots = c.slots.sorted_keys();
@@ -536,6 +567,11 @@ constexpr const char* kColumns =
 
 
 }  // namespace
+
+std::map<std::string, std::string> rank_with_joins(db::Database& d, const std::string& experiment) {
+    const std::int64_t id = experiment_id(d, experiment);
+    return id < 0 ? std::map<std::string, std::string>{} : ranked_with(d, id);
+}
 
 std::vector<RankedConfig> compute_confidence(db::Database& d, const std::string& experiment, const ConfidenceOptions& o) {
     check_options(o);

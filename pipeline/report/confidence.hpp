@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ struct ConfidenceOptions {
 };
 
 // One configuration in one ranking.
+// The experiment's rank_with joins, node -> the node whose rankings it joins
+// (from its stored manifest); reports show a joined node's results in that node's tables.
+std::map<std::string, std::string> rank_with_joins(db::Database& d, const std::string& experiment);
+
 struct RankedConfig {
     std::string node;
     std::string analysis;  // detectability | discriminability | search

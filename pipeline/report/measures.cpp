@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/report/common.hpp"
+#include "pipeline/report/confidence.hpp"
 
 namespace chromasweep::report {
 namespace {
@@ -32,13 +33,17 @@ bool name_order(const T& a, const T& b) {
 
 std::vector<ColourScore> read_detectability(db::Database& d, const std::string& experiment, const std::string& node) {
     std::vector<ColourScore> out;
+    // A node that joins another's rankings (rank_with) is shown in that node's tables.
+    const std::map<std::string, std::string> joins = rank_with_joins(d, experiment);
     db::Statement st(d, "SELECT node, theta, space, normalised, colour, recall, precision, f_measure, ap, images, bin_counts "
-                        "FROM detectability_by_colour WHERE experiment=? AND (?2 = '' OR node = ?2) "
+                        "FROM detectability_by_colour WHERE experiment=? AND (?2 = '' OR node = ?2 OR ?3) "
                         "ORDER BY node, theta, space, normalised, colour");
-    st.bind(1, experiment).bind(2, node);
+    st.bind(1, experiment).bind(2, node).bind(3, std::int64_t{!joins.empty()});
     while (st.step()) {
         ColourScore c;
         c.node = st.column_text(0);
+        if (const auto j = joins.find(c.node); j != joins.end()) c.node = j->second;
+        if (!node.empty() && c.node != node) continue;
         c.theta = st.column_double(1);
         c.space = st.column_text(2);
         c.normalised = st.column_int(3) != 0;
@@ -52,6 +57,10 @@ std::vector<ColourScore> read_detectability(db::Database& d, const std::string& 
         c.bin_counts = st.column_int(10);
         out.push_back(std::move(c));
     }
+    if (!joins.empty())
+        std::stable_sort(out.begin(), out.end(), [](const ColourScore& a, const ColourScore& b) {
+            return std::tie(a.node, a.theta, a.space, a.normalised, a.colour) < std::tie(b.node, b.theta, b.space, b.normalised, b.colour);
+        });
     return out;
 }
 

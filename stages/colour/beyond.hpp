@@ -18,11 +18,14 @@
 
 #include "stages/colour/space.hpp"
 
+// Inlined into the kernel's loops, which vectorise only if nothing in them is a call.
+#define CHROMASWEEP_FORMULA [[gnu::always_inline]] inline
+
 namespace chromasweep::beyond {
 
 using Vec3 = std::array<double, 3>;
 
-inline Vec3 mul(const double (&m)[3][3], const Vec3& v) {
+CHROMASWEEP_FORMULA Vec3 mul(const double (&m)[3][3], const Vec3& v) {
     return {m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
             m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
             m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2]};
@@ -141,9 +144,11 @@ inline const double kInvariantSin = std::sin(kInvariantAngleDegrees * (3.1415926
 
 // The formulas, over a math policy M with static cbrt, pow (x > 0), log
 // (x > 0), sqrt, atan2_degrees ([0, 360)). Where an argument can be 0 the
-// formula selects 0 itself; M is not asked for pow(0, y).
+// formula selects 0 itself, and hands M a safe 1 there: M is never asked for
+// pow(0, y), even on a lane whose value is thrown away (the kernel evaluates
+// both sides of a select).
 template <class M>
-Vec3 oklab(const Vec3& lin) {
+CHROMASWEEP_FORMULA Vec3 oklab(const Vec3& lin) {
     const Vec3 lms = mul(kOklabM1, lin);
     const Vec3 root{M::cbrt(lms[0]), M::cbrt(lms[1]), M::cbrt(lms[2])};
     return mul(kOklabM2, root);
@@ -152,24 +157,23 @@ Vec3 oklab(const Vec3& lin) {
 // Oklab's a, b to chroma and hue; `grey` (R = G = B, exactly, as integers)
 // has chroma 0 and hue 0, where the matrices leave a, b a rounding away from 0.
 template <class M>
-Vec3 oklch(const Vec3& lin, bool grey) {
+CHROMASWEEP_FORMULA Vec3 oklch(const Vec3& lin, bool grey) {
     const Vec3 lab = oklab<M>(lin);
-    if (grey) return {lab[0], 0.0, 0.0};
-    return {lab[0], M::sqrt(lab[1] * lab[1] + lab[2] * lab[2]), M::atan2_degrees(lab[2], lab[1])};
+    const double c = M::sqrt(lab[1] * lab[1] + lab[2] * lab[2]), h = M::atan2_degrees(lab[2], lab[1]);
+    return {lab[0], grey ? 0.0 : c, grey ? 0.0 : h};
 }
 
 // The post-adaptation compression of a cone response (positive for sRGB's cube).
 template <class M>
-double cam16_compress(double x, double fl) {
+CHROMASWEEP_FORMULA double cam16_compress(double x, double fl) {
     const double v = fl * x / 100.0;
-    const double t = v > 0.0 ? M::pow(v, 0.42) : 0.0;
+    const double t = v > 0.0 ? M::pow(v > 0.0 ? v : 1.0, 0.42) : 0.0;
     return 400.0 * t / (t + 27.13) + 0.1;
 }
 
 template <class M>
-Vec3 cam16_ucs(const Vec3& xyz01) {
-    const Cam16Environment& e = cam16_environment();
-    const Vec3 rgb = mul(kCam16M, {100.0 * xyz01[0], 100.0 * xyz01[1], 100.0 * xyz01[2]});
+CHROMASWEEP_FORMULA Vec3 cam16_ucs(const Vec3& xyz01, const Cam16Environment& e) {
+    const Vec3 rgb = mul(kCam16M, Vec3{100.0 * xyz01[0], 100.0 * xyz01[1], 100.0 * xyz01[2]});
     const double ra = cam16_compress<M>(e.d_rgb[0] * rgb[0], e.fl);
     const double ga = cam16_compress<M>(e.d_rgb[1] * rgb[1], e.fl);
     const double ba = cam16_compress<M>(e.d_rgb[2] * rgb[2], e.fl);
@@ -178,31 +182,31 @@ Vec3 cam16_ucs(const Vec3& xyz01) {
     const double r = M::sqrt(a * a + b * b);
     const double ach = (2.0 * ra + ga + ba / 20.0 - 0.305) * e.nbb;
     const double ratio = ach / e.aw;
-    const double j = ratio > 0.0 ? 100.0 * M::pow(ratio, e.cz) : 0.0;
+    const double j = ratio > 0.0 ? 100.0 * M::pow(ratio > 0.0 ? ratio : 1.0, e.cz) : 0.0;
     // e_t = (cos(h + 2) + 3.8) / 4, h in radians: cos(h + 2) = (a cos 2 - b sin 2) / r.
     constexpr double kCos2 = -0.41614683654714241, kSin2 = 0.90929742682568170;
-    const double cos_h2 = r > 0.0 ? (a * kCos2 - b * kSin2) / r : kCos2;
+    const double cos_h2 = r > 0.0 ? (a * kCos2 - b * kSin2) / (r > 0.0 ? r : 1.0) : kCos2;
     const double et = 0.25 * (cos_h2 + 3.8);
     const double t = 50000.0 / 13.0 * e.nc * e.nbb * et * r / (ra + ga + 21.0 / 20.0 * ba);
-    const double c = t > 0.0 ? M::pow(t, 0.9) * M::sqrt(j / 100.0) * e.chroma_k : 0.0;
+    const double c = t > 0.0 ? M::pow(t > 0.0 ? t : 1.0, 0.9) * M::sqrt(j / 100.0) * e.chroma_k : 0.0;
     const double mm = c * e.fl4;
     const double jp = 1.7 * j / (1.0 + 0.007 * j);
     const double mp = M::log(1.0 + 0.0228 * mm) / 0.0228;
-    if (!(r > 0.0)) return {jp, 0.0, 0.0};
-    return {jp, mp * a / r, mp * b / r};
+    const double scale = r > 0.0 ? mp / r : 0.0;
+    return {jp, scale * a, scale * b};
 }
 
 // PQ of a relative luminance-like value v (sRGB white's Y = 1), with the
 // exponent m2 given (BT.2100's, or Jzazbz's 134.03).
 template <class M>
-double pq(double v, double m2) {
+CHROMASWEEP_FORMULA double pq(double v, double m2) {
     const double y = v * (kSdrWhiteNits / 10000.0);
-    const double t = y > 0.0 ? M::pow(y, kPqM1) : 0.0;
+    const double t = y > 0.0 ? M::pow(y > 0.0 ? y : 1.0, kPqM1) : 0.0;
     return M::pow((kPqC1 + kPqC2 * t) / (1.0 + kPqC3 * t), m2);
 }
 
 template <class M>
-Vec3 jzazbz(const Vec3& xyz01) {
+CHROMASWEEP_FORMULA Vec3 jzazbz(const Vec3& xyz01) {
     const double x = kJzB * xyz01[0] - (kJzB - 1.0) * xyz01[2];
     const double y = kJzG * xyz01[1] - (kJzG - 1.0) * xyz01[0];
     const Vec3 lms = mul(kJzLms, {x, y, xyz01[2]});
@@ -213,34 +217,34 @@ Vec3 jzazbz(const Vec3& xyz01) {
 }
 
 template <class M>
-Vec3 ictcp(const Vec3& xyz01) {
+CHROMASWEEP_FORMULA Vec3 ictcp(const Vec3& xyz01) {
     const Vec3 lms = mul(kIctcpLms, mul(kXyzToBt2020, xyz01));
     return mul(kIctcpOut, {pq<M>(lms[0], kPqM2), pq<M>(lms[1], kPqM2), pq<M>(lms[2], kPqM2)});
 }
 
 template <class M>
-double signed_power(double x, double p) {
+CHROMASWEEP_FORMULA double signed_power(double x, double p) {
     const double ax = x < 0.0 ? -x : x;
-    const double m = ax > 0.0 ? M::pow(ax, p) : 0.0;
+    const double m = ax > 0.0 ? M::pow(ax > 0.0 ? ax : 1.0, p) : 0.0;
     return x < 0.0 ? -m : m;
 }
 
 template <class M>
-Vec3 ipt(const Vec3& xyz01) {
+CHROMASWEEP_FORMULA Vec3 ipt(const Vec3& xyz01) {
     const Vec3 lms = mul(kIptLms, xyz01);
     return mul(kIptOut, {signed_power<M>(lms[0], kIptExponent), signed_power<M>(lms[1], kIptExponent),
                          signed_power<M>(lms[2], kIptExponent)});
 }
 
 template <class M>
-Vec3 log_chroma(const Vec3& lin) {
+CHROMASWEEP_FORMULA Vec3 log_chroma(const Vec3& lin) {
     const auto floored = [](double v) { return v > kLogFloor ? v : kLogFloor; };
     const double lg = M::log(floored(lin[1]));
     return {M::log(floored(lin[0])) - lg, M::log(floored(lin[2])) - lg, 0.0};
 }
 
 template <class M>
-Vec3 log_invariant(const Vec3& lin) {
+CHROMASWEEP_FORMULA Vec3 log_invariant(const Vec3& lin) {
     const Vec3 chi = log_chroma<M>(lin);
     return {chi[0] * kInvariantCos + chi[1] * kInvariantSin, 0.0, 0.0};
 }

@@ -263,7 +263,7 @@ Channels convert_reference(Space s, const PixelInput& p, BlackConvention black) 
             return from(beyond::oklch<StdMath>({p.lr, p.lg, p.lb}, ir == ig && ig == ib));
         case Space::CAM16UCS: {
             const Xyz c = to_xyz(p);
-            return from(beyond::cam16_ucs<StdMath>({c.x, c.y, c.z}));
+            return from(beyond::cam16_ucs<StdMath>({c.x, c.y, c.z}, beyond::cam16_environment()));
         }
         case Space::Jzazbz: {
             const Xyz c = to_xyz(p);

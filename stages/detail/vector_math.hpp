@@ -31,7 +31,7 @@ constexpr double kInverseFactorial[] = {1.0,
 // sum of r^k / k! for k = 0..13 by Horner's rule, unrolled at compile time
 // (a loop here would stop the caller's loop vectorising).
 template <std::size_t... K>
-inline double horner(double r, std::index_sequence<K...>) {
+[[gnu::always_inline]] inline double horner(double r, std::index_sequence<K...>) {
     double p = kInverseFactorial[13];
     ((p = p * r + kInverseFactorial[12 - K]), ...);
     return p;
@@ -43,7 +43,7 @@ inline double horner(double r, std::index_sequence<K...>) {
 // 5e-18) and 2^n written into the exponent bits. x is clamped to [-708, 709]:
 // below, e^x < 4e-308, and the EM's terms there sit beside a largest term of
 // 1, which they cannot change.
-inline double exp_clamped(double x) {
+[[gnu::always_inline]] inline double exp_clamped(double x) {
     x = x < -708.0 ? -708.0 : x;
     x = x > 709.0 ? 709.0 : x;
     constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
@@ -62,7 +62,7 @@ inline double exp_clamped(double x) {
 // (truncation below 1e-18). e is read from the exponent bits as a double
 // (2^52 + e + 1023 written into a mantissa), with integer lane operations
 // only.
-inline double log_positive(double x) {
+[[gnu::always_inline]] inline double log_positive(double x) {
     const auto bits = std::bit_cast<std::uint64_t>(x);
     double e = std::bit_cast<double>((bits >> 52) | 0x4330000000000000ull) - (4503599627370496.0 + 1023.0);
     double m = std::bit_cast<double>((bits & 0x000fffffffffffffull) | 0x3ff0000000000000ull);  // [1, 2)
@@ -86,6 +86,6 @@ inline double log_positive(double x) {
 
 // x^y for normal x > 0: e^(y ln x). The relative error is a few ulps times
 // |y ln x| (below 1e-14 for the kernel's arguments).
-inline double pow_positive(double x, double y) { return exp_clamped(y * log_positive(x)); }
+[[gnu::always_inline]] inline double pow_positive(double x, double y) { return exp_clamped(y * log_positive(x)); }
 
 }  // namespace chromasweep::detail

@@ -72,4 +72,20 @@ sed 's/"rank_with": "backproject"/"rank_with": "backprojekt"/' "$d/m.json" > "$d
 out=$("$bin" submit "$d/typo.json" --db "$d/one.sqlite" --progress none 2>&1); st=$?
 check "a rank_with naming no node is refused with its pointer, exit 2 (got $st)" "[ $st = 2 ] && [[ \"\$out\" == *'/nodes/backproject_learned/rank_with'*\"no node 'backprojekt' to rank with\"* ]]"
 check "and nothing stored changed" "[ \"\$(q $d/one.sqlite 'SELECT count(*) FROM jobs')\" = $before ]"
+sed 's/"rank_with": "backproject", "inputs": \["convert_rgb", "learn"\], "sweep": {"bins": \[16, 32\]}/"rank_with": "backproject", "inputs": ["convert_rgb", "learn"], "sweep": {"bins": [16, 32, 64]}/' "$d/m.json" > "$d/bins.json"
+out=$("$bin" submit "$d/bins.json" --db "$d/bins.sqlite" --progress none 2>&1); st=$?
+check "joined nodes scored at other bins are refused before anything runs (exit $st)" "[ $st = 2 ] && [[ \"\$out\" == *'/nodes/backproject_learned/rank_with'*'scored alike'* ]] && [ ! -f $d/bins.sqlite ]"
+sed 's/"sweep": {"input": \["linear", "log"\]}/"sweep": {"input": ["linear", "log"], "ridge": [0, 0.001]}/' "$d/m.json" > "$d/ridge.json"
+out=$("$bin" submit "$d/ridge.json" --db "$d/ridge.sqlite" --progress none 2>&1); st=$?
+check "a sweep on one side of a join is refused: its units would not pair (exit $st)" "[ $st = 2 ] && [[ \"\$out\" == *'ridge'*'pair the same units'* ]]"
+python3 - "$d/m.json" "$d/twice.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+n = m["nodes"]
+n["learn_big"] = {"stage": "learn", "inputs": ["template_rgb"], "params": {"ridge": 100}, "sweep": {"input": ["linear", "log"]}}
+n["backproject_learned_big"] = {"stage": "backproject", "rank_with": "backproject", "inputs": ["convert_rgb", "learn_big"], "sweep": {"bins": [16, 32]}}
+json.dump(m, open(sys.argv[2], "w"))
+PY
+out=$("$bin" submit "$d/twice.json" --db "$d/twice.sqlite" --progress none 2>&1); st=$?
+check "two joined nodes making the same configuration are an error, not a sum (exit $st)" "[ $st != 0 ] && [[ \"\$out\" == *'FisherLin comes from node backproject_learned and from node backproject_learned_big'* ]]"
 exit $fail

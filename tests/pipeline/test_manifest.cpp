@@ -46,7 +46,7 @@ TEST(Manifest, ValidManifestParsesWithDefaultsFilled) {
 TEST(Manifest, RankWithIsKeptOnTheNode) {
     const Manifest m = parse(R"({"experiment": "e", "nodes": {
         "a": {"stage": "toy.constant", "params": {"value": 3}},
-        "b": {"stage": "toy.constant", "params": {"value": 4}, "rank_with": "a"}}})");
+        "b": {"stage": "toy.constant", "params": {"value": 3}, "rank_with": "a"}}})");
     for (const NodeSpec& n : m.nodes) EXPECT_EQ(n.rank_with, n.name == "b" ? "a" : "");
 }
 
@@ -193,6 +193,17 @@ const BadCase kBad[] = {
     {"rank_with another stage", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}},
         "b": {"stage": "toy.sum", "inputs": ["a"], "rank_with": "a"}}})",
      "/nodes/b/rank_with", "rankings join results of one stage"},
+    {"rank_with empty", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "rank_with": ""}}})",
+     "/nodes/a/rank_with", "rank_with names a node, got an empty string"},
+    {"rank_with a stage without rankings", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}},
+        "b": {"stage": "toy.sum", "inputs": ["a"]}, "c": {"stage": "toy.sum", "inputs": ["a"], "rank_with": "b"}}})",
+     "/nodes/c/rank_with", "stage toy.sum has none"},
+    {"rank_with other parameters", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}},
+        "b": {"stage": "toy.constant", "params": {"value": 2}, "rank_with": "a"}}})",
+     "/nodes/b/rank_with", "joined results must be scored alike"},
+    {"rank_with other sweeps", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "sweep": {"value": [1, 2]}},
+        "b": {"stage": "toy.constant", "sweep": {"value": [1, 2, 3]}, "rank_with": "a"}}})",
+     "/nodes/b/rank_with", "sweeps its own parameters otherwise"},
     {"rank_with not a string", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"value": 1}, "rank_with": 3}}})",
      "/nodes/a/rank_with", "rank_with names a node, got an integer"},
 };

@@ -66,6 +66,7 @@ namespace chromasweep::testing {
 void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_version) {
     {
         pipeline::Declaration<ConstantParams, std::int64_t> c("toy.constant", "1", "");
+        c.ranked();  // for the manifest's rank_with checks
         c.param("value", &ConstantParams::value, pipeline::required, {-1e15, 1e15}, "the value");
         c.flag("fail", &ConstantParams::fail, false, "throw instead");
         c.param("sleep_ms", &ConstantParams::sleep_ms, 0, {0, 60000}, "sleep before returning");

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "stages/backproject.hpp"
@@ -224,6 +225,41 @@ TEST(Learned, RecordRoundTripsAndABareLearnedRecordIsRefused) {
     EXPECT_FALSE(decode_templates(encode_templates(rgb)).learned);
 }
 
+// A record with one field changed, re-encoded as the encoder would write it.
+template <class F>
+std::vector<std::uint8_t> corrupted(F change) {
+    Templates t = learn_templates(training(), {LearnedInput::Linear, 1e-3, 32});
+    auto l = std::make_shared<LearnedProjections>(*t.learned);
+    change(t, *l);
+    t.learned = l;
+    return encode_templates(t);
+}
+
+TEST(Learned, CorruptRecordsAreRefusedNotUsed) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<std::vector<std::uint8_t>> bad{
+        corrupted([](Templates& t, LearnedProjections&) { t.bins = 0; }),
+        corrupted([](Templates& t, LearnedProjections&) { t.bins = -16; }),
+        corrupted([](Templates& t, LearnedProjections&) { t.channels = 3; }),
+        corrupted([](Templates&, LearnedProjections& l) { l.classes[1].w[0][2] = nan; }),
+        corrupted([](Templates&, LearnedProjections& l) { l.classes[0].range[1] = {1.0, -1.0}; }),
+        corrupted([](Templates&, LearnedProjections& l) { l.classes[2].label = 9; }),
+        corrupted([](Templates&, LearnedProjections& l) { l.input = LearnedInput::Log; }),
+        corrupted([](Templates&, LearnedProjections& l) { l.rgb_bins = 0; }),
+        corrupted([](Templates& t, LearnedProjections&) { t.colours[0].cells.back() = 32 * 32; }),
+    };
+    for (std::size_t k = 0; k < bad.size(); ++k) EXPECT_THROW(decode_templates(bad[k]), std::runtime_error) << k;
+    // Cells beyond the bins in what a learn or backproject job is handed: an error, never a read past a table.
+    Templates rgb = training();
+    rgb.colours[1].cells.push_back(128u * 128u * 128u);
+    rgb.colours[1].counts.push_back(1);
+    EXPECT_THROW(learn_templates(rgb, {}), std::invalid_argument);
+    const Templates t = learn_templates(training(), {});
+    CellCounts img = image_counts(training());
+    img.cells.back() = 128u * 128u * 128u + 5;
+    EXPECT_THROW(detect(img, t, {32}), std::invalid_argument);
+}
+
 TEST(Learned, ErrorsNameTheProblem) {
     Templates lab = training();
     lab.space = Space::Lab;
@@ -247,6 +283,9 @@ TEST(Learned, ErrorsNameTheProblem) {
     img = image_counts(training());
     img.normalised = true;
     EXPECT_NE(message([&] { detect(img, t, {32}); }).find("trained on RGB"), std::string::npos);
+    img = image_counts(training());
+    img.black = BlackConvention::Zero;
+    EXPECT_NE(message([&] { detect(img, t, {32}); }).find("black convention is zero, the learned templates' grey"), std::string::npos);
     EXPECT_THROW(cube_ranges(Space::FisherLin, {}), std::logic_error);
     const std::uint8_t px[3] = {1, 2, 3};
     float out[2];

@@ -305,12 +305,13 @@ void store(const Block& blk, float* out, int n, int channels) {
 // beyond.hpp's math policy with vectorisable functions: ln, e^x and x^y of
 // vector_math.hpp, atan2 from fastmath's polynomial evaluated in double
 // (within 3e-7 rad, 2e-5 degrees).
+#define CHROMASWEEP_VM [[gnu::always_inline]] static
 struct VecMath {
-    static double cbrt(double x) { return x > 0.0 ? chromasweep::detail::pow_positive(x, 1.0 / 3.0) : 0.0; }
-    static double pow(double x, double y) { return chromasweep::detail::pow_positive(x, y); }
-    static double log(double x) { return chromasweep::detail::log_positive(x); }
-    static double sqrt(double x) { return __builtin_sqrt(x); }
-    static double atan2_degrees(double y, double x) {
+    CHROMASWEEP_VM double cbrt(double x) { return x > 0.0 ? chromasweep::detail::pow_positive(x > 0.0 ? x : 1.0, 1.0 / 3.0) : 0.0; }
+    CHROMASWEEP_VM double pow(double x, double y) { return chromasweep::detail::pow_positive(x, y); }
+    CHROMASWEEP_VM double log(double x) { return chromasweep::detail::log_positive(x); }
+    CHROMASWEEP_VM double sqrt(double x) { return __builtin_sqrt(x); }
+    CHROMASWEEP_VM double atan2_degrees(double y, double x) {
         const double ax = x < 0.0 ? -x : x, ay = y < 0.0 ? -y : y;
         const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
         const double t = hi > 0.0 ? lo / hi : 0.0, u = t * t;
@@ -365,13 +366,13 @@ void load_d(BlockD& blk, const std::uint8_t* px, int n, const ConvertOptions& op
 }
 
 template <Space S>
-inline beyond::Vec3 formula_d(double lr, double lg, double lb, bool grey) {
+[[gnu::always_inline]] inline beyond::Vec3 formula_d(double lr, double lg, double lb, bool grey, const beyond::Cam16Environment& env) {
     const beyond::Vec3 lin{lr, lg, lb};
     // XYZ as reference.cpp's to_xyz computes it: the same doubles.
     const beyond::Vec3 xyz = beyond::mul(chromasweep::kRgbToXyz, lin);
     if constexpr (S == Space::Oklab) return beyond::oklab<VecMath>(lin);
     else if constexpr (S == Space::OkLCh) return beyond::oklch<VecMath>(lin, grey);
-    else if constexpr (S == Space::CAM16UCS) return beyond::cam16_ucs<VecMath>(xyz);
+    else if constexpr (S == Space::CAM16UCS) return beyond::cam16_ucs<VecMath>(xyz, env);
     else if constexpr (S == Space::Jzazbz) return beyond::jzazbz<VecMath>(xyz);
     else if constexpr (S == Space::ICtCp) return beyond::ictcp<VecMath>(xyz);
     else if constexpr (S == Space::IPT) return beyond::ipt<VecMath>(xyz);
@@ -383,13 +384,14 @@ template <Space S>
 void convert_space_d(const std::uint8_t* rgb, std::size_t n, float* out, const ConvertOptions& opt,
                      const KernelTables& t) {
     const int channels = chromasweep::channel_count(S);
+    const beyond::Cam16Environment env = beyond::cam16_environment();
     BlockD blk;
     Block o;
     for (std::size_t start = 0; start < n; start += kBlock) {
         const int m = static_cast<int>(std::min<std::size_t>(kBlock, n - start));
         load_d(blk, rgb + 3 * start, m, opt, t);
         for (int i = 0; i < m; ++i) {
-            const beyond::Vec3 v = formula_d<S>(blk.lr[i], blk.lg[i], blk.lb[i], blk.grey[i]);
+            const beyond::Vec3 v = formula_d<S>(blk.lr[i], blk.lg[i], blk.lb[i], blk.grey[i], env);
             o.o0[i] = static_cast<float>(v[0]);
             o.o1[i] = static_cast<float>(v[1]);
             o.o2[i] = static_cast<float>(v[2]);
