@@ -245,8 +245,10 @@ ClaimsResult check_claims(db::Database& d, const std::vector<Claim>& claims, con
                 if (row.space == "none") return false;  // the search's no-colour baseline
                 const auto s = find_space(row.space);
                 return !s || !is_study_space(*s);
-            }))
+            })) {
+            r.beyond_the_study.push_back(name);
             continue;
+        }
         for (const ConventionSet& base : mine) {
             std::set<std::pair<double, std::int64_t>> seen;
             for (const RankedConfig& row : all)
@@ -374,6 +376,10 @@ void print_claims(const ClaimsResult& r, const std::vector<Claim>& claims, const
     out << "The study's claims (" << source << ": " << claims.size() << " claims), judged on the rankings with their intervals\n"
         << "holds: true of the point estimates; consistent: not, but the configurations named outside the claimed places are tied with the best\n"
         << "(an order: the two intervals overlap); contradicted: neither; not checked: the ranking lacks a configuration the claim names\n\n";
+    for (const std::string& e : r.beyond_the_study)
+        out << "Not judged: experiment " << e << " ranks spaces beyond the study's 21 (docs/beyond.md); its study spaces are paper-synthetic's or "
+               "paper-real's jobs: submit those into the same database to judge the claims.\n";
+    if (!r.beyond_the_study.empty()) out << '\n';
     if (r.sets.empty()) {
         out << "No detectability, discriminability or search results on the study's datasets (renders, photos, the office search) in this database.\n";
         return;

@@ -79,6 +79,8 @@ struct ClaimCheck {
 struct ClaimsResult {
     std::vector<ConventionSet> sets;
     std::vector<ClaimCheck> checks;  // by set, then claim order
+    // Experiments not judged because they rank spaces beyond the study's 21.
+    std::vector<std::string> beyond_the_study;
 };
 // The detectability, discriminability and search nodes of every experiment
 // (or the one named), with their datasets and conventions, by experiment;

@@ -55,6 +55,8 @@ check "no ranking of their own" "[ \"\$(q $d/one.sqlite \"SELECT count(*) FROM r
 check "a projection per colour, input and normalisation" "[ \"\$(q $d/one.sqlite 'SELECT count(*) FROM learned_projections')\" = 48 ]"
 units=$(q "$d/one.sqlite" "SELECT DISTINCT units FROM rankings WHERE analysis = 'detectability' AND node = 'backproject'" | tr '\n' ' ')
 check "learned and fixed spaces are paired on the same 6 renders (units: $units)" "[ \"\$units\" = '6 ' ]"
+claims=$("$bin" report --db "$d/one.sqlite" claims 2>&1)
+check "the study's claims are not judged on rankings with more than its 21 spaces, and the report says so" "[[ \"\$claims\" == *'Not judged: experiment beyond-small ranks spaces beyond the study'* ]]"
 rep=$("$bin" report --db "$d/one.sqlite" detectability 2>&1)
 check "the report says per colour where the study's, the newer and the learned spaces stand" "grep -q \"^Beyond the study's 21 spaces\" <<< \"\$rep\" && grep -A2 \"^Beyond the study's 21\" <<< \"\$rep\" | grep -q '^all .*(.*).*(.*).*Fisher'"
 out=$("$bin" submit "$d/m.json" --db "$d/one.sqlite" --progress none 2>&1)

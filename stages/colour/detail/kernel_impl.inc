@@ -339,14 +339,16 @@ struct BlockD {
     alignas(64) double lr[kBlock];
     alignas(64) double lg[kBlock];
     alignas(64) double lb[kBlock];
-    alignas(64) bool grey[kBlock];  // R = G = B (normalised black counts as grey)
+    // 1 where R = G = B (normalised black counts as grey), else 0: a double, as
+    // the other planes, so the formula's loop vectorises at one width.
+    alignas(64) double grey[kBlock];
 };
 
 void load_d(BlockD& blk, const std::uint8_t* px, int n, const ConvertOptions& opt, const KernelTables& t) {
     const bool grey = opt.black == BlackConvention::Grey;
     for (int i = 0; i < n; ++i) {
         const int r = px[3 * i], g = px[3 * i + 1], b = px[3 * i + 2];
-        blk.grey[i] = r == g && g == b;
+        blk.grey[i] = r == g && g == b ? 1.0 : 0.0;
         if (!opt.normalised) {
             blk.lr[i] = t.linear_d[r];
             blk.lg[i] = t.linear_d[g];
@@ -391,7 +393,7 @@ void convert_space_d(const std::uint8_t* rgb, std::size_t n, float* out, const C
         const int m = static_cast<int>(std::min<std::size_t>(kBlock, n - start));
         load_d(blk, rgb + 3 * start, m, opt, t);
         for (int i = 0; i < m; ++i) {
-            const beyond::Vec3 v = formula_d<S>(blk.lr[i], blk.lg[i], blk.lb[i], blk.grey[i], env);
+            const beyond::Vec3 v = formula_d<S>(blk.lr[i], blk.lg[i], blk.lb[i], blk.grey[i] != 0.0, env);
             o.o0[i] = static_cast<float>(v[0]);
             o.o1[i] = static_cast<float>(v[1]);
             o.o2[i] = static_cast<float>(v[2]);
