@@ -80,11 +80,17 @@ namespace beyond {
 
 const Cam16Environment& cam16_environment() {
     static const Cam16Environment env = [] {
+        // The inputs read through volatile: every pow, exp and cbrt below is then
+        // the C library's at run time in every build. Left visible, the optimiser
+        // folds some of them at compile time (correctly rounded, where the
+        // library may differ by an ulp) in one build and not in another, and the
+        // generated cube ranges would hold for one build only.
+        static volatile double la = 64.0 / kPi * 0.2, yb = 20.0, wx = kWhiteX, wy = kWhiteY, wz = kWhiteZ;
         Cam16Environment e{};
-        e.la = 64.0 / kPi * 0.2;
-        e.yb = 20.0;
+        e.la = la;
+        e.yb = yb;
         e.f = 1.0, e.c = 0.69, e.nc = 1.0;  // average surround
-        const Vec3 white{100.0 * kWhiteX, 100.0 * kWhiteY, 100.0 * kWhiteZ};
+        const Vec3 white{100.0 * wx, 100.0 * wy, 100.0 * wz};
         const Vec3 rgb_w = mul(kCam16M, white);
         e.d = std::clamp(e.f * (1.0 - 1.0 / 3.6 * std::exp((-e.la - 42.0) / 92.0)), 0.0, 1.0);
         for (int i = 0; i < 3; ++i) e.d_rgb[i] = e.d * white[1] / rgb_w[i] + 1.0 - e.d;
