@@ -48,20 +48,6 @@ std::uint64_t get_varint(std::span<const std::uint8_t> b, std::size_t& at) {
     throw std::runtime_error("cell counts: malformed number");
 }
 
-// Sorts (cell << 40 | label << 32 | count) entries by (cell, label) and
-// appends each pair once, counts summed, to out's table.
-void append_sorted(std::vector<std::uint64_t>& packed, CellCounts& out) {
-    detail::radix_sort_bits(packed, 32, 32);  // cells fit 24 bits
-    for (std::size_t i = 0; i < packed.size();) {
-        const std::uint64_t head = packed[i] >> 32;
-        std::uint64_t total = 0;
-        for (; i < packed.size() && (packed[i] >> 32) == head; ++i) total += packed[i] & 0xffffffffu;
-        out.cells.push_back(static_cast<std::uint32_t>(head >> 8));
-        out.labels.push_back(static_cast<std::uint8_t>(head & 255));
-        out.counts.push_back(static_cast<std::uint32_t>(total));
-    }
-}
-
 // OpenCV's conversion of one space: the cvtColor code, and per channel (in
 // chromasweep's channel order) where OpenCV puts it and its float range.
 struct OpenCvSpace {
@@ -196,7 +182,35 @@ CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const 
         if (rgb == 0) out.singular_pixels += colours.counts[i];
         cell_label_count.push_back(std::uint64_t{last_cell} << 40 | std::uint64_t{DistinctColours::label(key)} << 32 | colours.counts[i]);
     }
-    append_sorted(cell_label_count, out);
+    append_sorted_counts(cell_label_count, out);
+    return out;
+}
+
+void append_sorted_counts(std::vector<std::uint64_t>& packed, CellCounts& out) {
+    detail::radix_sort_bits(packed, 32, 32);  // cells fit 24 bits
+    for (std::size_t i = 0; i < packed.size();) {
+        const std::uint64_t head = packed[i] >> 32;
+        std::uint64_t total = 0;
+        for (; i < packed.size() && (packed[i] >> 32) == head; ++i) total += packed[i] & 0xffffffffu;
+        out.cells.push_back(static_cast<std::uint32_t>(head >> 8));
+        out.labels.push_back(static_cast<std::uint8_t>(head & 255));
+        out.counts.push_back(static_cast<std::uint32_t>(total));
+    }
+}
+
+CellCounts counts_like(const CellCounts& c) {
+    CellCounts out;
+    out.space = c.space;
+    out.normalised = c.normalised;
+    out.black = c.black;
+    out.rounded = c.rounded;
+    out.conversion = c.conversion;
+    out.bins = c.bins;
+    out.channels = c.channels;
+    out.pixels = c.pixels;
+    out.distinct_colours = c.distinct_colours;
+    out.singular_pixels = c.singular_pixels;
+    out.classes = c.classes;
     return out;
 }
 
@@ -214,17 +228,14 @@ std::uint32_t merge_cell(std::uint32_t cell, int from, int to, int channels) {
 CellCounts merge_counts(const CellCounts& c, int bins) {
     if (bins < 1 || c.bins % bins != 0)
         throw std::invalid_argument("bins " + std::to_string(bins) + " must divide the finest bin count " + std::to_string(c.bins));
-    CellCounts out = c;
+    CellCounts out = counts_like(c);
     out.bins = bins;
-    out.cells.clear();
-    out.labels.clear();
-    out.counts.clear();
     std::vector<std::uint64_t> packed;  // cell << 40 | label << 32 | count
     packed.reserve(c.cells.size());
     for (std::size_t i = 0; i < c.cells.size(); ++i)
         packed.push_back(std::uint64_t{merge_cell(c.cells[i], c.bins, bins, c.channels)} << 40 | std::uint64_t{c.labels[i]} << 32 |
                          c.counts[i]);
-    append_sorted(packed, out);
+    append_sorted_counts(packed, out);
     return out;
 }
 

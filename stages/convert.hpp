@@ -74,6 +74,14 @@ CellCounts convert_counts(const NormalisedImage& img, const ConvertParams& p);
 // the colours are a normalised image's rounded to 8 bits (pixelwise then).
 CellCounts convert_counts(const DistinctColours& colours, bool pixelwise, const ConvertParams& p, bool rounded = false);
 
+// The same image's description (space, conventions, bins, pixel totals,
+// classes) with empty tables, for a stage that fills them anew.
+CellCounts counts_like(const CellCounts& c);
+
+// Sorts (cell << 40 | label << 32 | count) entries, cells below 2^24, by
+// (cell, label), and appends each pair once, counts summed, to out's tables.
+void append_sorted_counts(std::vector<std::uint64_t>& packed, CellCounts& out);
+
 // A cell at `from` bins a channel as a cell at `to` bins (to divides from).
 std::uint32_t merge_cell(std::uint32_t cell, int from, int to, int channels);
 

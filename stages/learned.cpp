@@ -8,7 +8,6 @@
 #include "stages/colour/beyond.hpp"
 #include "stages/colour/reference.hpp"
 #include "stages/detail/bytes.hpp"
-#include "stages/detail/radix_sort.hpp"
 #include "stages/templates.hpp"
 
 namespace chromasweep {
@@ -272,40 +271,14 @@ std::vector<std::array<double, 3>> learned_inputs(const CellCounts& image, const
 
 CellCounts project_counts(const CellCounts& image, const std::vector<std::array<double, 3>>& inputs, const ClassProjection& c, Space learned,
                           int bins) {
-    CellCounts out;
+    CellCounts out = counts_like(image);
     out.space = learned;
-    out.normalised = image.normalised;
-    out.black = image.black;
-    out.rounded = image.rounded;
-    out.conversion = image.conversion;
     out.bins = bins;
     out.channels = 2;
-    out.pixels = image.pixels;
-    out.distinct_colours = image.distinct_colours;
-    out.singular_pixels = image.singular_pixels;
-    out.classes = image.classes;
-    // (learned cell, label) in the key bits above a 32-bit count: one radix
-    // sort on the key puts equal pairs together, in (cell, label) order.
-    std::vector<std::uint64_t> e(image.cells.size());
-    for (std::size_t i = 0; i < image.cells.size(); ++i) {
-        const std::uint64_t cell = learned_cell(c, inputs[i], bins);
-        e[i] = cell << 40 | static_cast<std::uint64_t>(image.labels[i]) << 32 | image.counts[i];
-    }
-    int key_bits = 8;
-    while ((std::uint64_t{1} << (key_bits - 8)) < static_cast<std::uint64_t>(bins) * static_cast<std::uint64_t>(bins)) ++key_bits;
-    detail::radix_sort_bits(e, 32, key_bits);
-    for (const std::uint64_t x : e) {
-        const auto cell = static_cast<std::uint32_t>(x >> 40);
-        const auto label = static_cast<std::uint8_t>(x >> 32);
-        const auto count = static_cast<std::uint32_t>(x);
-        if (!out.cells.empty() && out.cells.back() == cell && out.labels.back() == label) {
-            out.counts.back() += count;
-        } else {
-            out.cells.push_back(cell);
-            out.labels.push_back(label);
-            out.counts.push_back(count);
-        }
-    }
+    std::vector<std::uint64_t> packed(image.cells.size());  // cell << 40 | label << 32 | count
+    for (std::size_t i = 0; i < image.cells.size(); ++i)
+        packed[i] = std::uint64_t{learned_cell(c, inputs[i], bins)} << 40 | std::uint64_t{image.labels[i]} << 32 | image.counts[i];
+    append_sorted_counts(packed, out);
     return out;
 }
 

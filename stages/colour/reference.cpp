@@ -21,9 +21,8 @@ struct Xyz {
 };
 
 Xyz to_xyz(const PixelInput& p) {
-    return {kRgbToXyz[0][0] * p.lr + kRgbToXyz[0][1] * p.lg + kRgbToXyz[0][2] * p.lb,
-            kRgbToXyz[1][0] * p.lr + kRgbToXyz[1][1] * p.lg + kRgbToXyz[1][2] * p.lb,
-            kRgbToXyz[2][0] * p.lr + kRgbToXyz[2][1] * p.lg + kRgbToXyz[2][2] * p.lb};
+    const beyond::Vec3 c = beyond::mul(kRgbToXyz, {p.lr, p.lg, p.lb});
+    return {c[0], c[1], c[2]};
 }
 
 // CIE's cube root with the linear segment near zero.
