@@ -355,8 +355,9 @@ void Validator::parse_node(const std::string& name, const Ordered& node, NodeSpe
     }
     if (node.contains("doc") && !node["doc"].is_string()) issue(at + "/doc", "doc is a string, got " + type_name(node["doc"]));
     if (node.contains("rank_with")) {
-        if (node["rank_with"].is_string()) out.rank_with = node["rank_with"].get<std::string>(), out.rank_with_given = true;
-        else issue(at + "/rank_with", "rank_with names a node, got " + type_name(node["rank_with"]));
+        if (!node["rank_with"].is_string()) issue(at + "/rank_with", "rank_with names a node, got " + type_name(node["rank_with"]));
+        else if (node["rank_with"].get<std::string>().empty()) issue(at + "/rank_with", "rank_with names a node, got an empty string");
+        else out.rank_with = node["rank_with"].get<std::string>();
     }
     const std::string stage_name = node["stage"].get<std::string>();
     out.stage = reg_.find(stage_name);
@@ -643,13 +644,9 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
     // the same dimensions along its ancestry but for the configuration's
     // own (space, a learned space's input).
     for (const auto& n : nodes) {
-        if (!n.rank_with_given) continue;
+        if (n.rank_with.empty()) continue;
         const std::string at = "/nodes/" + escape_pointer(n.name) + "/rank_with";
         const auto it = by_name.find(n.rank_with);
-        if (n.rank_with.empty()) {
-            issue(at, "rank_with names a node, got an empty string");
-            continue;
-        }
         if (it == by_name.end()) {
             issue(at, "no node '" + n.rank_with + "' to rank with");
             continue;
@@ -666,13 +663,10 @@ void Validator::check_edges(const std::vector<NodeSpec>& nodes) {
                           ": joined results must be scored alike");
         else {
             auto own = [](const NodeSpec& x) {
-                std::map<std::string, std::vector<std::vector<Json>>> out;
+                std::map<std::string, std::vector<Json>> out;  // parameter -> its values
                 for (const Dimension& d : x.dims)
-                    for (std::size_t k = 0; k < d.params.size(); ++k) {
-                        std::vector<std::vector<Json>> column;
-                        for (const auto& v : d.values) column.push_back({v[k]});
-                        out[d.params[k]] = column;
-                    }
+                    for (std::size_t k = 0; k < d.params.size(); ++k)
+                        for (const auto& v : d.values) out[d.params[k]].push_back(v[k]);
                 return out;
             };
             auto ancestry = [&](const NodeSpec& x) {

@@ -41,7 +41,6 @@ struct NodeSpec {
     // Another node of the same stage whose rankings this node's results join
     // (a learned space's detections ranked beside the fixed spaces'); empty: its own.
     std::string rank_with;
-    bool rank_with_given = false;  // the key is there (an empty name is an error)
 };
 
 struct Manifest {

@@ -665,10 +665,10 @@ bool confidence_is_current(db::Database& d, const std::string& experiment, const
     db::Statement st(d, "SELECT value FROM meta WHERE key = ?");
     st.bind(1, "rankings_run:" + std::to_string(id));
     if (!st.step() || st.column_text(0) != std::to_string(latest_run(d, id))) return false;
-    db::Statement joins(d, "SELECT value FROM meta WHERE key = ?");
-    joins.bind(1, "rankings_joins:" + std::to_string(id));
+    st.reset();
+    st.bind(1, "rankings_joins:" + std::to_string(id));
     // Rankings stored before joins were recorded were made without any.
-    const std::string stored = joins.step() ? joins.column_text(0) : "{}";
+    const std::string stored = st.step() ? st.column_text(0) : "{}";
     if (stored != joins_text(d, id)) return false;
     if (!o) return true;
     db::Statement opts(d, "SELECT count(*) FROM rankings WHERE experiment_id = ? AND (resamples != ? OR seed != ? OR level != ?)");
@@ -694,15 +694,13 @@ std::vector<RankedConfig> confidence_of(db::Database& d, const std::string& expe
 }
 
 std::uint64_t membership_digest(db::Database& d, const std::string& experiment) {
-    // FNV-1a over every (node, coords, job key), in key order.
-    std::uint64_t h = 0xcbf29ce484222325ull;
+    std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a over every (node, coords, job key), in key order
     auto add = [&h](std::string_view text) {
         for (unsigned char ch : text) h = (h ^ ch) * 0x100000001b3ull;
         h = (h ^ 0xff) * 0x100000001b3ull;
     };
-    const std::int64_t id = experiment_id(d, experiment);
     db::Statement st(d, "SELECT node, coords, job_key FROM experiment_jobs WHERE experiment_id = ? ORDER BY node, coords");
-    st.bind(1, id);
+    st.bind(1, experiment_id(d, experiment));
     while (st.step()) add(st.column_view(0)), add(st.column_view(1)), add(st.column_view(2));
     return h;
 }
