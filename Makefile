@@ -21,7 +21,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 DEPS := cmake make g++ pkg-config python3 \
 	libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
 	libembree-dev libtbb-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libsqlite3-dev \
-	libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
+	libgtest-dev libgmock-dev libbenchmark-dev libpng-dev libzstd-dev
 OPTIONAL_DEPS := python3-numpy python3-pil python3-skimage python3-sklearn python3-scipy python3-statsmodels povray chromium slurmctld slurmd slurm-client
 
 define install_missing

@@ -584,7 +584,7 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
         while (st.step()) {
             const std::string key = st.column_text(0);
             if (st.column_int(4) == 0) {
-                unreadable.emplace_back(key, "its artifact is missing");
+                unreadable.emplace_back(key, t.stored ? "its artifact is missing" : "its stage is a view (not stored)");
                 continue;
             }
             if (!t.artifact_type.empty() && st.column_text(5) != t.artifact_type) {

@@ -57,6 +57,9 @@ struct ResultTableSpec {
     std::string stage;                 // the stage whose jobs write it
     std::string version = "1";         // bump when the rows of an unchanged artifact change
     std::string artifact_type;         // the DataType name of the stage's stored results
+    // false: the stage is a view. Its jobs are never stored; a rebuild reads
+    // the artifacts earlier versions stored, and computes the others again.
+    bool stored = true;
     std::vector<ResultColumn> columns;
     // The columns that tell a job's rows apart (none: one row a job). The
     // table is keyed by (job_key, key...) and stored in that order, so every

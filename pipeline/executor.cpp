@@ -125,6 +125,7 @@ private:
     bool stopping() const { return stop_all_.load() || (opt_.stop && opt_.stop->load()) || writer_.failed(); }
     void execute(std::uint32_t j, tbb::task_group& tg);
     void finish_job(std::uint32_t j, bool ok, tbb::task_group& tg);
+    void release_inputs(std::uint32_t j);
     Value obtain(std::uint32_t j);
     std::optional<std::vector<std::uint8_t>> read_input(std::uint32_t j);
     Value compute(std::uint32_t j);
@@ -218,7 +219,9 @@ Value Execution::obtain(std::uint32_t j) {
     if (dec_[j].run) return s.value = compute(j);
     if (!st.persist) {
         ++rebuilt_;  // a view: rebuilt from its inputs, never stored
-        return s.value = compute(j);
+        s.value = compute(j);
+        release_inputs(j);  // it holds what it needs of them
+        return s.value;
     }
     std::string problem;
     const bool elsewhere = opt_.input_source && (*opt_.input_source)[j] >= 0;
@@ -296,8 +299,8 @@ void Execution::execute(std::uint32_t j, tbb::task_group& tg) {
     finish_job(j, error.empty(), tg);
 }
 
-void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
-    // Release inputs this job no longer needs.
+// An input's value is dropped when the last job or view that reads it is done with it.
+void Execution::release_inputs(std::uint32_t j) {
     for (std::uint32_t i : plan_.jobs[j].inputs) {
         Slot& in = slots_[i];
         if (in.consumers_left.fetch_sub(1) == 1) {
@@ -305,6 +308,10 @@ void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
             in.value = {};
         }
     }
+}
+
+void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
+    release_inputs(j);
     for (std::uint32_t k = consumer_start_[j]; k < consumer_start_[j + 1]; ++k) {
         const std::uint32_t c = consumers_[k];
         if (!ok) slots_[c].input_failed = true;
@@ -314,13 +321,35 @@ void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
 
 void Execution::run(RunSummary& summary) {
     const std::size_t n = plan_.jobs.size();
+    // The views that will be rebuilt: those a running job reads, directly or
+    // through other such views. Each holds its inputs' values only while it
+    // is built, so an input is counted once for every running job and every
+    // such view that reads it, and dropped when the last is done with it
+    // (a rerun of backprojections over conversions, views of views of a
+    // stored render, holds each render only while its conversions are built).
+    std::vector<char> rebuilt(n, 0);
+    {
+        std::vector<std::uint32_t> todo;
+        auto reach = [&](std::uint32_t c) {
+            for (std::uint32_t i : plan_.jobs[c].inputs)
+                if (!dec_[i].run && !plan_.stage_of(plan_.jobs[i]).persist && !rebuilt[i]) rebuilt[i] = 1, todo.push_back(i);
+        };
+        for (std::uint32_t c = 0; c < n; ++c)
+            if (dec_[c].run) reach(c);
+        while (!todo.empty()) {
+            const std::uint32_t v = todo.back();
+            todo.pop_back();
+            reach(v);
+        }
+    }
     // Consumers that run, as compressed rows; dependency and consumer counts.
     std::vector<std::uint32_t> count(n + 1, 0);
     for (std::size_t c = 0; c < n; ++c)
-        if (dec_[c].run)
+        if (dec_[c].run || rebuilt[c])
             for (std::uint32_t i : plan_.jobs[c].inputs) {
-                ++count[i];
                 slots_[i].consumers_left.fetch_add(1);
+                if (!dec_[c].run) continue;
+                ++count[i];
                 if (dec_[i].run) slots_[c].deps_left.fetch_add(1);
             }
     consumer_start_.assign(n + 1, 0);

@@ -19,12 +19,14 @@ void StageRegistry::add(StageDef def) {
             if (st->results && st->results->spec.name == t.name)
                 throw std::logic_error("stages '" + other + "' and '" + name + "' both declare result table '" + t.name + "'");
         t.stage = name;
-        t.artifact_type = def.persist ? def.output->name : std::string();
-        t.rows_from_artifact = nullptr;
-        if (def.persist)
-            t.rows_from_artifact = [type = def.output, rows = def.results->rows](std::span<const std::uint8_t> bytes) {
-                return rows(Value{type->decode(bytes), type});
-            };
+        t.artifact_type = def.output->name;
+        t.stored = def.persist;
+        // A view's rows too: a stage that became a view (convert) left
+        // artifacts in databases made before, and its jobs without one are
+        // computed again.
+        t.rows_from_artifact = [type = def.output, rows = def.results->rows](std::span<const std::uint8_t> bytes) {
+            return rows(Value{type->decode(bytes), type});
+        };
     }
     stages_.emplace(name, std::make_unique<StageDef>(std::move(def)));
 }

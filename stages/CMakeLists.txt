@@ -44,7 +44,7 @@ add_library(chromasweep_stages STATIC
   colour/detail/kernel_avx2.cpp)
 target_link_libraries(chromasweep_stages
   PUBLIC chromasweep_colour_formulas OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
-  PRIVATE embree chromasweep_warnings)
+  PRIVATE embree PkgConfig::ZSTD chromasweep_warnings)
 # The kernel is compiled twice, chosen at run time (kernel.cpp): no -march=native.
 # -fno-trapping-math lets GCC turn the formulas' selects into blends (it will
 # not otherwise speculate a division); it changes no result, only the promise

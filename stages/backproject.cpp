@@ -43,7 +43,11 @@ Histogram merged_histogram(const ColourTemplate& t, int from, int to, int channe
 
 constexpr const char* kWhat = "detections";
 constexpr std::uint32_t kMagic = 0x54454443;  // "CDET"
-constexpr std::uint32_t kFormat = 1;
+// Format 2: each colour's counts as varints (format 1 had them as 8 bytes
+// each): 580 bytes a job down to about 300, 0.2 GB of the paper sweep.
+// Format 1 is still read.
+constexpr std::uint32_t kFormatFixed = 1;
+constexpr std::uint32_t kFormat = 2;
 
 }  // namespace
 
@@ -187,12 +191,12 @@ std::vector<std::uint8_t> encode_detections(const Detections& d) {
     detail::put_raw(out, static_cast<std::uint32_t>(d.colours.size()));
     for (const auto& c : d.colours) {
         detail::put_raw(out, c.label);
-        detail::put_raw(out, c.positives);
-        detail::put_raw(out, c.tp);
-        detail::put_raw(out, c.fp);
-        detail::put_raw(out, c.fn);
+        detail::put_varint(out, c.positives);
+        detail::put_varint(out, c.tp);
+        detail::put_varint(out, c.fp);
+        detail::put_varint(out, c.fn);
         detail::put_raw(out, c.ap);
-        detail::put_raw(out, c.template_cells);
+        detail::put_varint(out, c.template_cells);
     }
     append_class_trailer(out, d.classes);
     return out;
@@ -200,7 +204,9 @@ std::vector<std::uint8_t> encode_detections(const Detections& d) {
 
 Detections decode_detections(std::span<const std::uint8_t> b) {
     std::size_t at = 0;
-    detail::expect_header(b, at, kWhat, kMagic, kFormat);
+    std::size_t format_at = 4;
+    const bool fixed = b.size() >= 8 && detail::get_raw<std::uint32_t>(b, format_at, kWhat) == kFormatFixed;
+    detail::expect_header(b, at, kWhat, kMagic, fixed ? kFormatFixed : kFormat);
     Detections d;
     d.space = detail::get_space(b, at, kWhat);
     d.normalised = detail::get_raw<std::int32_t>(b, at, kWhat) != 0;
@@ -212,12 +218,23 @@ Detections decode_detections(std::span<const std::uint8_t> b) {
     for (std::uint32_t k = 0; k < n; ++k) {
         ColourDetection c;
         c.label = detail::get_raw<std::uint8_t>(b, at, kWhat);
-        c.positives = detail::get_raw<std::uint64_t>(b, at, kWhat);
-        c.tp = detail::get_raw<std::uint64_t>(b, at, kWhat);
-        c.fp = detail::get_raw<std::uint64_t>(b, at, kWhat);
-        c.fn = detail::get_raw<std::uint64_t>(b, at, kWhat);
-        c.ap = detail::get_raw<double>(b, at, kWhat);
-        c.template_cells = detail::get_raw<std::uint32_t>(b, at, kWhat);
+        if (fixed) {
+            c.positives = detail::get_raw<std::uint64_t>(b, at, kWhat);
+            c.tp = detail::get_raw<std::uint64_t>(b, at, kWhat);
+            c.fp = detail::get_raw<std::uint64_t>(b, at, kWhat);
+            c.fn = detail::get_raw<std::uint64_t>(b, at, kWhat);
+            c.ap = detail::get_raw<double>(b, at, kWhat);
+            c.template_cells = detail::get_raw<std::uint32_t>(b, at, kWhat);
+        } else {
+            c.positives = detail::get_varint(b, at, kWhat);
+            c.tp = detail::get_varint(b, at, kWhat);
+            c.fp = detail::get_varint(b, at, kWhat);
+            c.fn = detail::get_varint(b, at, kWhat);
+            c.ap = detail::get_raw<double>(b, at, kWhat);
+            const std::uint64_t cells = detail::get_varint(b, at, kWhat);
+            if (cells > 0xffffffffu) throw std::runtime_error("detections: more template cells than a 32-bit count");
+            c.template_cells = static_cast<std::uint32_t>(cells);
+        }
         d.colours.push_back(c);
     }
     d.classes = read_class_trailer(b, at, "detections");

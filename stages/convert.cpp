@@ -29,25 +29,6 @@ constexpr std::uint32_t kFormat = 2;
 // from the default, so tables made by default stay byte for byte as before.
 constexpr std::uint32_t kFormatConventions = 3;
 
-void put_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
-    while (v >= 0x80) {
-        out.push_back(static_cast<std::uint8_t>(v | 0x80));
-        v >>= 7;
-    }
-    out.push_back(static_cast<std::uint8_t>(v));
-}
-
-std::uint64_t get_varint(std::span<const std::uint8_t> b, std::size_t& at) {
-    std::uint64_t v = 0;
-    for (int shift = 0; shift < 64; shift += 7) {
-        if (at >= b.size()) throw std::runtime_error("cell counts: truncated data");
-        const std::uint8_t byte = b[at++];
-        v |= static_cast<std::uint64_t>(byte & 0x7f) << shift;
-        if (!(byte & 0x80)) return v;
-    }
-    throw std::runtime_error("cell counts: malformed number");
-}
-
 // OpenCV's conversion of one space: the cvtColor code, and per channel (in
 // chromasweep's channel order) where OpenCV puts it and its float range.
 struct OpenCvSpace {
@@ -266,10 +247,10 @@ std::vector<std::uint8_t> encode_cell_counts(const CellCounts& c) {
     detail::put_raw(out, static_cast<std::uint64_t>(c.cells.size()));
     std::uint32_t prev = 0;
     for (std::size_t i = 0; i < c.cells.size(); ++i) {
-        put_varint(out, c.cells[i] - prev);
+        detail::put_varint(out, c.cells[i] - prev);
         prev = c.cells[i];
         out.push_back(c.labels[i]);
-        put_varint(out, c.counts[i]);
+        detail::put_varint(out, c.counts[i]);
     }
     append_class_trailer(out, c.classes);
     return out;
@@ -299,11 +280,11 @@ CellCounts decode_cell_counts(std::span<const std::uint8_t> bytes) {
     c.counts.resize(n);
     std::uint64_t cell = 0;
     for (std::size_t i = 0; i < n; ++i) {
-        cell += get_varint(bytes, at);
+        cell += detail::get_varint(bytes, at, kWhat);
         if (at >= bytes.size()) throw std::runtime_error("cell counts: truncated data");
         c.cells[i] = static_cast<std::uint32_t>(cell);
         c.labels[i] = bytes[at++];
-        c.counts[i] = static_cast<std::uint32_t>(get_varint(bytes, at));
+        c.counts[i] = static_cast<std::uint32_t>(detail::get_varint(bytes, at, kWhat));
     }
     c.classes = read_class_trailer(bytes, at, "cell counts");
     return c;

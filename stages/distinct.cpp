@@ -9,19 +9,105 @@
 namespace chromasweep {
 namespace {
 
-}  // namespace
+// Pixel (colour, label) pairs counted in an open-addressing table: a render
+// has 10^2-10^4 distinct pairs among 1.3 M pixels, so the table stays in
+// cache where a sort of the pixels would move 5 MB three times.
+class PairTable {
+public:
+    explicit PairTable(std::size_t max_pairs) : max_pairs_(max_pairs) { resize(12); }
 
-DistinctColours distinct_colours(const LabelledImage& img) {
+    // Counts one pixel; false when the table would hold more than max_pairs.
+    bool add(std::uint32_t key) {
+        if (have_last_ && key == last_key_) {
+            ++counts_[last_slot_];
+            return true;
+        }
+        std::size_t h = slot(key);
+        const bool added = counts_[h] == 0;
+        if (added && ++size_ > max_pairs_) return false;
+        keys_[h] = key;
+        ++counts_[h];
+        if (added && 2 * size_ > keys_.size()) {
+            resize(bits_ + 1);
+            h = slot(key);
+        }
+        have_last_ = true, last_key_ = key, last_slot_ = h;
+        return true;
+    }
+    // Where key is (or would go).
+    std::size_t slot(std::uint32_t key) const {
+        std::size_t h = (key * 0x9E3779B1u) >> (32 - bits_);
+        while (counts_[h] != 0 && keys_[h] != key) h = (h + 1) & (keys_.size() - 1);
+        return h;
+    }
+    // Each slot's rank among sorted_keys (the table's keys, sorted).
+    std::vector<std::uint16_t> ranks(const std::vector<std::uint32_t>& sorted_keys) const {
+        std::vector<std::uint16_t> r(keys_.size(), 0);
+        for (std::size_t i = 0; i < sorted_keys.size(); ++i) r[slot(sorted_keys[i])] = static_cast<std::uint16_t>(i);
+        return r;
+    }
+    // The pairs as (key << 32 | count), sorted by key.
+    std::vector<std::uint64_t> sorted() const {
+        std::vector<std::uint64_t> out;
+        out.reserve(size_);
+        for (std::size_t i = 0; i < keys_.size(); ++i)
+            if (counts_[i] != 0) out.push_back(std::uint64_t{keys_[i]} << 32 | counts_[i]);
+        detail::radix_sort_bits(out, 32, 32);
+        return out;
+    }
+
+private:
+    void resize(int bits) {
+        std::vector<std::uint32_t> keys = std::move(keys_), counts = std::move(counts_);
+        bits_ = bits;
+        keys_.assign(std::size_t{1} << bits, 0);
+        counts_.assign(std::size_t{1} << bits, 0);
+        for (std::size_t i = 0; i < keys.size(); ++i)
+            if (counts[i] != 0) {
+                const std::size_t h = slot(keys[i]);
+                keys_[h] = keys[i], counts_[h] = counts[i];
+            }
+        have_last_ = false;
+    }
+
+    std::size_t max_pairs_, size_ = 0;
+    int bits_ = 0;
+    std::vector<std::uint32_t> keys_, counts_;  // a count of 0: an empty slot
+    bool have_last_ = false;
+    std::uint32_t last_key_ = 0;
+    std::size_t last_slot_ = 0;
+};
+
+void check_image(const LabelledImage& img) {
     if (img.rgb.type() != CV_8UC3 || img.labels.type() != CV_8UC1 || img.rgb.size() != img.labels.size())
         throw std::invalid_argument("expected 8-bit RGB pixels and 8-bit labels of the same size");
+}
+
+std::uint32_t pixel_key(const std::uint8_t* px, std::uint8_t label) {
+    return std::uint32_t{px[0]} << 24 | std::uint32_t{px[1]} << 16 | std::uint32_t{px[2]} << 8 | label;
+}
+
+// Counts every pixel's pair; false if there are more than max_pairs.
+bool count_pairs(const LabelledImage& img, PairTable& table) {
+    for (int y = 0; y < img.rgb.rows; ++y) {
+        const std::uint8_t* px = img.rgb.ptr<std::uint8_t>(y);
+        const std::uint8_t* lb = img.labels.ptr<std::uint8_t>(y);
+        for (int x = 0; x < img.rgb.cols; ++x)
+            if (!table.add(pixel_key(px + 3 * x, lb[x]))) return false;
+    }
+    return true;
+}
+
+// The same table by sorting the pixels, for an image with more pairs than
+// the hash table is quick for (a photograph's millions).
+DistinctColours distinct_by_sorting(const LabelledImage& img) {
     std::vector<std::uint32_t> keys;
     keys.reserve(img.rgb.total());
     for (int y = 0; y < img.rgb.rows; ++y) {
         const std::uint8_t* px = img.rgb.ptr<std::uint8_t>(y);
         const std::uint8_t* lb = img.labels.ptr<std::uint8_t>(y);
         for (int x = 0; x < img.rgb.cols; ++x)  // an ignored pixel counts nowhere
-            if (lb[x] != kIgnoreLabel)
-                keys.push_back(std::uint32_t{px[3 * x]} << 24 | std::uint32_t{px[3 * x + 1]} << 16 | std::uint32_t{px[3 * x + 2]} << 8 | lb[x]);
+            if (lb[x] != kIgnoreLabel) keys.push_back(pixel_key(px + 3 * x, lb[x]));
     }
     DistinctColours out;
     out.pixels = keys.size();
@@ -37,6 +123,58 @@ DistinctColours distinct_colours(const LabelledImage& img) {
     return out;
 }
 
+// Beyond this many pairs the table leaves the caches and sorting is as fast.
+constexpr std::size_t kHashedPairs = std::size_t{1} << 20;
+constexpr std::size_t kPalettePairs = std::size_t{1} << 16;
+
+}  // namespace
+
+DistinctColours distinct_from_pairs(const std::vector<std::uint32_t>& keys, const std::vector<std::uint32_t>& counts) {
+    DistinctColours out;
+    out.keys.reserve(keys.size());
+    out.counts.reserve(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        if (DistinctColours::label(keys[i]) == kIgnoreLabel) continue;  // an ignored pixel counts nowhere
+        if (out.keys.empty() || (out.keys.back() >> 8) != (keys[i] >> 8)) ++out.colours;
+        out.keys.push_back(keys[i]);
+        out.counts.push_back(counts[i]);
+        out.pixels += counts[i];
+    }
+    return out;
+}
+
+DistinctColours distinct_colours(const LabelledImage& img) {
+    check_image(img);
+    PairTable table(kHashedPairs);
+    if (!count_pairs(img, table)) return distinct_by_sorting(img);
+    std::vector<std::uint32_t> keys, counts;
+    for (std::uint64_t e : table.sorted()) keys.push_back(static_cast<std::uint32_t>(e >> 32)), counts.push_back(static_cast<std::uint32_t>(e));
+    return distinct_from_pairs(keys, counts);
+}
+
+std::optional<Palette> palette_of(const LabelledImage& img) {
+    check_image(img);
+    PairTable table(kPalettePairs);
+    if (!count_pairs(img, table)) return std::nullopt;
+    Palette out;
+    for (std::uint64_t e : table.sorted()) out.keys.push_back(static_cast<std::uint32_t>(e >> 32)), out.counts.push_back(static_cast<std::uint32_t>(e));
+    const std::vector<std::uint16_t> rank = table.ranks(out.keys);
+    out.index.resize(img.rgb.total());
+    std::uint16_t* at = out.index.data();
+    for (int y = 0; y < img.rgb.rows; ++y) {
+        const std::uint8_t* px = img.rgb.ptr<std::uint8_t>(y);
+        const std::uint8_t* lb = img.labels.ptr<std::uint8_t>(y);
+        std::uint32_t last_key = ~pixel_key(px, lb[0]);  // differs from the row's first
+        std::uint16_t last = 0;
+        for (int x = 0; x < img.rgb.cols; ++x) {
+            const std::uint32_t key = pixel_key(px + 3 * x, lb[x]);
+            if (key != last_key) last_key = key, last = rank[table.slot(key)];
+            *at++ = last;
+        }
+    }
+    return out;
+}
+
 namespace {
 
 struct Memo {
@@ -48,6 +186,7 @@ struct Memo {
 }  // namespace
 
 std::shared_ptr<const DistinctColours> shared_distinct_colours(const std::shared_ptr<const LabelledImage>& img) {
+    if (img->distinct) return img->distinct;
     static std::mutex m;
     // Keyed by the owning control block (owner_less), so a new image at a
     // freed one's address is never confused with it.

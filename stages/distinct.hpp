@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "stages/image.hpp"
@@ -29,10 +30,28 @@ struct DistinctColours {
 };
 
 // Throws std::invalid_argument unless rgb is CV_8UC3 and labels CV_8UC1 of one size.
+// Counted in a hash table of the pairs (a render has 10^2-10^4 of them
+// among 1.3 M pixels), then the pairs sorted: 4x faster than sorting the
+// pixels (docs/benchmarks.md, "The whole sweep"), and the same table.
 DistinctColours distinct_colours(const LabelledImage& img);
 
+// An image's pairs, ignored pixels' too, with each pixel's index into them:
+// the palette form the labelled-image codec stores (stages/image.hpp).
+struct Palette {
+    std::vector<std::uint32_t> keys;    // sorted ascending, each pair once (DistinctColours' key)
+    std::vector<std::uint32_t> counts;  // pixels of each
+    std::vector<std::uint16_t> index;   // per pixel, row by row: its pair in keys
+};
+// nullopt when the image has more pairs than a 16-bit index holds (65536;
+// a photograph can). Throws as distinct_colours.
+std::optional<Palette> palette_of(const LabelledImage& img);
+
+// The distinct colours of a palette's pairs (those of ignored pixels dropped).
+DistinctColours distinct_from_pairs(const std::vector<std::uint32_t>& keys, const std::vector<std::uint32_t>& counts);
+
 // The same, memoised per image object: while `img` lives, every call for it
-// (from any thread) returns the one table, computed once. The two normalise
+// (from any thread) returns the one table, computed once (or the image's
+// own, LabelledImage::distinct, when it came with one). The two normalise
 // jobs of a render share their input image, so they share this. Thread-safe.
 std::shared_ptr<const DistinctColours> shared_distinct_colours(const std::shared_ptr<const LabelledImage>& img);
 

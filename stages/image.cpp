@@ -5,11 +5,16 @@
 #include <filesystem>
 #include <fstream>
 
+#include <algorithm>
+#include <memory>
+#include <stdexcept>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <zstd.h>
 
-#include <cstring>
-#include <stdexcept>
+#include "stages/detail/bytes.hpp"
+#include "stages/distinct.hpp"
 
 namespace chromasweep {
 namespace {
@@ -27,23 +32,146 @@ std::uint64_t get_u64(std::span<const std::uint8_t> b, std::size_t at) {
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img) {
+namespace {
+
+constexpr const char* kWhat = "labelled image";
+constexpr std::uint32_t kMagic = 0x494C5343;  // "CSLI"
+// Format 2: width, height, a layout byte, then either the pixels' (colour,
+// label) pairs (their number, and their keys ascending as varint
+// differences, zstd-coded) and each pixel's 16-bit index into them
+// (zstd-coded), or, for an image with more pairs, its four planes R, G, B,
+// label (zstd-coded). A zstd frame is its size (u64) and the frame.
+// Format 1 (two PNGs, no magic) is still read.
+constexpr std::uint32_t kFormat = 2;
+enum Layout : std::uint8_t { kPalette = 1, kPlanes = 2 };
+// zstd's default level: 2.1 ms for a render's 2.6 MB of indices, 3 % smaller
+// than level 1 (docs/benchmarks.md, "The whole sweep").
+constexpr int kZstdLevel = 3;
+
+void put_zstd(std::vector<std::uint8_t>& out, const void* data, std::size_t size) {
+    thread_local std::unique_ptr<ZSTD_CCtx, std::size_t (*)(ZSTD_CCtx*)> cctx(ZSTD_createCCtx(), ZSTD_freeCCtx);
+    std::vector<std::uint8_t> frame(ZSTD_compressBound(size));
+    const std::size_t n = ZSTD_compressCCtx(cctx.get(), frame.data(), frame.size(), data, size, kZstdLevel);
+    if (ZSTD_isError(n)) throw std::runtime_error(std::string("labelled image: zstd: ") + ZSTD_getErrorName(n));
+    put_u64(out, n);
+    out.insert(out.end(), frame.begin(), frame.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+// The frame at `at`, which must decode to exactly `size` bytes.
+void get_zstd(std::span<const std::uint8_t> b, std::size_t& at, void* data, std::size_t size) {
+    const std::uint64_t n = get_u64(b, at);
+    at += 8;
+    if (n > b.size() - at) throw std::runtime_error("labelled image: truncated pixels");
+    const unsigned long long content = ZSTD_getFrameContentSize(b.data() + at, n);
+    if (content != size) throw std::runtime_error("labelled image: the pixels are not " + std::to_string(size) + " bytes of zstd");
+    thread_local std::unique_ptr<ZSTD_DCtx, std::size_t (*)(ZSTD_DCtx*)> dctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
+    const std::size_t got = ZSTD_decompressDCtx(dctx.get(), data, size, b.data() + at, n);
+    if (ZSTD_isError(got) || got != size) throw std::runtime_error("labelled image: undecodable pixels");
+    at += n;
+}
+
+void check_pixels(const LabelledImage& img) {
     if (img.rgb.type() != CV_8UC3 || img.labels.type() != CV_8UC1 || img.rgb.size() != img.labels.size())
         throw std::invalid_argument("labelled image: expected CV_8UC3 pixels and CV_8UC1 labels of one size");
-    cv::Mat bgr;
-    cv::cvtColor(img.rgb, bgr, cv::COLOR_RGB2BGR);
-    const std::vector<int> fast = {cv::IMWRITE_PNG_COMPRESSION, 1};
-    std::vector<std::uint8_t> a, b;
-    cv::imencode(".png", bgr, a, fast);
-    cv::imencode(".png", img.labels, b, fast);
+}
+
+// Format 1: two PNG planes after their sizes.
+LabelledImage decode_png_planes(std::span<const std::uint8_t> bytes);
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img) {
+    check_pixels(img);
     std::vector<std::uint8_t> out;
-    out.reserve(a.size() + b.size() + 16);
-    put_u64(out, a.size());
-    out.insert(out.end(), a.begin(), a.end());
-    put_u64(out, b.size());
-    out.insert(out.end(), b.begin(), b.end());
+    detail::put_header(out, kMagic, kFormat);
+    detail::put_raw(out, static_cast<std::uint32_t>(img.rgb.cols));
+    detail::put_raw(out, static_cast<std::uint32_t>(img.rgb.rows));
+    if (const auto palette = palette_of(img)) {
+        detail::put_raw(out, kPalette);
+        detail::put_varint(out, palette->keys.size());
+        std::vector<std::uint8_t> deltas;  // the keys ascending, as varint differences
+        std::uint32_t prev = 0;
+        for (std::uint32_t k : palette->keys) detail::put_varint(deltas, k - prev), prev = k;
+        detail::put_varint(out, deltas.size());
+        put_zstd(out, deltas.data(), deltas.size());
+        put_zstd(out, palette->index.data(), palette->index.size() * sizeof(std::uint16_t));
+    } else {
+        detail::put_raw(out, kPlanes);
+        const std::size_t n = img.rgb.total();
+        std::vector<std::uint8_t> planes(4 * n);
+        std::size_t i = 0;
+        for (int y = 0; y < img.rgb.rows; ++y) {
+            const std::uint8_t* px = img.rgb.ptr<std::uint8_t>(y);
+            const std::uint8_t* lb = img.labels.ptr<std::uint8_t>(y);
+            for (int x = 0; x < img.rgb.cols; ++x, ++i) {
+                for (int c = 0; c < 3; ++c) planes[c * n + i] = px[3 * x + c];
+                planes[3 * n + i] = lb[x];
+            }
+        }
+        put_zstd(out, planes.data(), planes.size());
+    }
     append_class_trailer(out, img.classes);
     return out;
+}
+
+LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes) {
+    std::uint32_t magic = 0;
+    if (bytes.size() >= sizeof magic) std::memcpy(&magic, bytes.data(), sizeof magic);
+    if (magic != kMagic) return decode_png_planes(bytes);  // format 1
+    std::size_t at = 0;
+    detail::expect_header(bytes, at, kWhat, kMagic, kFormat);
+    const auto width = detail::get_raw<std::uint32_t>(bytes, at, kWhat), height = detail::get_raw<std::uint32_t>(bytes, at, kWhat);
+    if (width == 0 || height == 0 || std::uint64_t{width} * height > (std::uint64_t{1} << 30))
+        throw std::runtime_error("labelled image: claims " + std::to_string(width) + " x " + std::to_string(height) + " pixels");
+    const std::size_t n = std::size_t{width} * height;
+    LabelledImage img;
+    img.rgb.create(static_cast<int>(height), static_cast<int>(width), CV_8UC3);
+    img.labels.create(static_cast<int>(height), static_cast<int>(width), CV_8UC1);
+    std::uint8_t* px = img.rgb.ptr<std::uint8_t>();
+    std::uint8_t* lb = img.labels.ptr<std::uint8_t>();
+    const auto layout = detail::get_raw<std::uint8_t>(bytes, at, kWhat);
+    if (layout == kPalette) {
+        const std::uint64_t pairs = detail::get_varint(bytes, at, kWhat);
+        if (pairs == 0 || pairs > 65536) throw std::runtime_error("labelled image: " + std::to_string(pairs) + " colours in a palette of at most 65536");
+        const std::uint64_t delta_bytes = detail::get_varint(bytes, at, kWhat);
+        if (delta_bytes < pairs || delta_bytes > 5 * pairs) throw std::runtime_error("labelled image: a palette of " + std::to_string(pairs) + " colours in " + std::to_string(delta_bytes) + " bytes");
+        std::vector<std::uint8_t> deltas(delta_bytes);
+        get_zstd(bytes, at, deltas.data(), deltas.size());
+        std::vector<std::uint32_t> keys(pairs), counts(pairs, 0);
+        std::uint64_t key = 0;
+        std::size_t d_at = 0;
+        for (std::uint64_t i = 0; i < pairs; ++i) {
+            const std::uint64_t delta = detail::get_varint(deltas, d_at, kWhat);
+            key += delta;
+            if ((i > 0 && delta == 0) || key > 0xffffffffu) throw std::runtime_error("labelled image: the palette is not in ascending order");
+            keys[i] = static_cast<std::uint32_t>(key);
+        }
+        if (d_at != deltas.size()) throw std::runtime_error("labelled image: bytes after the palette");
+        std::vector<std::uint16_t> index(n);
+        get_zstd(bytes, at, index.data(), n * sizeof(std::uint16_t));
+        std::uint16_t highest = 0;
+        for (std::size_t i = 0; i < n; ++i) highest = std::max(highest, index[i]);
+        if (highest >= pairs) throw std::runtime_error("labelled image: a pixel's colour " + std::to_string(highest) + " is not in the palette of " + std::to_string(pairs));
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t k = keys[index[i]];
+            ++counts[index[i]];
+            px[3 * i] = DistinctColours::r(k), px[3 * i + 1] = DistinctColours::g(k), px[3 * i + 2] = DistinctColours::b(k);
+            lb[i] = DistinctColours::label(k);
+        }
+        if (std::find(counts.begin(), counts.end(), 0u) != counts.end()) throw std::runtime_error("labelled image: a palette colour no pixel has");
+        img.distinct = std::make_shared<const DistinctColours>(distinct_from_pairs(keys, counts));
+    } else if (layout == kPlanes) {
+        std::vector<std::uint8_t> planes(4 * n);
+        get_zstd(bytes, at, planes.data(), planes.size());
+        for (std::size_t i = 0; i < n; ++i) {
+            for (int c = 0; c < 3; ++c) px[3 * i + c] = planes[c * n + i];
+            lb[i] = planes[3 * n + i];
+        }
+    } else {
+        throw std::runtime_error("labelled image: unknown layout " + std::to_string(layout));
+    }
+    img.classes = read_class_trailer(bytes, at, "labelled image");
+    return img;
 }
 
 namespace {
@@ -63,7 +191,9 @@ void expect_png(std::span<const std::uint8_t> plane, const char* which) {
 
 }  // namespace
 
-LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes) {
+namespace {
+
+LabelledImage decode_png_planes(std::span<const std::uint8_t> bytes) {
     if (bytes.size() < 16) throw std::runtime_error("labelled image: truncated data");
     const std::uint64_t na = get_u64(bytes, 0);
     if (na > bytes.size() - 16) throw std::runtime_error("labelled image: truncated pixels");
@@ -83,6 +213,8 @@ LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes) {
     cv::cvtColor(bgr, img.rgb, cv::COLOR_BGR2RGB);
     return img;
 }
+
+}  // namespace
 
 std::string image_format_of(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

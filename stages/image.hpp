@@ -15,16 +15,22 @@
 namespace chromasweep {
 
 // An 8-bit sRGB image with its per-pixel ground truth.
+struct DistinctColours;  // stages/distinct.hpp
+
 struct LabelledImage {
     cv::Mat rgb;     // CV_8UC3, R,G,B order
     cv::Mat labels;  // CV_8UC1: 0 background, 1..254 a class of `classes`, 255 ignore (counts nowhere)
     std::shared_ptr<const ClassSet> classes;  // nullptr: the colour wheel's twelve groups (stages/classes.hpp)
+    // The pixels' distinct (colour, label) pairs when they came with the
+    // image (a render, a decoded palette-coded image), so no conversion of
+    // it sorts its pixels again; nullptr: not known (computed on demand).
+    // Whoever changes the pixels clears it.
+    std::shared_ptr<const DistinctColours> distinct;
 };
 
 // A LabelledImage as the convert stage should read it: original, or with
 // every pixel divided by its R+G+B. A view: it holds the image, not a copy,
 // and the division happens exactly inside convert (no rounding to 8 bits).
-struct DistinctColours;  // stages/distinct.hpp
 
 struct NormalisedImage {
     std::shared_ptr<const LabelledImage> image;
@@ -63,8 +69,13 @@ struct PngInfo {
 };
 std::optional<PngInfo> png_info(const std::string& path);
 
-// PNG (fast compression) for both planes, then the class set unless it is
-// the wheel's; decode checks sizes and types.
+// The pixels' distinct (colour, label) pairs and each pixel's 16-bit index
+// into them, zstd-coded (an image with more than 65536 pairs: its four
+// planes), then the class set unless it is the wheel's. A 1280x1024 render:
+// 2 ms and 20-40 % smaller, where PNG took 50 ms (docs/benchmarks.md, "The
+// whole sweep"). decode checks every size, index and order, reads the
+// earlier two-PNG format too, and gives a palette-coded image its
+// LabelledImage::distinct (counted from the indices, nothing sorted).
 std::vector<std::uint8_t> encode_labelled_image(const LabelledImage& img);
 LabelledImage decode_labelled_image(std::span<const std::uint8_t> bytes);
 

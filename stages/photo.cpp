@@ -122,7 +122,7 @@ const std::vector<ReferencePatch>& colorchecker_reference() {
 LabelledImage colorchecker_image(int size) {
     if (size < 1) throw std::invalid_argument("patch size must be >= 1");
     const auto& patches = colorchecker_reference();
-    LabelledImage out{cv::Mat(3 * size, 6 * size, CV_8UC3), cv::Mat(3 * size, 6 * size, CV_8UC1), nullptr};
+    LabelledImage out{cv::Mat(3 * size, 6 * size, CV_8UC3), cv::Mat(3 * size, 6 * size, CV_8UC1), nullptr, nullptr};
     for (std::size_t i = 0; i < patches.size(); ++i) {
         const cv::Rect r(static_cast<int>(i % 6) * size, static_cast<int>(i / 6) * size, size, size);
         out.rgb(r).setTo(cv::Scalar(patches[i].r, patches[i].g, patches[i].b));

@@ -24,6 +24,7 @@ chromasweep_test(test_colour
     stages/colour/test_beyond.cpp
     stages/test_vector_math.cpp
     stages/test_convert.cpp
+    stages/test_image_codec.cpp
     stages/test_conventions.cpp
     stages/test_backproject.cpp
     stages/test_learned.cpp
@@ -34,7 +35,7 @@ chromasweep_test(test_colour
     stages/test_classes.cpp
     stages/test_clipping.cpp
     stages/test_stats.cpp
-  LIBS chromasweep_stages TBB::tbb)  # TBB: the whole-cube walks of test_exact_bins.cpp
+  LIBS chromasweep_stages TBB::tbb PkgConfig::ZSTD)  # TBB: the whole-cube walks of test_exact_bins.cpp; zstd: forged images
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages)
 chromasweep_test(test_annotations SOURCES stages/annotations/test_annotations.cpp LIBS chromasweep_annotations)

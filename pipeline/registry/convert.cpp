@@ -30,6 +30,10 @@ void declare_convert(Catalogue& c) {
         return s && (*s == Space::Opp || *s == Space::Copp || *s == Space::Nopp || *s == Space::I1I2I3 ||
                      (!power_of_two && (*s == Space::RGB || *s == Space::CMY || *s == Space::rg)));
     });
+    // A view: rebuilt from the image's distinct colours when a consumer needs
+    // it (1-19 ms for the 42 of a render), where storing the 42 tables took
+    // 680 MB of the paper sweep's 3.9 GB (docs/benchmarks.md, "The whole sweep").
+    d.not_stored();
     d.run([](const P& p, const NormalisedImage& image) { return convert_counts(image, p); });
     d.results("convert_summary")
         .column("space", [](const CellCounts& counts) { return name(counts.space); })

@@ -3,6 +3,7 @@
 
 #include "pipeline/registry/registry.hpp"
 #include "pipeline/registry/types.hpp"
+#include "stages/distinct.hpp"
 #include "stages/render/study_scene.hpp"
 
 namespace chromasweep::registry {
@@ -27,7 +28,12 @@ void declare_render(Catalogue& c) {
     d.param("height", nested(&P::scene, &render::StudySceneParams::height), 1024, {8, 8192}, "image height");
     d.param("supersample", nested(&P::options, &render::RenderOptions::supersample), 1, {1, 8}, "n x n colour samples a pixel");
     d.flag("shadows", nested(&P::options, &render::RenderOptions::shadows), true, "cast shadow rays");
-    d.run([](const P& p) { return render::render_study(p); });
+    // Its distinct colours counted once here, for the codec and for every conversion of it.
+    d.run([](const P& p) {
+        LabelledImage img = render::render_study(p);
+        img.distinct = std::make_shared<const DistinctColours>(distinct_colours(img));
+        return img;
+    });
     d.results("render_summary")
         .column("pixels", [](const LabelledImage& img) { return img.labels.total(); })
         .column("labelled_pixels", [](const LabelledImage& img) { return cv::countNonZero(img.labels); });

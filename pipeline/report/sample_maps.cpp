@@ -21,15 +21,16 @@ namespace {
 
 struct Job {
     std::string stage;
+    nlohmann::json params;  // the key's parameters, as stored
     std::vector<std::string> inputs;
 };
 
 std::optional<Job> job(db::Database& d, const std::string& key) {
-    db::Statement st(d, "SELECT stage, inputs FROM jobs WHERE key=?");
+    db::Statement st(d, "SELECT stage, params, inputs FROM jobs WHERE key=?");
     st.bind(1, key);
     if (!st.step()) return std::nullopt;
-    Job j{st.column_text(0), {}};
-    const nlohmann::json in = nlohmann::json::parse(st.column_text(1), nullptr, false);
+    Job j{st.column_text(0), nlohmann::json::parse(st.column_text(1), nullptr, false), {}};
+    const nlohmann::json in = nlohmann::json::parse(st.column_text(2), nullptr, false);
     if (in.is_array())
         for (const auto& k : in)
             if (k.is_string()) j.inputs.push_back(k.get<std::string>());
@@ -37,8 +38,8 @@ std::optional<Job> job(db::Database& d, const std::string& key) {
 }
 
 // What a convert job converted: the image job behind it (past a normalise
-// view), whether it was normalised and the black convention (from its
-// stored cell counts, which say so).
+// view), whether it was normalised and the black convention, from the
+// jobs' parameters (a conversion is a view, never stored).
 struct Source {
     std::string image_key;
     bool normalised = false;
@@ -48,22 +49,17 @@ struct Source {
 std::optional<Source> source_of_convert(db::Store& store, const std::string& convert_key) {
     db::Database& d = store.db();
     const auto c = job(d, convert_key);
-    if (!c || c->stage != "convert" || c->inputs.empty()) return std::nullopt;
+    if (!c || c->stage != "convert" || c->inputs.empty() || !c->params.is_object()) return std::nullopt;
     Source s;
-    try {
-        const auto bytes = store.read_artifact(convert_key);
-        if (!bytes) return std::nullopt;
-        const CellCounts counts = decode_cell_counts(*bytes);
-        s.normalised = counts.normalised;
-        s.black = counts.black;
-    } catch (const std::exception&) {
-        return std::nullopt;  // unreadable: no sample from it
-    }
+    const auto black = c->params.find("black");
+    if (black != c->params.end() && *black == "zero") s.black = BlackConvention::Zero;
     std::string key = c->inputs[0];
     const auto n = job(d, key);
     if (!n) return std::nullopt;
     if (n->stage == "normalise") {
-        if (n->inputs.empty()) return std::nullopt;
+        if (n->inputs.empty() || !n->params.is_object()) return std::nullopt;
+        const auto mode = n->params.find("mode");
+        s.normalised = mode != n->params.end() && *mode == "pixelwise";
         key = n->inputs[0];
     }
     s.image_key = key;

@@ -1,5 +1,5 @@
 // Fixed-size values in and out of the stages' artifact byte strings
-// (internal; the codecs of convert, templates, backproject and cluster).
+// (internal; the codecs of images, convert, templates, backproject and cluster).
 #pragma once
 
 #include <cstdint>
@@ -29,6 +29,27 @@ T get_raw(std::span<const std::uint8_t> b, std::size_t& at, const char* what) {
     std::memcpy(&v, b.data() + at, sizeof v);
     at += sizeof v;
     return v;
+}
+
+// An unsigned number in 7-bit groups, low first, the top bit saying more follow.
+inline void put_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
+    while (v >= 0x80) {
+        out.push_back(static_cast<std::uint8_t>(v | 0x80));
+        v >>= 7;
+    }
+    out.push_back(static_cast<std::uint8_t>(v));
+}
+
+// Reads one and moves past it; throws "<what>: truncated data" or "<what>: malformed number".
+inline std::uint64_t get_varint(std::span<const std::uint8_t> b, std::size_t& at, const char* what) {
+    std::uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+        if (at >= b.size()) throw std::runtime_error(std::string(what) + ": truncated data");
+        const std::uint8_t byte = b[at++];
+        v |= static_cast<std::uint64_t>(byte & 0x7f) << shift;
+        if (!(byte & 0x80)) return v;
+    }
+    throw std::runtime_error(std::string(what) + ": malformed number");
 }
 
 // Every record opens with its format's magic and version numbers.

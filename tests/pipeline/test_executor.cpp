@@ -228,6 +228,29 @@ TEST_F(Executor, ViewsAreNeverStoredAndRebuiltOnlyWhenAConsumerRuns) {
     EXPECT_EQ(testing::toy_counters().view, 3);
 }
 
+TEST_F(Executor, ViewsOfViewsHoldTheirInputsOnlyWhileTheyAreBuilt) {
+    // A stored value, two views over it, a stored consumer: when only the
+    // consumer reruns, every view is rebuilt, and each value (the views'
+    // and what they read) is dropped once nothing still to run reads it.
+    std::string values;
+    for (int i = 0; i < 200; ++i) values += (i ? ", " : "") + std::to_string(i);
+    const std::string m = R"({"experiment": "e", "nodes": {
+        "a": {"stage": "toy.constant", "sweep": {"value": [)" + values + R"(]}},
+        "h": {"stage": "toy.hold", "inputs": ["a"]},
+        "v": {"stage": "toy.bump", "inputs": ["h"], "params": {"add": 1000}},
+        "t": {"stage": "toy.take", "inputs": ["v"], "params": {"add": 1}}}})";
+    EXPECT_EQ(run(m).counts.executed, 800);
+    EXPECT_EQ(testing::toy_counters().held_live, 0);
+    testing::toy_counters().reset();
+    const RunSummary changed = run(with(m, "\"add\": 1}", "\"add\": 2}"));
+    EXPECT_EQ(changed.counts.executed, 200);
+    EXPECT_EQ(changed.counts.rebuilt, 400);  // both views of every value
+    EXPECT_EQ(testing::toy_counters().held_live, 0);
+    // Two workers: a handful at once, never all 400 (each view's input kept for good).
+    EXPECT_LE(testing::toy_counters().held_peak, 8);
+    EXPECT_GE(testing::toy_counters().held_peak, 1);
+}
+
 TEST_F(Executor, StopRequestKeepsFinishedWorkAndTheNextRunFinishesTheRest) {
     const std::string m = R"({"experiment": "e", "nodes": {
         "a": {"stage": "toy.constant", "params": {"sleep_ms": 20}, "sweep": {"value": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]}},

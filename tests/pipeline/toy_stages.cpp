@@ -36,6 +36,15 @@ ToyCounters& toy_counters() {
     return c;
 }
 
+Held::Held(std::int64_t v) : value(v) {
+    const long now = ++toy_counters().held_live;
+    long peak = toy_counters().held_peak.load();
+    while (now > peak && !toy_counters().held_peak.compare_exchange_weak(peak, now)) {
+    }
+}
+Held::Held(const Held& o) : Held(o.value) {}
+Held::~Held() { --toy_counters().held_live; }
+
 namespace {
 
 struct ConstantParams {
@@ -58,6 +67,16 @@ namespace chromasweep::pipeline {
 template <>
 const DataType& data_type<std::int64_t>() {
     return testing::int_type();
+}
+template <>
+const DataType& data_type<testing::Held>() {
+    static const DataType t{
+        "Held",
+        [](const void* p) { return testing::int_type().encode(&static_cast<const testing::Held*>(p)->value); },
+        [](std::span<const std::uint8_t> b) -> std::shared_ptr<const void> {
+            return std::make_shared<const testing::Held>(*static_cast<const std::int64_t*>(testing::int_type().decode(b).get()));
+        }};
+    return t;
 }
 }  // namespace chromasweep::pipeline
 
@@ -127,6 +146,21 @@ void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_ve
         return in + p.add;
     });
     reg.add(view.build());
+
+    struct None {};
+    pipeline::Declaration<None, Held, std::int64_t> hold("toy.hold", "1", "");
+    hold.not_stored();
+    hold.run([](const None&, const std::int64_t& in) { return Held(in); });
+    reg.add(hold.build());
+    pipeline::Declaration<Add, Held, Held> bump("toy.bump", "1", "");
+    bump.param("add", &Add::add, 0, {-1e15, 1e15}, "added");
+    bump.not_stored();
+    bump.run([](const Add& p, const Held& in) { return Held(in.value + p.add); });
+    reg.add(bump.build());
+    pipeline::Declaration<Add, std::int64_t, Held> take("toy.take", "1", "");
+    take.param("add", &Add::add, 0, {-1e15, 1e15}, "added");
+    take.run([](const Add& p, const Held& in) { return in.value + p.add; });
+    reg.add(take.build());
 }
 
 pipeline::StageDef path_reader_stage() {

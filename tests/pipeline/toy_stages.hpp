@@ -3,6 +3,9 @@
 //   toy.sum      inputs Int... {add, fail_if}     -> Int (sum of inputs + add; fails when it equals fail_if)
 //   toy.spin     input Int {iterations}           -> Int (CPU-bound busy loop, for scaling tests)
 //   toy.view     input Int {add}                  -> Int, not persisted (a view)
+//   toy.hold     input Int                        -> Held, a view; toy.bump Held {add} -> Held, a view;
+//   toy.take     input Held {add}                 -> Int: Held values count themselves (ToyCounters::held_*),
+//                                                    so a test can see how many the engine keeps at once
 // `version_suffix` lets a test bump every toy stage's version.
 #pragma once
 
@@ -18,7 +21,17 @@ const pipeline::DataType& int_type();
 // How many times each toy stage ran, process-wide (for incremental tests).
 struct ToyCounters {
     std::atomic<long> constant{0}, sum{0}, spin{0}, view{0};
-    void reset() { constant = sum = spin = view = 0; }
+    std::atomic<long> held_live{0}, held_peak{0};  // Held values alive now, and at most
+    void reset() { constant = sum = spin = view = held_peak = 0; }
+};
+
+// A value that counts how many of it are alive.
+struct Held {
+    explicit Held(std::int64_t v);
+    Held(const Held& o);
+    ~Held();
+    Held& operator=(const Held&) = default;
+    std::int64_t value;
 };
 ToyCounters& toy_counters();
 
@@ -33,4 +46,6 @@ namespace chromasweep::pipeline {
 // The toy stages' values: an int64 as 8 little-endian bytes (int_type()).
 template <>
 const DataType& data_type<std::int64_t>();
+template <>
+const DataType& data_type<testing::Held>();
 }  // namespace chromasweep::pipeline

@@ -122,11 +122,32 @@ TEST(PreviousVersion, EveryStoredArtifactReencodesToItsOwnBytes) {
         const auto value = it->second->decode(*bytes);
         const std::vector<std::uint8_t> again = it->second->encode(value.get());
         if (type == "LabelledImage") {
-            // PNG planes re-encode to other bytes by design; the pixels, labels and the absent set are what must hold.
+            // Written as PNG planes then, in the palette format now: the pixels, labels and the absent set are what must hold.
             const auto& a = *static_cast<const LabelledImage*>(value.get());
             const LabelledImage b = decode_labelled_image(again);
             EXPECT_EQ(b.classes, nullptr);
             EXPECT_EQ(cv::countNonZero(a.labels != b.labels), 0);
+            EXPECT_EQ(cv::norm(a.rgb, b.rgb, cv::NORM_INF), 0.0);
+            EXPECT_EQ(encode_labelled_image(b), again);
+        } else if (type == "Detections") {
+            // Format 1 then (fixed-width counts), format 2 now (varints): the same detections.
+            const auto& a = *static_cast<const Detections*>(value.get());
+            const Detections b = decode_detections(again);
+            EXPECT_LT(again.size(), bytes->size());
+            EXPECT_EQ(b.space, a.space);
+            EXPECT_EQ(b.bins, a.bins);
+            EXPECT_EQ(b.theta, a.theta);
+            EXPECT_EQ(b.pixels, a.pixels);
+            ASSERT_EQ(b.colours.size(), a.colours.size());
+            for (std::size_t i = 0; i < a.colours.size(); ++i) {
+                EXPECT_EQ(b.colours[i].label, a.colours[i].label);
+                EXPECT_EQ(b.colours[i].positives, a.colours[i].positives);
+                EXPECT_EQ(b.colours[i].tp, a.colours[i].tp);
+                EXPECT_EQ(b.colours[i].fp, a.colours[i].fp);
+                EXPECT_EQ(b.colours[i].fn, a.colours[i].fn);
+                EXPECT_TRUE(b.colours[i].ap == a.colours[i].ap || (std::isnan(b.colours[i].ap) && std::isnan(a.colours[i].ap)));
+                EXPECT_EQ(b.colours[i].template_cells, a.colours[i].template_cells);
+            }
         } else {
             EXPECT_EQ(again, *bytes) << type << " " << key;
         }

@@ -192,8 +192,43 @@ TEST(Backproject, TemplatesAndDetectionsRoundTripAndRejectDamage) {
     bytes.resize(bytes.size() - 3);
     EXPECT_THROW(decode_templates(bytes), std::runtime_error);
     auto det = encode_detections(d);
+    for (std::size_t n = 0; n < det.size(); ++n)
+        EXPECT_THROW(decode_detections(std::span<const std::uint8_t>(det.data(), n)), std::runtime_error) << n << " bytes";
     det[0] ^= 1;
     EXPECT_THROW(decode_detections(det), std::runtime_error);
+}
+
+TEST(Backproject, DetectionsOfTheFixedWidthFormatAreStillRead) {
+    // Format 1, written here to its description: 8-byte counts, a 4-byte template cell count.
+    std::vector<std::uint8_t> b;
+    auto raw = [&b](const auto& v) {
+        const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+        b.insert(b.end(), p, p + sizeof v);
+    };
+    raw(std::uint32_t{0x54454443}), raw(std::uint32_t{1});
+    raw(std::int32_t{static_cast<std::int32_t>(Space::Lab)}), raw(std::int32_t{1}), raw(std::int32_t{32}), raw(0.1), raw(std::uint64_t{1000});
+    raw(std::uint32_t{1});
+    raw(std::uint8_t{3}), raw(std::uint64_t{400}), raw(std::uint64_t{300}), raw(std::uint64_t{20}), raw(std::uint64_t{100}), raw(0.625),
+        raw(std::uint32_t{17});
+    const Detections d = decode_detections(b);
+    EXPECT_EQ(d.space, Space::Lab);
+    EXPECT_TRUE(d.normalised);
+    EXPECT_EQ(d.bins, 32);
+    EXPECT_EQ(d.pixels, 1000u);
+    ASSERT_EQ(d.colours.size(), 1u);
+    EXPECT_EQ(d.colours[0].label, 3);
+    EXPECT_EQ(d.colours[0].positives, 400u);
+    EXPECT_EQ(d.colours[0].tp, 300u);
+    EXPECT_EQ(d.colours[0].fp, 20u);
+    EXPECT_EQ(d.colours[0].fn, 100u);
+    EXPECT_EQ(d.colours[0].ap, 0.625);
+    EXPECT_EQ(d.colours[0].template_cells, 17u);
+    // Written again, it is format 2 and smaller, and reads back the same.
+    const auto now = encode_detections(d);
+    EXPECT_LT(now.size(), b.size());
+    const Detections again = decode_detections(now);
+    EXPECT_EQ(again.colours[0].fn, 100u);
+    EXPECT_EQ(again.colours[0].template_cells, 17u);
 }
 
 TEST(DistinctColours, SharedTableGivesTheSameCountsAsTheImage) {

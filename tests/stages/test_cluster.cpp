@@ -128,7 +128,7 @@ TEST(Discriminability, RestartsKeepTheMostLikelyFit) {
 }
 
 TEST(Discriminability, AnImageWithoutObjectsScoresNaN) {
-    LabelledImage img{cv::Mat(8, 8, CV_8UC3, cv::Scalar(10, 20, 30)), cv::Mat::zeros(8, 8, CV_8UC1), nullptr};
+    LabelledImage img{cv::Mat(8, 8, CV_8UC3, cv::Scalar(10, 20, 30)), cv::Mat::zeros(8, 8, CV_8UC1), nullptr, nullptr};
     ConvertParams cp;
     const Discriminability d = discriminability(cell_features(convert_counts(distinct_colours(img), false, cp), false), {});
     EXPECT_EQ(d.pixels, 0u);

@@ -92,7 +92,7 @@ TEST(Conventions, Uint8NormalisedImageConvertsAsThe8BitImageItStoresFor) {
     }
     cv::merge(ch, f);
     f.convertTo(rounded, CV_8UC3);
-    const auto as_8bit = std::make_shared<const LabelledImage>(LabelledImage{rounded, img->labels, img->classes});
+    const auto as_8bit = std::make_shared<const LabelledImage>(LabelledImage{rounded, img->labels, img->classes, nullptr});
 
     const NormalisedImage n = normalise(img, {true, NormaliseRounding::Uint8});
     ASSERT_TRUE(n.rounded);
