@@ -408,15 +408,94 @@ void Store::replace_membership(std::int64_t experiment_id, const std::vector<Mem
     tx.commit();
 }
 
-std::unordered_map<std::string, JobState> Store::job_states() {
-    std::unordered_map<std::string, JobState> out;
-    Statement st(db_,
-                 "SELECT j.key, j.status, j.stage, j.version, j.params, j.inputs, a.job_key IS NOT NULL "
-                 "FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key");
-    while (st.step())
-        out.emplace(st.column_text(0), JobState{job_status_from(st.column_text(1)), st.column_text(2), st.column_text(3), st.column_text(4),
-                                                st.column_text(5), st.column_int(6) != 0});
+KeyBytes key_bytes(std::string_view hex) {
+    // Each character's value as a hex digit, or 16 for one that is not.
+    static const std::array<std::uint8_t, 256> value = [] {
+        std::array<std::uint8_t, 256> v{};
+        v.fill(16);
+        for (int c = 0; c < 10; ++c) v['0' + c] = static_cast<std::uint8_t>(c);
+        for (int c = 0; c < 6; ++c) v['a' + c] = v['A' + c] = static_cast<std::uint8_t>(10 + c);
+        return v;
+    }();
+    KeyBytes out{};
+    bool bad = hex.size() != 32;
+    for (std::size_t i = 0; !bad && i < 16; ++i) {
+        const std::uint8_t hi = value[static_cast<unsigned char>(hex[2 * i])], lo = value[static_cast<unsigned char>(hex[2 * i + 1])];
+        bad = hi > 15 || lo > 15;
+        out[i] = static_cast<std::uint8_t>(hi << 4 | lo);
+    }
+    if (bad) throw DbError("job key '" + std::string(hex) + "' is not 32 hex digits", 0);
     return out;
+}
+
+const CachedJob* JobIndex::find(const KeyBytes& key) const {
+    const auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+    return it != keys_.end() && *it == key ? &jobs_[static_cast<std::size_t>(it - keys_.begin())] : nullptr;
+}
+
+std::uint64_t membership_row_hash(std::string_view node, std::string_view coords, std::string_view key, std::string_view stage) {
+    thread_local std::string buf;
+    buf.clear();
+    for (std::string_view part : {node, coords, key, stage}) {
+        const std::uint64_t n = part.size();  // length-prefixed: ("ab", "c") is not ("a", "bc")
+        buf.append(reinterpret_cast<const char*>(&n), sizeof n).append(part);
+    }
+    return XXH3_64bits(buf.data(), buf.size());
+}
+
+JobIndex Store::job_index() {
+    JobIndex out;
+    {
+        Statement st(db_, "SELECT key, status FROM jobs ORDER BY key");
+        while (st.step()) {
+            out.keys_.push_back(key_bytes(st.column_view(0)));
+            out.jobs_.push_back({job_status_from(st.column_view(1)), false});
+        }
+    }
+    // Hex digits sort as their bytes do (lower case, as every key is written),
+    // so both scans come in the index's order; checked, not assumed.
+    if (!std::is_sorted(out.keys_.begin(), out.keys_.end())) {
+        std::vector<std::size_t> order(out.keys_.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return out.keys_[a] < out.keys_[b]; });
+        JobIndex sorted;
+        for (std::size_t i : order) sorted.keys_.push_back(out.keys_[i]), sorted.jobs_.push_back(out.jobs_[i]);
+        out = std::move(sorted);
+    }
+    Statement st(db_, "SELECT job_key FROM artifacts");
+    std::size_t at = 0;
+    while (st.step()) {
+        const KeyBytes k = key_bytes(st.column_view(0));
+        // Usually the next job on from the last one: a step, not a search.
+        while (at < out.keys_.size() && out.keys_[at] < k) ++at;
+        if (at < out.keys_.size() && out.keys_[at] == k) {
+            out.jobs_[at].has_artifact = true;
+        } else {
+            const auto it = std::lower_bound(out.keys_.begin(), out.keys_.end(), k);
+            at = static_cast<std::size_t>(it - out.keys_.begin());
+            if (it != out.keys_.end() && *it == k) out.jobs_[at].has_artifact = true;
+        }
+    }
+    return out;
+}
+
+std::optional<JobState> Store::job_state(const std::string& key) {
+    Statement st(db_,
+                 "SELECT j.status, j.stage, j.version, j.params, j.inputs, EXISTS (SELECT 1 FROM artifacts a WHERE a.job_key = j.key) "
+                 "FROM jobs j WHERE j.key = ?");
+    st.bind(1, key);
+    if (!st.step()) return std::nullopt;
+    return JobState{job_status_from(st.column_text(0)), st.column_text(1), st.column_text(2), st.column_text(3), st.column_text(4),
+                    st.column_int(5) != 0};
+}
+
+std::pair<std::uint64_t, std::int64_t> Store::membership_digest(std::int64_t experiment_id) {
+    Statement st(db_, "SELECT node, coords, job_key, stage FROM experiment_jobs WHERE experiment_id=?");
+    st.bind(1, experiment_id);
+    std::uint64_t sum = 0;
+    std::int64_t n = 0;
+    while (st.step()) sum += membership_row_hash(st.column_view(0), st.column_view(1), st.column_view(2), st.column_view(3)), ++n;
+    return {sum, n};
 }
 
 std::int64_t Store::begin_run(std::int64_t experiment_id, int threads, std::int64_t planned) {

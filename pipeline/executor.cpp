@@ -415,47 +415,64 @@ std::string RunSummary::line() const {
 }
 
 std::string coords_json(const Plan& plan, const Job& job) {
+    // Each dimension's name as JSON, quoted once per plan (a rerun of the
+    // paper sweep writes 1.2 M of these; dumping each name each time was a
+    // fifth of its time).
+    thread_local const Plan* quoted_for = nullptr;
+    thread_local std::vector<std::string> quoted;
+    if (quoted_for != &plan || quoted.size() != plan.dim_names.size()) {
+        quoted.clear();
+        for (const std::string& d : plan.dim_names) quoted.push_back(Json(d).dump() + ":");
+        quoted_for = &plan;
+    }
     std::string out = "{";
     for (const Coord& c : job.coords) {
         if (out.size() > 1) out += ',';
-        out += Json(plan.dim_names[c.dim]).dump() + ":" + plan.dim_values[c.value];
+        out += quoted[c.dim];
+        out += plan.dim_values[c.value];
     }
     return out + "}";
 }
 
-std::vector<JobDecision> decide(const Plan& plan, const std::unordered_map<std::string, db::JobState>& states,
-                                const std::unordered_map<std::string, std::string>& previous) {
+std::vector<JobDecision> decide(const Plan& plan, const db::JobIndex& known, const JobHistory& history) {
     const std::size_t n = plan.jobs.size();
     std::vector<JobDecision> d(n);
     for (std::size_t j = 0; j < n; ++j) {
         const Job& job = plan.jobs[j];
         const StageDef& st = plan.stage_of(job);
-        const std::string key = job.key.hex();
-        const auto it = states.find(key);
-        if (it != states.end()) {
-            const db::JobState& s = it->second;
-            if (s.status == db::JobStatus::Done && (s.has_artifact || !st.persist)) continue;  // cached
+        if (const db::CachedJob* s = known.find(job.key.bytes)) {
+            if (s->status == db::JobStatus::Done && (s->has_artifact || !st.persist)) continue;  // cached
             d[j].run = true;
-            d[j].reason = s.status == db::JobStatus::Done ? Reason::ArtifactCorrupt : Reason::FailedBefore;
+            d[j].reason = s->status == db::JobStatus::Done ? Reason::ArtifactCorrupt : Reason::FailedBefore;
             continue;
         }
         d[j].run = true;
+        const auto& previous = history.previous();
         const auto prev = previous.find(plan.node_of(job).name + '\n' + coords_json(plan, job));
         if (prev == previous.end()) continue;  // new
-        if (prev->second == key) {
+        if (prev->second == job.key.hex()) {
             d[j].reason = Reason::Interrupted;
             continue;
         }
-        const auto ps = states.find(prev->second);
-        if (ps == states.end()) continue;
-        if (ps->second.version != st.version) d[j].reason = Reason::VersionChanged;
-        else if (ps->second.params != plan.variant_of(job).key_params.dump()) d[j].reason = Reason::ParamsChanged;
+        const auto ps = history.state(prev->second);
+        if (!ps) continue;
+        if (ps->version != st.version) d[j].reason = Reason::VersionChanged;
+        else if (ps->params != plan.variant_of(job).key_params.dump()) d[j].reason = Reason::ParamsChanged;
         else d[j].reason = Reason::InputChanged;
     }
     return d;
 }
 
-std::vector<JobDecision> record_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt) {
+JobHistory history_of(db::Store& store, std::int64_t experiment_id) {
+    auto previous = std::make_shared<std::optional<std::unordered_map<std::string, std::string>>>();
+    return {[&store, experiment_id, previous]() -> const std::unordered_map<std::string, std::string>& {
+                if (!*previous) *previous = store.membership(experiment_id);
+                return **previous;
+            },
+            [&store](const std::string& key) { return store.job_state(key); }};
+}
+
+std::vector<JobDecision> record_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt, bool* changed) {
     std::ostream& log = opt.log ? *opt.log : std::cerr;
 
     // Result tables exist, as declared, before any row is written.
@@ -467,25 +484,32 @@ std::vector<JobDecision> record_plan(const Plan& plan, db::Store& store, std::in
                     << (rebuilt->unreadable.empty() ? "" : " (" + std::to_string(rebuilt->unreadable.size()) + " jobs to run again)") << '\n';
     store.ensure_overview_view();
 
-    const auto states = store.job_states();
-    const auto previous = store.membership(experiment_id);
-    std::vector<JobDecision> dec = decide(plan, states, previous);
+    // The membership is read only when it is needed: to say why a job runs,
+    // or when this plan's rows differ from it (their digests do).
+    std::vector<JobDecision> dec = decide(plan, store.job_index(), history_of(store, experiment_id));
     if (opt.only)
         for (std::size_t j = 0; j < dec.size(); ++j)
             if (!(*opt.only)[j]) dec[j].run = false;
 
-    std::vector<db::MembershipRow> rows;
-    rows.reserve(plan.jobs.size());
-    bool same = !opt.only && previous.size() == plan.jobs.size();
-    for (const Job& job : plan.jobs) {
-        if (opt.only && !(*opt.only)[static_cast<std::size_t>(&job - plan.jobs.data())]) continue;
-        rows.push_back({plan.node_of(job).name, coords_json(plan, job), job.key.hex(), plan.stage_of(job).name});
-        if (same) {
-            const auto it = previous.find(rows.back().node + '\n' + rows.back().coords);
-            same = it != previous.end() && it->second == rows.back().key;
-        }
+    // Unchanged on a plain rerun: no rewrite, and no rows held (1.2 M of
+    // them are 0.3 GB) to find that out, only their digest.
+    bool same = false;
+    if (!opt.only) {
+        std::uint64_t digest = 0;
+        for (const Job& job : plan.jobs)
+            digest += db::membership_row_hash(plan.node_of(job).name, coords_json(plan, job), job.key.hex(), plan.stage_of(job).name);
+        const auto [stored, stored_rows] = store.membership_digest(experiment_id);
+        same = stored_rows == static_cast<std::int64_t>(plan.jobs.size()) && stored == digest;
     }
-    if (!same) store.replace_membership(experiment_id, rows);  // unchanged on a plain rerun: no rewrite
+    if (!same) {
+        std::vector<db::MembershipRow> rows;
+        rows.reserve(opt.only ? 0 : plan.jobs.size());
+        for (const Job& job : plan.jobs)
+            if (!opt.only || (*opt.only)[static_cast<std::size_t>(&job - plan.jobs.data())])
+                rows.push_back({plan.node_of(job).name, coords_json(plan, job), job.key.hex(), plan.stage_of(job).name});
+        store.replace_membership(experiment_id, rows);
+    }
+    if (changed) *changed = !same;
     store.set_experiment_status(experiment_id, db::RunStatus::Running);
     return dec;
 }
@@ -495,12 +519,15 @@ RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_
     const double t0 = steady_now();
     RunSummary summary;
     summary.planned = static_cast<std::int64_t>(plan.jobs.size());
-    const std::vector<JobDecision> dec = record_plan(plan, store, experiment_id, opt);
+    const std::vector<JobDecision> dec = record_plan(plan, store, experiment_id, opt, &summary.membership_changed);
     const std::int64_t run_id = store.begin_run(experiment_id, opt.jobs, summary.planned);
 
     ProgressCounters counters;
     for (const auto& x : dec) counters.to_run += x.run ? 1 : 0;
-    {
+    if (counters.to_run == 0) {  // every job cached: nothing to schedule (a rerun of 1.2 M jobs saves 1 s and 0.2 GB)
+        summary.counts.cached = summary.planned;
+        summary.status = db::RunStatus::Complete;
+    } else {
         ProgressReporter progress(counters, log, opt.progress);
         Execution exec(plan, store, dec, run_id, opt, log, counters);
         exec.run(summary);

@@ -8,6 +8,8 @@
 // finish, keeps everything finished, and leaves the rest for a later run.
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <atomic>
 #include <cstdint>
 #include <ostream>
@@ -46,6 +48,7 @@ struct RunSummary {
     db::RunStatus status = db::RunStatus::Running;  // Complete, Failed or Interrupted once run
     double seconds = 0;
     std::vector<std::string> failures;  // "node [coords]: message", the first few
+    bool membership_changed = true;     // the plan's jobs were not the experiment's jobs before
     std::string line() const;      // "executed N, cached M, failed F, skipped S"
 };
 
@@ -58,16 +61,26 @@ struct JobDecision {
     Reason reason = Reason::New;
 };
 
+// What decide() may ask of the database about jobs that must run, to say
+// why: the experiment's membership before this plan ("node\ncoords" ->
+// key), read only if some job is not cached; and a job in full by key.
+struct JobHistory {
+    std::function<const std::unordered_map<std::string, std::string>&()> previous;
+    std::function<std::optional<db::JobState>(const std::string& key)> state;
+};
+
 // Which jobs must run, and why, against what the database holds.
-// `previous` is the experiment's membership before this plan.
-std::vector<JobDecision> decide(const Plan& plan, const std::unordered_map<std::string, db::JobState>& states,
-                                const std::unordered_map<std::string, std::string>& previous);
+std::vector<JobDecision> decide(const Plan& plan, const db::JobIndex& known, const JobHistory& history);
+// The history of a database (its experiment's membership read once, when first asked).
+JobHistory history_of(db::Store& store, std::int64_t experiment_id);
 
 // What run_plan does before it runs anything: the result tables made as
 // declared, the plan recorded as the experiment's membership (with
 // opt.only, only those jobs), the experiment marked running. Returns which
 // jobs must run, and why.
-std::vector<JobDecision> record_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt);
+// *changed (if given): whether the membership was rewritten (it differed).
+std::vector<JobDecision> record_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt,
+                                     bool* changed = nullptr);
 
 // Records the plan as the experiment's membership, then runs it.
 RunSummary run_plan(const Plan& plan, db::Store& store, std::int64_t experiment_id, const RunOptions& opt);

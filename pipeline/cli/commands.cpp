@@ -166,15 +166,16 @@ void update_rankings(db::Store& store, const std::string& experiment, const Comm
 }
 
 // Plans and runs one experiment whose row exists; prints the outcome.
-int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c) {
-    const pipeline::Plan plan = pipeline::make_plan(m, plan_options(c));
+int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c, const pipeline::Plan* planned) {
+    std::optional<pipeline::Plan> made;
+    if (!planned) made = pipeline::make_plan(m, plan_options(c));
+    const pipeline::Plan& plan = planned ? *planned : *made;
     if (g_stop) return stopped_before_start();
     if (!c.quiet)
         std::cerr << "chromasweep: experiment " << m.experiment << ": " << plan.jobs.size() << " jobs, --jobs " << c.jobs << ", database "
                   << store.path() << '\n';
     // Rankings current before a run that changes no result stay current.
     const bool current = report::confidence_is_current(store.db(), m.experiment, &c.confidence);
-    const std::uint64_t jobs_before = current ? report::membership_digest(store.db(), m.experiment) : 0;
     const pipeline::RunSummary s = pipeline::run_plan(plan, store, row.id, run_options(c));
     std::cout << m.experiment << ": " << s.line() << " in " << std::fixed << std::setprecision(1) << s.seconds << " s\n";
     std::cout.unsetf(std::ios::floatfield);
@@ -183,8 +184,7 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
         std::cerr << "chromasweep: interrupted; finished work is kept. Continue with: chromasweep resume --db " << store.path() << '\n';
         return exit_status(s);
     }
-    if (current && s.counts.executed == 0 && s.counts.failed == 0 && s.counts.skipped == 0 &&
-        report::membership_digest(store.db(), m.experiment) == jobs_before)
+    if (current && s.counts.executed == 0 && s.counts.failed == 0 && s.counts.skipped == 0 && !s.membership_changed)
         report::confirm_confidence(store.db(), m.experiment);
     else update_rankings(store, m.experiment, c);
     return exit_status(s);
@@ -194,7 +194,7 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
 int submit_manifest(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg) {
     install_signal_handlers();  // first: a stop request before the run must also be clean
     const Manifest m = pipeline::load_manifest(path, reg);
-    pipeline::make_plan(m, plan_options(c));  // every error before anything is written
+    const pipeline::Plan plan = pipeline::make_plan(m, plan_options(c));  // every error before anything is written
     if (g_stop) return stopped_before_start();
     const std::string dbp = resolve_db(c, &m);
     if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
@@ -207,7 +207,7 @@ int submit_manifest(const std::string& path, bool queue, const Common& c, const 
         std::cout << "queued experiment " << m.experiment << " in " << dbp << "; run it with: chromasweep worker --db " << dbp << '\n';
         return 0;
     }
-    return run_experiment(m, store, row, c);
+    return run_experiment(m, store, row, c, &plan);
 }
 
 Manifest manifest_from_row(const db::ExperimentRow& row, const pipeline::StageRegistry& reg) {
@@ -250,16 +250,19 @@ int cmd_plan(const std::string& path, bool dot, const Common& c, const pipeline:
         return 0;
     }
     const std::string dbp = resolve_db(c, &m);
-    std::unordered_map<std::string, db::JobState> states;
-    std::unordered_map<std::string, std::string> previous;
     std::string db_note = "database " + dbp + " does not exist yet: everything would run";
+    const std::unordered_map<std::string, std::string> no_membership;
+    pipeline::JobHistory none{[&no_membership]() -> const std::unordered_map<std::string, std::string>& { return no_membership; },
+                              [](const std::string&) { return std::optional<db::JobState>(); }};
+    std::vector<pipeline::JobDecision> dec;
     if (fs::exists(dbp)) {
         db::Store store(dbp, db::Store::Mode::ReadOnly);
-        states = store.job_states();
-        if (auto row = store.experiment(m.experiment)) previous = store.membership(row->id);
+        const auto row = store.experiment(m.experiment);
+        dec = pipeline::decide(plan, store.job_index(), row ? pipeline::history_of(store, row->id) : none);
         db_note = "database " + dbp;
+    } else {
+        dec = pipeline::decide(plan, db::JobIndex{}, none);
     }
-    const auto dec = pipeline::decide(plan, states, previous);
     std::cout << "experiment " << m.experiment << " (" << db_note << ")\n";
     std::cout << std::left << std::setw(22) << "node" << std::setw(13) << "stage" << std::right << std::setw(9) << "jobs" << std::setw(9)
               << "cached" << std::setw(9) << "to run" << "  why\n";

@@ -40,6 +40,11 @@ void declare_backproject(Catalogue& c) {
             throw pipeline::ParamError("theta", "theta has no effect with threshold " + std::string(p.threshold == Threshold::Any ? "any" : "map8") +
                                                     ": leave it out (or use threshold theta)");
     });
+    // Its rows are its result: no stage reads a detection, and storing each
+    // job's detections beside the same numbers in backproject_counts took
+    // 0.44 GB of the paper sweep. A view, then: recomputed (from the
+    // conversion and the templates, 0.07 ms a job) when its rows must be.
+    d.not_stored();
     d.run([](const P& p, const CellCounts& image, const Templates& templates) { return detect(image, templates, p); });
     d.ranked();
     d.results<DetectionRow>("backproject_counts",

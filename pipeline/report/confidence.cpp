@@ -693,18 +693,6 @@ std::vector<RankedConfig> confidence_of(db::Database& d, const std::string& expe
     return compute_confidence(d, experiment, o);
 }
 
-std::uint64_t membership_digest(db::Database& d, const std::string& experiment) {
-    std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a over every (node, coords, job key), in key order
-    auto add = [&h](std::string_view text) {
-        for (unsigned char ch : text) h = (h ^ ch) * 0x100000001b3ull;
-        h = (h ^ 0xff) * 0x100000001b3ull;
-    };
-    db::Statement st(d, "SELECT node, coords, job_key FROM experiment_jobs WHERE experiment_id = ? ORDER BY node, coords");
-    st.bind(1, experiment_id(d, experiment));
-    while (st.step()) add(st.column_view(0)), add(st.column_view(1)), add(st.column_view(2));
-    return h;
-}
-
 std::vector<const RankedConfig*> ranking(const std::vector<RankedConfig>& all, const std::string& analysis, const std::string& node,
                                          const std::string& measure, const std::string& scope, const std::string& subset, double theta,
                                          std::int64_t bins) {

@@ -88,12 +88,9 @@ void store_confidence(db::Database& d, const std::string& experiment, const std:
 bool confidence_is_current(db::Database& d, const std::string& experiment, const ConfidenceOptions* o = nullptr);
 
 // Records the stored rows as current for the latest run, which changed no
-// result (every job cached, the same jobs: see membership_digest).
+// result (every job cached, the same jobs: RunSummary::membership_changed).
 void confirm_confidence(db::Database& d, const std::string& experiment);
 
-// A digest of the experiment's jobs (node, coordinates, key): equal before
-// and after a run that executed nothing, the results are the same.
-std::uint64_t membership_digest(db::Database& d, const std::string& experiment);
 
 // The stored rows if they are current, else computed (never written): a
 // database made before the rankings table, or after a run that was stopped.

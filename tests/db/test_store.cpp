@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+
 #include <filesystem>
 
 #include "db/store.hpp"
@@ -112,7 +115,61 @@ TEST(Store, GcKeepsReferencedJobs) {
     s.write_batch(batch, 1);
     s.replace_membership(e.id, {{"n", "{}", batch[0].key, "x"}});
     EXPECT_EQ(s.gc(), 1);
-    EXPECT_EQ(s.job_states().count(batch[0].key), 1u);
+    EXPECT_TRUE(s.job_state(batch[0].key));
+    EXPECT_FALSE(s.job_state(batch[1].key));
+    const JobIndex index = s.job_index();
+    EXPECT_EQ(index.size(), 1u);
+    ASSERT_TRUE(index.find(key_bytes(batch[0].key)));
+    EXPECT_EQ(index.find(key_bytes(batch[0].key))->status, JobStatus::Done);
+    EXPECT_FALSE(index.find(key_bytes(batch[0].key))->has_artifact);
+    EXPECT_FALSE(index.find(key_bytes(batch[1].key)));
+    fs::remove(p);
+}
+
+TEST(Store, JobIndexKnowsEveryJobsStatusAndArtifactAndMembershipDigestIsOrderFree) {
+    const auto p = temp_db("index.sqlite");
+    Store s(p.string());
+    const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
+    std::vector<FinishedJob> batch(300);
+    for (int i = 0; i < 300; ++i) {
+        char hex[33];
+        std::snprintf(hex, sizeof hex, "%08x%024x", static_cast<unsigned>(i * 2654435761u), i);
+        batch[i].key = hex;
+        batch[i].stage = "x", batch[i].version = "1", batch[i].params = "{}", batch[i].inputs = "[]";
+        batch[i].status = i % 7 == 0 ? JobStatus::Failed : JobStatus::Done, batch[i].reason = "new";
+        if (i % 3 == 0) batch[i].artifact = {1, 2, 3}, batch[i].artifact_type = "T", batch[i].store_artifact = true;
+    }
+    s.write_batch(batch, 1);
+    const JobIndex index = s.job_index();
+    ASSERT_EQ(index.size(), 300u);
+    for (const FinishedJob& f : batch) {
+        const CachedJob* c = index.find(key_bytes(f.key));
+        ASSERT_TRUE(c) << f.key;
+        EXPECT_EQ(c->status, f.status);
+        EXPECT_EQ(c->has_artifact, f.store_artifact) << f.key;
+        const auto full = s.job_state(f.key);
+        ASSERT_TRUE(full);
+        EXPECT_EQ(full->has_artifact, f.store_artifact);
+        EXPECT_EQ(full->stage, "x");
+    }
+    EXPECT_FALSE(index.find(key_bytes(std::string(32, 'f'))));
+    EXPECT_THROW(key_bytes("not a key"), DbError);
+    // The digest is the sum of the rows' hashes, whatever order they were written in.
+    std::vector<MembershipRow> rows;
+    std::uint64_t sum = 0;
+    for (const FinishedJob& f : batch) {
+        rows.push_back({"n", "{\"i\":" + f.key.substr(24) + "}", f.key, "x"});
+        sum += membership_row_hash(rows.back().node, rows.back().coords, rows.back().key, rows.back().stage);
+    }
+    s.replace_membership(e.id, rows);
+    EXPECT_EQ(s.membership_digest(e.id), std::make_pair(sum, std::int64_t{300}));
+    std::reverse(rows.begin(), rows.end());
+    rows.pop_back();
+    s.replace_membership(e.id, rows);
+    EXPECT_NE(s.membership_digest(e.id).first, sum);
+    EXPECT_EQ(s.membership_digest(e.id).second, 299);
+    // Length-prefixed: moving a character between fields changes the hash.
+    EXPECT_NE(membership_row_hash("ab", "c", "k", "s"), membership_row_hash("a", "bc", "k", "s"));
     fs::remove(p);
 }
 

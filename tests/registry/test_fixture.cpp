@@ -93,7 +93,7 @@ TEST(PreviousVersion, EveryOneOfItsJobsIsCachedHere) {
     const std::string path = previous_version_copy(dir);
     db::Store s(path);
     const auto st = stored(s, catalogue().stages);
-    const auto decisions = pipeline::decide(st->plan, s.job_states(), s.membership(st->row.id));
+    const auto decisions = pipeline::decide(st->plan, s.job_index(), pipeline::history_of(s, st->row.id));
     ASSERT_EQ(decisions.size(), 90u);
     for (std::size_t j = 0; j < decisions.size(); ++j)
         EXPECT_FALSE(decisions[j].run) << st->plan.node_of(st->plan.jobs[j]).name << " " << st->plan.coords_text(st->plan.jobs[j])
