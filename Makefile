@@ -5,7 +5,7 @@
 #   make run         deps + build + the default example; prints where its results are
 #   make test        deps + build + every test (ctest), with its summary
 #   make bench       benchmarks, with the tables of docs/benchmarks.md
-#   make bench-sweep the study's 4752 renders, their detectability and discriminability through the pipeline (~25 min)
+#   make bench-sweep the study's 4752 renders, their detectability and discriminability through the pipeline; the whole sweep's time, bytes and reruns (~60 min)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
 #   make fuzz        the libFuzzer targets (manifests and plans; artifact decoders), FUZZ_SECONDS each (600), side by side
 #   make deps-optional  scikit-image, scikit-learn, POV-Ray, Chromium and Slurm for the optional checks
@@ -77,8 +77,10 @@ bench: deps build
 # The study's 4752 renders through the pipeline, then their detectability, then their
 # discriminability (about 25 minutes, a few GB
 # in a temporary database under build/).
+# REFERENCE=path/to/an/earlier/chromasweep adds its figures to the whole-sweep table, in the same command.
 bench-sweep: deps build
 	/usr/bin/python3 scripts/bench_render_report.py $(BUILD) --sweep
+	/usr/bin/python3 scripts/bench_sweep_report.py $(BUILD) --work $(BUILD)/bench-sweep $(if $(REFERENCE),--reference $(REFERENCE))
 
 asan: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCHROMASWEEP_SANITIZE=ON -DCHROMASWEEP_BENCH=OFF

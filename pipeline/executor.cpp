@@ -174,7 +174,7 @@ db::FinishedJob Execution::record(std::uint32_t j, db::JobStatus status, std::st
     f.key = job.key.hex();
     f.stage = st.name;
     f.version = st.version;
-    f.params = plan_.variant_of(job).key_params.dump();
+    f.params = plan_.variant_of(job).key_text;
     f.inputs = inputs_json(plan_, job);
     f.status = status;
     f.reason = std::move(reason);
@@ -457,7 +457,7 @@ std::vector<JobDecision> decide(const Plan& plan, const db::JobIndex& known, con
         const auto ps = history.state(prev->second);
         if (!ps) continue;
         if (ps->version != st.version) d[j].reason = Reason::VersionChanged;
-        else if (ps->params != plan.variant_of(job).key_params.dump()) d[j].reason = Reason::ParamsChanged;
+        else if (ps->params != plan.variant_of(job).key_text) d[j].reason = Reason::ParamsChanged;
         else d[j].reason = Reason::InputChanged;
     }
     return d;

@@ -193,6 +193,7 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
                     return param.empty() ? content(path, at, read_by) : content(path, at + param, "");
                 },
                 [&](const std::string& what) { issues.push_back({at, what + read_by}); });
+            v.key_text = v.key_params.dump();
             p.variants.push_back(std::move(v));
             std::size_t d = 0;
             for (; d < node.dims.size(); ++d) {
@@ -293,7 +294,7 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
                 j.inputs = c.inputs;
                 j.coords = merge(c.coords, p.variants[v].coords);
                 KeyHasher h;
-                h.add("chromasweep-job/1").add(st.name).add(st.version).add(p.variants[v].key_params.dump());
+                h.add("chromasweep-job/1").add(st.name).add(st.version).add(p.variants[v].key_text);
                 for (std::uint32_t in : j.inputs) h.add(p.jobs[in].key);
                 j.key = h.finish();
                 p.jobs.push_back(std::move(j));

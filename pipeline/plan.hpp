@@ -33,6 +33,7 @@ struct Coord {
 struct Variant {
     Json params;        // what the stage is given: canonical, absolute paths
     Json key_params;    // what the key hashes: source paths replaced by content hashes
+    std::string key_text;  // key_params.dump(), made once (1.2 M jobs of the paper sweep share 182 variants)
     std::any typed;     // the stage's parsed parameters
     std::vector<Coord> coords;
 };

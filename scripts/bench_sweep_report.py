@@ -46,9 +46,14 @@ def run(cmd, log):
     with open(log, "a") as f:
         f.write(f"$ {' '.join(cmd)}\n{out}\n[{seconds:.1f} s]\n")
     if p.returncode != 0:
-        sys.exit(f"failed ({p.returncode}): {' '.join(cmd)}\n{out}")
+        why = "killed (out of memory?)" if p.returncode in (-9, 137) or "signal 9" in out else f"exit status {p.returncode}"
+        raise StepFailed(f"{' '.join(cmd)}: {why}")
     peak = int(re.findall(r"PEAK (\d+)", out)[-1])
     return seconds, peak, out
+
+
+class StepFailed(RuntimeError):
+    pass
 
 
 def fresh(path):
@@ -116,7 +121,13 @@ def sweep(binary, work, tag, log, half):
         shutil.copyfile(db, copy)
         mp = manifest_with(edit, os.path.join(work, f"{name}.json"))
         before = database_bytes(copy)["renders"]
-        secs, _, out = run([binary, "submit", mp, "--db", copy, "--jobs", "2", "--quiet"], log)
+        try:
+            secs, peak, out = run([binary, "submit", mp, "--db", copy, "--jobs", "2", "--quiet"], log)
+        except StepFailed as e:  # recorded, not fatal: an earlier build may not manage a step
+            r[f"{name}_failed"] = str(e)
+            fresh(copy)
+            continue
+        r[f"{name}_peak_kb"] = peak
         after = database_bytes(copy)
         r[f"{name}_s"] = secs
         r[f"{name}_executed"] = int(re.search(r"executed (\d+)", out).group(1))
@@ -151,9 +162,10 @@ def main():
     print("|---|" + "---:|" * (len(cols) + (1 if len(cols) == 2 else 0)))
 
     def row(label, key, fmt, sub=None):
-        vals = [(results[c][key] if sub is None else sub(results[c])) for c in cols]
-        ratio = f" | {vals[0] / vals[1]:.2f}×" if len(cols) == 2 and vals[1] else (" |" if len(cols) == 2 else "")
-        print(f"| {label} | " + " | ".join(fmt(v) for v in vals) + ratio + " |")
+        vals = [(results[c].get(key) if sub is None else sub(results[c])) for c in cols]
+        shown = [fmt(v) if v is not None else "failed: " + results[c].get(key.replace("_s", "_failed"), "?") for c, v in zip(cols, vals)]
+        ratio = f" | {vals[0] / vals[1]:.2f}×" if len(cols) == 2 and None not in vals and vals[1] else (" |" if len(cols) == 2 else "")
+        print(f"| {label} | " + " | ".join(shown) + ratio)
 
     row("fresh database: whole command", "fresh_s", lambda v: f"{v:.0f} s ({v / 60:.1f} min)")
     row("peak memory", "fresh_peak_kb", lambda v: f"{v / 1e6:.2f} GB")
@@ -168,9 +180,10 @@ def main():
           f"{t['fresh_s'] / t['half_s']:.2f}× the time and {t['bytes']['file'] / t['half_bytes']:.2f}× the bytes.")
     for c in cols:
         r = results[c]
-        print(f"\n{c}: renders run by the parameter changes: "
-              + ", ".join(f"{n} {r[n + '_render_jobs_run']}" for n in ("theta", "tol", "space"))
-              + "; jobs executed: " + ", ".join(f"{n} {r[n + '_executed']}" for n in ("theta", "tol", "space")))
+        done = [n for n in ("theta", "tol", "space") if n + "_s" in r]
+        print(f"\n{c}: renders run by the parameter changes: " + ", ".join(f"{n} {r[n + '_render_jobs_run']}" for n in done)
+              + "; jobs executed: " + ", ".join(f"{n} {r[n + '_executed']}" for n in done)
+              + "; peak memory: " + ", ".join(f"{n} {r[n + '_peak_kb'] / 1e6:.2f} GB" for n in done))
         print(f"{c}: bytes by table: " + ", ".join(f"{k} {mb(v)}" for k, v in sorted(r["bytes"]["tables"].items(), key=lambda kv: -kv[1])[:8]))
         print(f"{c}: artifacts: " + ", ".join(f"{k} {n} ({mb(b)})" for k, (n, b) in r["bytes"]["artifacts"].items()))
         print(f"{c}: job time by stage: " + ", ".join(f"{k} {n} jobs {s:.0f} s" for k, (n, s) in r["bytes"]["stages"].items()))

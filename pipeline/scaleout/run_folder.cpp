@@ -290,6 +290,7 @@ LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& r
             if (v.key_params != variants[i].at("key_params"))
                 throw fail(where, "its parameters and source files give other key parameters than it was planned with (" + v.key_params.dump() + ", not " +
                                       variants[i].at("key_params").dump() + "): the file was edited, or a source file changed since submission");
+            v.key_text = v.key_params.dump();
             p.variants.push_back(std::move(v));
             variant_node.push_back(node);
         }
@@ -343,7 +344,7 @@ LoadedShard load_shard(const std::string& path, const pipeline::StageRegistry& r
                                                           expected->name + " stage " + st.name + " takes");
                 }
                 pipeline::KeyHasher h;
-                h.add("chromasweep-job/1").add(st.name).add(st.version).add(p.variants[v].key_params.dump());
+                h.add("chromasweep-job/1").add(st.name).add(st.version).add(p.variants[v].key_text);
                 for (std::uint32_t k : job.inputs) h.add(p.jobs[k].key);
                 if (h.finish() != job.key)
                     throw fail(where + "/key", "job " + job.key.hex() + " is not the hash of its stage, parameters and inputs (the file was edited, or written by another chromasweep)");
