@@ -46,14 +46,14 @@ public:
         for (std::size_t i = 0; i < sorted_keys.size(); ++i) r[slot(sorted_keys[i])] = static_cast<std::uint16_t>(i);
         return r;
     }
-    // The pairs as (key << 32 | count), sorted by key.
-    std::vector<std::uint64_t> sorted() const {
-        std::vector<std::uint64_t> out;
-        out.reserve(size_);
+    // The pairs, sorted by key, into keys and counts.
+    void sorted(std::vector<std::uint32_t>& keys, std::vector<std::uint32_t>& counts) const {
+        std::vector<std::uint64_t> packed;  // key << 32 | count
+        packed.reserve(size_);
         for (std::size_t i = 0; i < keys_.size(); ++i)
-            if (counts_[i] != 0) out.push_back(std::uint64_t{keys_[i]} << 32 | counts_[i]);
-        detail::radix_sort_bits(out, 32, 32);
-        return out;
+            if (counts_[i] != 0) packed.push_back(std::uint64_t{keys_[i]} << 32 | counts_[i]);
+        detail::radix_sort_bits(packed, 32, 32);
+        for (std::uint64_t e : packed) keys.push_back(static_cast<std::uint32_t>(e >> 32)), counts.push_back(static_cast<std::uint32_t>(e));
     }
 
 private:
@@ -109,18 +109,16 @@ DistinctColours distinct_by_sorting(const LabelledImage& img) {
         for (int x = 0; x < img.rgb.cols; ++x)  // an ignored pixel counts nowhere
             if (lb[x] != kIgnoreLabel) keys.push_back(pixel_key(px + 3 * x, lb[x]));
     }
-    DistinctColours out;
-    out.pixels = keys.size();
     detail::radix_sort_bits(keys, 0, 32);
+    std::vector<std::uint32_t> pairs, counts;
     for (std::size_t i = 0; i < keys.size();) {
         std::size_t j = i + 1;
         while (j < keys.size() && keys[j] == keys[i]) ++j;
-        if (out.keys.empty() || (out.keys.back() >> 8) != (keys[i] >> 8)) ++out.colours;
-        out.keys.push_back(keys[i]);
-        out.counts.push_back(static_cast<std::uint32_t>(j - i));
+        pairs.push_back(keys[i]);
+        counts.push_back(static_cast<std::uint32_t>(j - i));
         i = j;
     }
-    return out;
+    return distinct_from_pairs(pairs, counts);
 }
 
 // Beyond this many pairs the table leaves the caches and sorting is as fast.
@@ -148,7 +146,7 @@ DistinctColours distinct_colours(const LabelledImage& img) {
     PairTable table(kHashedPairs);
     if (!count_pairs(img, table)) return distinct_by_sorting(img);
     std::vector<std::uint32_t> keys, counts;
-    for (std::uint64_t e : table.sorted()) keys.push_back(static_cast<std::uint32_t>(e >> 32)), counts.push_back(static_cast<std::uint32_t>(e));
+    table.sorted(keys, counts);
     return distinct_from_pairs(keys, counts);
 }
 
@@ -157,7 +155,7 @@ std::optional<Palette> palette_of(const LabelledImage& img) {
     PairTable table(kPalettePairs);
     if (!count_pairs(img, table)) return std::nullopt;
     Palette out;
-    for (std::uint64_t e : table.sorted()) out.keys.push_back(static_cast<std::uint32_t>(e >> 32)), out.counts.push_back(static_cast<std::uint32_t>(e));
+    table.sorted(out.keys, out.counts);
     const std::vector<std::uint16_t> rank = table.ranks(out.keys);
     out.index.resize(img.rgb.total());
     std::uint16_t* at = out.index.data();
