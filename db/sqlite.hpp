@@ -39,6 +39,12 @@ struct OpenOptions {
     // journal or shared-memory file made beside it (SQLite's immutable=1).
     // For a look at a file before deciding to open it for real.
     bool untouched = false;
+    // Read pages through a memory map instead of a read() a page
+    // (PRAGMA mmap_size; SQLite caps it, 2 GB in Debian's build). On for
+    // read-only connections: a report's scans of the paper database spent
+    // 35 of its 100 s in the kernel copying pages. Mapped pages count in the
+    // process's resident size while they are in the page cache.
+    bool mapped = true;
 };
 
 // The URI that opens (or ATTACHes) a file as immutable: read-only, no

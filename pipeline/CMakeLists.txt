@@ -21,6 +21,7 @@ target_link_libraries(chromasweep_pipeline
 add_library(chromasweep_report STATIC
   report/common.cpp
   report/measures.cpp
+  report/shared_reads.cpp
   report/confidence.cpp
   report/page.cpp
   report/svg.cpp

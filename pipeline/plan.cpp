@@ -233,28 +233,29 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
                 for (std::uint32_t j = b; j < e; ++j) {
                     const auto [it, fresh] = group.emplace(project(p.jobs[j].coords, in_dims), members.size());
                     if (fresh) {
-                        Member m;
+                        Member member;
                         for (const Coord& c : p.jobs[j].coords)
-                            if (!std::binary_search(gathered.begin(), gathered.end(), c.dim)) m.coords.push_back(c);
-                        members.push_back(std::move(m));
+                            if (!std::binary_search(gathered.begin(), gathered.end(), c.dim)) member.coords.push_back(c);
+                        members.push_back(std::move(member));
                     }
                     members[it->second].jobs.push_back(j);
                 }
                 // A set of distinct work: jobs of equal key (a photo listed twice, or
                 // under two folds, or two identical files) are one member, once.
-                for (Member& m : members) {
-                    std::stable_sort(m.jobs.begin(), m.jobs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.jobs[x].key < p.jobs[y].key; });
-                    m.jobs.erase(std::unique(m.jobs.begin(), m.jobs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.jobs[x].key == p.jobs[y].key; }),
-                                 m.jobs.end());
+                for (Member& member : members) {
+                    std::stable_sort(member.jobs.begin(), member.jobs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.jobs[x].key < p.jobs[y].key; });
+                    member.jobs.erase(
+                        std::unique(member.jobs.begin(), member.jobs.end(), [&](std::uint32_t x, std::uint32_t y) { return p.jobs[x].key == p.jobs[y].key; }),
+                        member.jobs.end());
                 }
             }
             const bool plain = gathered.empty();
             const std::size_t member_count = plain ? e - b : members.size();
-            auto coords_of = [&](std::size_t m) -> const std::vector<Coord>& { return plain ? p.jobs[b + m].coords : members[m].coords; };
+            auto coords_of = [&](std::size_t k) -> const std::vector<Coord>& { return plain ? p.jobs[b + k].coords : members[k].coords; };
             std::vector<std::uint32_t> shared;
             std::set_intersection(acc_dims.begin(), acc_dims.end(), in_dims.begin(), in_dims.end(), std::back_inserter(shared));
             std::unordered_map<std::string, std::vector<std::uint32_t>> by_shared;
-            for (std::size_t m = 0; m < member_count; ++m) by_shared[project(coords_of(m), shared)].push_back(static_cast<std::uint32_t>(m));
+            for (std::size_t k = 0; k < member_count; ++k) by_shared[project(coords_of(k), shared)].push_back(static_cast<std::uint32_t>(k));
             // Counted before made: a join can multiply.
             std::uint64_t next_count = 0;
             for (const Combo& c : combos) {
@@ -267,10 +268,10 @@ Plan make_plan(const Manifest& m, const PlanOptions& o) {
             for (const Combo& c : combos) {
                 const auto hit = by_shared.find(project(c.coords, shared));
                 if (hit == by_shared.end()) continue;
-                for (std::uint32_t m : hit->second) {
-                    Combo nc{c.inputs, merge(c.coords, coords_of(m))};
-                    if (plain) nc.inputs.push_back(b + m);
-                    else nc.inputs.insert(nc.inputs.end(), members[m].jobs.begin(), members[m].jobs.end());
+                for (std::uint32_t k : hit->second) {
+                    Combo nc{c.inputs, merge(c.coords, coords_of(k))};
+                    if (plain) nc.inputs.push_back(b + k);
+                    else nc.inputs.insert(nc.inputs.end(), members[k].jobs.begin(), members[k].jobs.end());
                     next.push_back(std::move(nc));
                 }
             }

@@ -118,7 +118,7 @@ add_test(NAME experiments.manifests_plan_from_the_repository
 
 # The stage declarations against a database of the previous version, and the
 # reports against the views (both on copies of tests/fixtures/previous-version.sqlite).
-chromasweep_test(test_registry SOURCES registry/test_fixture.cpp report/test_reports_read_views.cpp report/test_confidence.cpp LIBS chromasweep_registry)
+chromasweep_test(test_registry SOURCES registry/test_fixture.cpp report/test_reports_read_views.cpp report/test_confidence.cpp report/test_shared_reads.cpp LIBS chromasweep_registry)
 add_test(NAME cli.stage_options_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/stage_options_binary.sh" "$<TARGET_FILE:chromasweep>")
 add_test(NAME cli.conventions_binary

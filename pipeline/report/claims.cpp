@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -16,6 +17,7 @@
 
 #include "pipeline/report/claims_data.hpp"
 #include "pipeline/report/common.hpp"
+#include "pipeline/report/measures.hpp"
 #include "pipeline/report/page.hpp"
 #include "stages/backproject.hpp"
 #include "stages/colour/space.hpp"
@@ -83,14 +85,11 @@ ClaimRule parse_rule(const Json& r, const std::string& at, const std::string& fi
 // The stage's job parameters a node ran with: every distinct stored
 // parameter object of its jobs (key parameters: a convention at its default
 // is absent).
-std::vector<Json> node_params(db::Database& d, std::int64_t experiment, const std::string& node) {
-    db::Statement st(d, "SELECT DISTINCT j.params FROM experiment_jobs ej JOIN jobs j ON j.key = ej.job_key WHERE ej.experiment_id = ? AND ej.node = ?");
-    st.bind(1, experiment);
-    st.bind(2, node);
+std::vector<Json> node_params(const NodeJobs& jobs) {
     std::vector<Json> out;
-    while (st.step()) {
+    for (const std::string& text : jobs.params) {
         try {
-            out.push_back(Json::parse(st.column_text(0)));
+            out.push_back(Json::parse(text));
         } catch (const Json::exception&) {
         }
     }
@@ -225,10 +224,10 @@ std::vector<Claim> load_claims(const std::string& path) {
 }
 
 ClaimsResult check_claims(db::Database& d, const std::vector<Claim>& claims, const std::vector<ConventionParam>& conventions,
-                          const std::string& experiment, const std::vector<RankedConfig>* known) {
+                          const std::string& experiment, const std::vector<RankedConfig>* known, SharedReads* reads) {
     ClaimsResult r;
     std::map<std::string, std::vector<RankedConfig>> rankings;
-    for (auto& [name, mine] : base_convention_sets(d, conventions, experiment)) {
+    for (auto& [name, mine] : base_convention_sets(d, conventions, experiment, reads)) {
         auto& all = rankings[name];
         all = known && !experiment.empty() ? *known : confidence_of(d, name);
         // The study's claims are about the colour wheel's twelve groups: an
@@ -267,7 +266,7 @@ ClaimsResult check_claims(db::Database& d, const std::vector<Claim>& claims, con
 }
 
 std::vector<std::pair<std::string, std::vector<ConventionSet>>> base_convention_sets(db::Database& d, const std::vector<ConventionParam>& conventions,
-                                                                                     const std::string& experiment) {
+                                                                                     const std::string& experiment, SharedReads* reads) {
     std::vector<std::pair<std::string, std::vector<ConventionSet>>> out;
     std::vector<std::tuple<std::int64_t, std::string, std::string>> experiments;
     {
@@ -298,12 +297,11 @@ std::vector<std::pair<std::string, std::vector<ConventionSet>>> base_convention_
         }
         // The graph as the jobs ran it: each node's stage, and (where the manifest does not
         // say) the node of one of its jobs' first input.
+        std::optional<SharedReads> own;
+        SharedReads& shared = reads && reads->experiment() == name ? *reads : own.emplace(d, name);
         std::map<std::string, std::pair<std::string, std::string>> nodes;  // node -> (stage, a job key)
-        {
-            db::Statement st(d, "SELECT node, stage, min(job_key) FROM experiment_jobs WHERE experiment_id = ? GROUP BY node, stage");
-            st.bind(1, id);
-            while (st.step()) nodes[st.column_text(0)] = {st.column_text(1), st.column_text(2)};
-        }
+        std::map<std::string, const NodeJobs*> jobs_of;
+        for (const NodeJobs& j : shared.node_jobs()) nodes[j.node] = {j.stage, j.first_key}, jobs_of[j.node] = &j;
         db::Statement input_of(d, "SELECT inputs FROM jobs WHERE key = ?");
         db::Statement node_of(d, "SELECT node FROM experiment_jobs WHERE experiment_id = ? AND job_key = ? LIMIT 1");
         auto upstream = [&](const std::string& key) -> std::string {
@@ -350,7 +348,7 @@ std::vector<std::pair<std::string, std::vector<ConventionSet>>> base_convention_
                 const auto c = chain.find(p.stage);
                 if (c == chain.end()) continue;
                 auto& ps = params[c->second];
-                if (ps.empty()) ps = node_params(d, id, c->second);
+                if (ps.empty()) ps = node_params(*jobs_of.at(c->second));
                 // A convention is a node's (manifests do not sweep one); its jobs store it unless
                 // it is at its default or does nothing for them.
                 std::set<std::string> values;
@@ -426,10 +424,11 @@ void print_claims(const ClaimsResult& r, const std::vector<Claim>& claims, const
 }
 
 std::vector<MagnitudeSet> table_magnitudes(db::Database& d, const std::vector<Claim>& claims, const std::vector<ConventionParam>& conventions,
-                                           const std::string& experiment) {
+                                           const std::string& experiment, SharedReads* reads) {
     std::vector<MagnitudeSet> out;
     if (!has_view(d, "backproject_counts_by_experiment")) return out;
-    for (auto& [name, sets] : base_convention_sets(d, conventions, experiment))
+    std::map<std::pair<std::string, std::string>, std::vector<DetectionCell>> cells_of;  // (experiment, node) -> its cells
+    for (auto& [name, sets] : base_convention_sets(d, conventions, experiment, reads))
         for (const ConventionSet& base : sets) {
             if (base.analysis != "detectability" || (base.dataset != "synthetic" && base.dataset != "real")) continue;
             std::vector<const Claim*> cells;
@@ -442,26 +441,29 @@ std::vector<MagnitudeSet> table_magnitudes(db::Database& d, const std::vector<Cl
                 int n[3][3] = {};
             };
             std::map<std::tuple<double, std::string, std::string>, Acc> acc;  // (theta, colour, label)
-            db::Statement st(d,
-                             "SELECT theta, colour, space, normalised, sum(tp), sum(fp), sum(fn), "
-                             "avg(CASE WHEN tp + fn > 0 THEN CAST(tp AS REAL) / (tp + fn) END), "
-                             "avg(CASE WHEN tp + fp > 0 THEN CAST(tp AS REAL) / (tp + fp) END), "
-                             "avg(CASE WHEN tp + fp > 0 THEN CAST(tp AS REAL) / (tp + fp) ELSE 0 END), "
-                             "avg(CASE WHEN 2 * tp + fp + fn > 0 THEN 2.0 * tp / (2 * tp + fp + fn) END), "
-                             "avg(CASE WHEN 2 * tp + fp + fn > 0 THEN 2.0 * tp / (2 * tp + fp + fn) ELSE 0 END) "
-                             "FROM backproject_counts_by_experiment WHERE experiment = ? AND node = ? GROUP BY theta, colour, space, normalised, bins");
-            st.bind(1, name);
-            st.bind(2, base.node);
-            while (st.step()) {
-                const auto space = find_space(st.column_text(2));
+            // Read once a node (convention sets of one node share its cells).
+            auto read = cells_of.find({name, base.node});
+            if (read == cells_of.end()) {
+                std::vector<DetectionCell> of_node;
+                if (reads && reads->experiment() == name)
+                    std::copy_if(reads->detection_cells().begin(), reads->detection_cells().end(), std::back_inserter(of_node),
+                                 [&](const DetectionCell& cell) { return cell.node == base.node; });
+                else
+                    of_node = read_detection_cells(d, name, base.node);
+                read = cells_of.emplace(std::pair{name, base.node}, std::move(of_node)).first;
+            }
+            for (const DetectionCell& cell : read->second) {
+                const auto space = find_space(cell.space);
                 if (!space || !is_study_space(*space)) continue;  // the study's magnitudes are among its own spaces
-                Acc& a = acc[{st.column_double(0), st.column_text(1), space_label(st.column_text(2), st.column_int(3) != 0)}];
-                const double tp = st.column_double(4), fp = st.column_double(5), fn = st.column_double(6);
+                Acc& a = acc[{cell.theta, cell.colour, space_label(cell.space, cell.normalised)}];
+                const auto tp = static_cast<double>(cell.tp), fp = static_cast<double>(cell.fp), fn = static_cast<double>(cell.fn);
                 const double nan = std::numeric_limits<double>::quiet_NaN();
+                // micro: of the summed counts; macro: the images' own scores
+                // averaged (undefined ones left out); macro0: undefined as 0.
                 const double v[3][3] = {
                     {tp + fn > 0 ? tp / (tp + fn) : nan, tp + fp > 0 ? tp / (tp + fp) : 0.0, 2 * tp + fp + fn > 0 ? 2 * tp / (2 * tp + fp + fn) : 0.0},
-                    {nullable(st, 7), nullable(st, 8), nullable(st, 10)},
-                    {nullable(st, 7), nullable(st, 9), nullable(st, 11)}};
+                    {cell.recall.get(), cell.precision.get(), cell.f.get()},
+                    {cell.recall.get(), cell.precision0.get(), cell.f0.get()}};
                 for (int r = 0; r < 3; ++r)
                     for (int m = 0; m < 3; ++m)
                         if (v[r][m] == v[r][m]) a.sum[r][m] += v[r][m], ++a.n[r][m];
@@ -560,7 +562,7 @@ Section magnitudes_section(std::vector<ConventionParam> conventions) {
     };
     s.html = [conventions](HtmlContext& c) {
         const std::vector<Claim> claims = parse_claims(kStudyClaims, kBuiltInClaims);
-        const std::vector<MagnitudeSet> sets = table_magnitudes(c.store.db(), claims, conventions, c.experiment.name);
+        const std::vector<MagnitudeSet> sets = table_magnitudes(c.store.db(), claims, conventions, c.experiment.name, &c.reads);
         if (sets.empty()) return false;
         std::ostream& o = c.out;
         o << "<h3 id=\"" << h(slug(c.experiment.name)) << "-magnitudes\">Tables 2 and 3's magnitudes</h3>\n<p>The study's best score of each colour "
@@ -596,7 +598,7 @@ Section claims_section(std::vector<ConventionParam> conventions) {
     };
     s.html = [conventions](HtmlContext& c) {
         const std::vector<Claim> claims = parse_claims(kStudyClaims, kBuiltInClaims);
-        const ClaimsResult r = check_claims(c.store.db(), claims, conventions, c.experiment.name, &c.confidence);
+        const ClaimsResult r = check_claims(c.store.db(), claims, conventions, c.experiment.name, &c.confidence, &c.reads);
         if (r.sets.empty()) return false;
         std::ostream& o = c.out;
         o << "<h3 id=\"" << h(slug(c.experiment.name)) << "-claims\">The study's claims</h3>\n<p>Each ranking statement of the study's sections IV-V and each "

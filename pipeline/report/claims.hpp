@@ -85,12 +85,13 @@ struct ClaimsResult {
 // The detectability, discriminability and search nodes of every experiment
 // (or the one named), with their datasets and conventions, by experiment;
 // theta and bins not yet set.
+// `reads`: the named experiment's shared reads, when the caller has them.
 std::vector<std::pair<std::string, std::vector<ConventionSet>>> base_convention_sets(db::Database& d, const std::vector<ConventionParam>& conventions,
-                                                                                     const std::string& experiment = "");
+                                                                                     const std::string& experiment = "", SharedReads* reads = nullptr);
 
 // `known`: the rankings of `experiment`, already computed.
 ClaimsResult check_claims(db::Database& d, const std::vector<Claim>& claims, const std::vector<ConventionParam>& conventions,
-                          const std::string& experiment = "", const std::vector<RankedConfig>* known = nullptr);
+                          const std::string& experiment = "", const std::vector<RankedConfig>* known = nullptr, SharedReads* reads = nullptr);
 
 // The text report: counts per convention set, then every claim's verdicts.
 void print_claims(const ClaimsResult& r, const std::vector<Claim>& claims, const std::string& source, std::ostream& out);
@@ -114,7 +115,8 @@ struct MagnitudeSet {
     std::vector<Magnitude> cells;  // in claims order
 };
 std::vector<MagnitudeSet> table_magnitudes(db::Database& d, const std::vector<Claim>& claims, const std::vector<ConventionParam>& conventions,
-                                           const std::string& experiment = "");
+                                           const std::string& experiment = "",
+                                           SharedReads* reads = nullptr);
 void print_magnitudes(const std::vector<MagnitudeSet>& sets, std::ostream& out);
 Section magnitudes_section(std::vector<ConventionParam> conventions);
 

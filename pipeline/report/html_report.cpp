@@ -1,6 +1,7 @@
 #include "pipeline/report/html_report.hpp"
 
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -22,7 +23,7 @@ namespace {
 // ---- header ---------------------------------------------------------------
 
 // The experiment's name, description, headlines (`glance`), runs, jobs and manifest.
-void header_section(db::Database& d, const Experiment& e, const std::vector<std::string>& glance, std::ostringstream& o) {
+void header_section(db::Database& d, const Experiment& e, const std::vector<std::string>& glance, SharedReads& reads, std::ostringstream& o) {
     std::string description;
     const nlohmann::json m = nlohmann::json::parse(e.manifest, nullptr, false);
     if (m.is_object() && m.contains("description") && m["description"].is_string()) description = m["description"].get<std::string>();
@@ -49,16 +50,20 @@ void header_section(db::Database& d, const Experiment& e, const std::vector<std:
     }
     o << "</table>\n<table class=\"grid\"><tr><th>stage</th><th>jobs</th><th>done</th><th>failed</th><th>skipped or pending</th>"
          "<th>CPU s</th></tr>\n";
-    db::Statement st(d, "SELECT stage, count(*), sum(status = 'done'), sum(status = 'failed'), sum(status NOT IN ('done', 'failed')), "
-                        "coalesce(sum(seconds), 0) FROM job_overview WHERE experiment=? GROUP BY stage ORDER BY min(rowid)");
-    st.bind(1, e.name);
+    // Per stage, in stage order: the jobs as job_overview has them (a job in
+    // two nodes counted twice, one with no job row yet pending).
+    std::map<std::string, NodeJobs> by_stage;
+    for (const NodeJobs& n : reads.node_jobs()) {
+        NodeJobs& s = by_stage[n.stage];
+        s.jobs += n.jobs, s.done += n.done, s.failed += n.failed, s.other += n.other, s.seconds += n.seconds;
+    }
     std::int64_t jobs = 0;
     double cpu = 0;
-    while (st.step()) {
-        o << "<tr><td>" << h(st.column_text(0)) << "</td><td>" << st.column_int(1) << "</td><td>" << st.column_int(2) << "</td><td>" << st.column_int(3)
-          << "</td><td>" << st.column_int(4) << "</td><td>" << fixed(st.column_double(5), 1) << "</td></tr>\n";
-        jobs += st.column_int(1);
-        cpu += st.column_double(5);
+    for (const auto& [stage, s] : by_stage) {
+        o << "<tr><td>" << h(stage) << "</td><td>" << s.jobs << "</td><td>" << s.done << "</td><td>" << s.failed << "</td><td>" << s.other << "</td><td>"
+          << fixed(s.seconds, 1) << "</td></tr>\n";
+        jobs += s.jobs;
+        cpu += s.seconds;
     }
     o << "<tr class=\"total\"><td>all</td><td>" << jobs << "</td><td colspan=\"3\"></td><td>" << fixed(cpu, 1) << "</td></tr></table>\n";
     o << "<details><summary>manifest</summary><pre>" << h(m.is_object() ? m.dump(2) : e.manifest) << "</pre></details>\n";
@@ -114,10 +119,11 @@ HtmlReportResult write_html_report(const HtmlReportArgs& a, const std::vector<Se
         std::ostringstream parts;
         std::vector<std::string> glance;
         const std::vector<RankedConfig> confidence = confidence_of(d, e.name);
-        HtmlContext context{store, e, page, parts, glance, confidence};
+        SharedReads reads(d, e.name);
+        HtmlContext context{store, e, page, parts, glance, confidence, reads};
         for (const Section& s : sections)
             if (s.html && s.html(context)) result.sections.push_back(e.name + ": " + s.name);
-        header_section(d, e, glance, body);
+        header_section(d, e, glance, reads, body);
         body << parts.str();
         result.figures.insert(result.figures.end(), page.files().begin(), page.files().end());
     }

@@ -2,26 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <string_view>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
 
 #include "pipeline/report/common.hpp"
 #include "pipeline/report/confidence.hpp"
+#include "pipeline/report/shared_reads.hpp"
 
 namespace chromasweep::report {
 namespace {
 
-
-// Mean of the defined values, as SQL's avg (NaN: none).
-struct Mean {
-    double sum = 0;
-    int n = 0;
-    void add(double v) {
-        if (!std::isnan(v)) sum += v, ++n;
-    }
-    double get() const { return n ? sum / n : std::nan(""); }
-};
 
 // Equal scores: by space name, original before normalised.
 template <class T>
@@ -31,30 +25,54 @@ bool name_order(const T& a, const T& b) {
 
 }  // namespace
 
+std::vector<DetectionCell> read_detection_cells(db::Database& d, const std::string& experiment, const std::string& node) {
+    return read_detection_cells(d, read_members(d, experiment, node));
+}
+
 std::vector<ColourScore> read_detectability(db::Database& d, const std::string& experiment, const std::string& node) {
-    std::vector<ColourScore> out;
-    // A node that joins another's rankings (rank_with) is shown in that node's tables.
+    // A node that joins another's rankings (rank_with) is shown in that
+    // node's tables: with joins, every node is read.
+    const bool joined = !rank_with_joins(d, experiment).empty();
+    return read_detectability(d, experiment, node, read_detection_cells(d, experiment, joined ? std::string() : node));
+}
+
+std::vector<ColourScore> read_detectability(db::Database& d, const std::string& experiment, const std::string& node,
+                                            const std::vector<DetectionCell>& cells) {
     const std::map<std::string, std::string> joins = rank_with_joins(d, experiment);
-    db::Statement st(d, "SELECT node, theta, space, normalised, colour, recall, precision, f_measure, ap, images, bin_counts "
-                        "FROM detectability_by_colour WHERE experiment=? AND (?2 = '' OR node = ?2 OR ?3) "
-                        "ORDER BY node, theta, space, normalised, colour");
-    st.bind(1, experiment).bind(2, node).bind(3, std::int64_t{!joins.empty()});
-    while (st.step()) {
+    // The detectability view's row of each cell (its micro scores: of the
+    // summed counts), averaged over the bin counts as detectability_by_colour
+    // averages them: recall over the defined ones, a precision or F with
+    // nothing detected as 0, AP over the defined ones.
+    struct Acc {
+        Mean recall, precision, f, ap;
+        std::int64_t images = 0, bin_counts = 0;
+    };
+    using Key = std::tuple<std::string, double, std::string, bool, std::string>;  // node, theta, space, normalised, colour
+    std::map<Key, Acc> acc;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (const DetectionCell& c : cells) {
+        if (!node.empty() && joins.empty() && c.node != node) continue;
+        Acc& a = acc[{c.node, c.theta, c.space, c.normalised, c.colour}];
+        const auto tp = static_cast<double>(c.tp);
+        a.recall.add(c.tp + c.fn > 0 ? tp / static_cast<double>(c.tp + c.fn) : nan);
+        a.precision.add(c.tp + c.fp > 0 ? tp / static_cast<double>(c.tp + c.fp) : 0.0);
+        a.f.add(2 * c.tp + c.fp + c.fn > 0 ? 2.0 * tp / static_cast<double>(2 * c.tp + c.fp + c.fn) : 0.0);
+        a.ap.add(c.ap.get());
+        a.images += c.images, ++a.bin_counts;
+    }
+    std::vector<ColourScore> out;
+    for (const auto& [k, a] : acc) {
         ColourScore c;
-        c.node = st.column_text(0);
+        c.node = std::get<0>(k);
         if (const auto j = joins.find(c.node); j != joins.end()) c.node = j->second;
         if (!node.empty() && c.node != node) continue;
-        c.theta = st.column_double(1);
-        c.space = st.column_text(2);
-        c.normalised = st.column_int(3) != 0;
+        c.theta = std::get<1>(k);
+        c.space = std::get<2>(k);
+        c.normalised = std::get<3>(k);
         c.label = space_label(c.space, c.normalised);
-        c.colour = st.column_text(4);
-        c.recall = nullable(st, 5);
-        c.precision = nullable(st, 6);
-        c.f = nullable(st, 7);
-        c.ap = nullable(st, 8);
-        c.images = st.column_int(9);
-        c.bin_counts = st.column_int(10);
+        c.colour = std::get<4>(k);
+        c.recall = a.recall.get(), c.precision = a.precision.get(), c.f = a.f.get(), c.ap = a.ap.get();
+        c.images = a.images, c.bin_counts = a.bin_counts;
         out.push_back(std::move(c));
     }
     if (!joins.empty())

@@ -5,7 +5,9 @@
 // hold every one of them to its view (tests/report/test_reports_read_views.cpp).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -28,9 +30,64 @@ struct ColourScore {
     std::int64_t images = 0, bin_counts = 0;
 };
 
+// The mean of the defined values, as SQL's avg (NaN: none), of a sum that
+// does not depend on the order the values come in: each value in [-1, 1]
+// is added as an integer multiple of 2^-80 (exactly, for a ratio of counts
+// below 2^27; deeper bits are cut), and the mean is the exact sum rounded
+// once. Two configurations with the same values on every image (C1C2C3 and
+// its normalised twin) are then tied exactly, whatever order their images
+// were read in; a sum in double would differ by the last bit between two
+// orders. Values outside [-1, 1] are summed in double.
+struct Mean {
+    __extension__ using Fixed = __int128;
+    Fixed fixed = 0;
+    double beyond = 0;
+    std::int64_t n = 0;
+    void add(double v) {
+        if (v != v) return;
+        ++n;
+        if (v >= -1.0 && v <= 1.0) fixed += static_cast<Fixed>(std::ldexp(v, 80));
+        else beyond += v;
+    }
+    double sum() const { return std::ldexp(static_cast<double>(fixed), -80) + beyond; }
+    double get() const { return n ? sum() / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN(); }
+};
+
+// One (node, theta, configuration, bins, colour) of an experiment's
+// backprojections: the counts summed over its images (what the
+// detectability view's micro scores are made of) and the means over its
+// images of each image's own scores (the macro averages). Where an image's
+// score is undefined: left out (recall without positives, precision and F
+// with nothing detected), or, for precision0 and f0, counted as 0.
+struct DetectionCell {
+    std::string node;
+    double theta = 0;
+    std::string space;
+    bool normalised = false;
+    std::int64_t bins = 0;
+    std::string colour;
+    std::int64_t images = 0, tp = 0, fp = 0, fn = 0;
+    Mean ap, recall, precision, precision0, f, f0;
+    // Of the images with pixels of the colour: the backproject job that
+    // found the most of them (ties: the smallest key); best_tp -1: none.
+    std::int64_t best_tp = -1;
+    std::string best_job;
+};
+
+// Every cell of an experiment (of one node; "" for every node), in that
+// key order: its rows of backproject_counts_by_experiment, summed here in
+// one pass (shared_reads.hpp) instead of by the views' GROUP BY, which
+// sorts the 9.6 M rows of the paper sweep (23 s a query where this takes 3).
+std::vector<DetectionCell> read_detection_cells(db::Database& d, const std::string& experiment, const std::string& node);
+
+
 // Every row of an experiment (of one node; "" for every node), by node,
-// then theta, then configuration, then colour.
+// then theta, then configuration, then colour: the rows of the
+// detectability_by_colour view, made from read_detection_cells (or from
+// `cells`, when the caller has read them).
 std::vector<ColourScore> read_detectability(db::Database& d, const std::string& experiment, const std::string& node);
+std::vector<ColourScore> read_detectability(db::Database& d, const std::string& experiment, const std::string& node,
+                                            const std::vector<DetectionCell>& cells);
 
 // One configuration's scores averaged over the colours: what the
 // detectability_ranking view gives (SQL's avg: NaN values left out; a mean

@@ -78,13 +78,10 @@ std::optional<LabelledImage> image_of(db::Store& store, const std::string& key) 
 
 }  // namespace
 
-std::vector<SampleRow> sample_maps(db::Store& store, const std::string& experiment, const std::string& node, double theta,
-                                   const std::vector<ColourPick>& picks) {
+std::vector<SampleRow> sample_maps(db::Store& store, const std::string& node, double theta, const std::vector<ColourPick>& picks,
+                                   const std::vector<DetectionCell>& cells) {
     db::Database& d = store.db();
     std::vector<SampleRow> out;
-    // For each pick, the backproject job of its best space that found the
-    // most pixels of its colour (64 bins preferred): one pass over the
-    // detections of the node (a view over every detection row) for all picks.
     struct Candidate {
         std::string key;
         int bins = 0;
@@ -92,18 +89,16 @@ std::vector<SampleRow> sample_maps(db::Store& store, const std::string& experime
     };
     std::map<std::tuple<std::string, std::string, bool>, Candidate> best_job;
     for (const ColourPick& pick : picks) best_job[{pick.colour, pick.best_space, pick.best_normalised}];
-    {
-        db::Statement st(d, "SELECT colour, space, normalised, bins, tp, job_key FROM backproject_counts_by_experiment WHERE experiment=? AND node=? "
-                            "AND theta=? AND positives > 0");
-        st.bind(1, experiment).bind(2, node).bind(3, theta);
-        while (st.step()) {
-            const auto it = best_job.find({st.column_text(0), st.column_text(1), st.column_int(2) != 0});
-            if (it == best_job.end()) continue;
-            Candidate c{st.column_text(5), static_cast<int>(st.column_int(3)), st.column_int(4)};
-            Candidate& b = it->second;
-            const auto rank = [](const Candidate& x) { return std::make_tuple(x.bins == 64, x.tp); };
-            if (b.tp < 0 || rank(c) > rank(b) || (rank(c) == rank(b) && c.key < b.key)) b = c;
-        }
+    // Each cell's best job is its bin count's; across bin counts: 64 first,
+    // then the most pixels found, then the smallest key.
+    for (const DetectionCell& cell : cells) {
+        if (cell.node != node || cell.theta != theta || cell.best_tp < 0) continue;
+        const auto it = best_job.find({cell.colour, cell.space, cell.normalised});
+        if (it == best_job.end()) continue;
+        Candidate c{cell.best_job, static_cast<int>(cell.bins), cell.best_tp};
+        Candidate& b = it->second;
+        const auto rank = [](const Candidate& x) { return std::make_tuple(x.bins == 64, x.tp); };
+        if (b.tp < 0 || rank(c) > rank(b) || (rank(c) == rank(b) && c.key < b.key)) b = c;
     }
     for (const ColourPick& pick : picks) {
         const Candidate& chosen = best_job[{pick.colour, pick.best_space, pick.best_normalised}];

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "db/store.hpp"
+#include "pipeline/report/measures.hpp"
 
 namespace chromasweep::report {
 
@@ -34,9 +35,12 @@ struct SampleRow : ColourPick {
 
 // One row a pick whose images can be found (none where the backproject
 // node's inputs are not stored images, e.g. swatches with their artifacts
-// collected). `store` is the report's read-only store.
-std::vector<SampleRow> sample_maps(db::Store& store, const std::string& experiment, const std::string& node, double theta,
-                                   const std::vector<ColourPick>& picks);
+// collected). `store` is the report's read-only store; `cells`, the
+// experiment's (measures.hpp), name each cell's best job: for a pick, the
+// job of its best space at `theta` in `node` that found the most pixels of
+// its colour, 64 bins preferred, then the smallest key.
+std::vector<SampleRow> sample_maps(db::Store& store, const std::string& node, double theta, const std::vector<ColourPick>& picks,
+                                   const std::vector<DetectionCell>& cells);
 
 // The image, its ground truth, the best map and the worst map side by side,
 // labelled, as a PNG.

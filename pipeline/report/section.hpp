@@ -15,6 +15,7 @@
 
 #include "db/store.hpp"
 #include "pipeline/report/confidence.hpp"
+#include "pipeline/report/shared_reads.hpp"
 
 namespace chromasweep::report {
 
@@ -48,6 +49,7 @@ struct HtmlContext {
     std::ostream& out;                 // the section's HTML
     std::vector<std::string>& glance;  // headlines (HTML) shown under the experiment's name
     const std::vector<RankedConfig>& confidence;  // the experiment's rankings with their intervals (confidence_of, once)
+    SharedReads& reads;                           // what several sections read, read once
 };
 
 struct Section {

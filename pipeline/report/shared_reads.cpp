@@ -1,0 +1,155 @@
+#include "pipeline/report/shared_reads.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+#include <string_view>
+#include <tuple>
+#include <unordered_set>
+
+#include "pipeline/report/common.hpp"
+
+namespace chromasweep::report {
+namespace {
+
+// Calls f(row index) for each member whose key is `key`, the members and
+// the keys both met in ascending order; `at` is the first member not yet
+// passed.
+template <class F>
+void for_members(const Members& m, std::size_t& at, std::string_view key, F&& f) {
+    while (at < m.rows.size() && std::string_view(m.rows[at].key) < key) ++at;
+    for (std::size_t i = at; i < m.rows.size() && std::string_view(m.rows[i].key) == key; ++i) f(m.rows[i]);
+}
+
+}  // namespace
+
+Members read_members(db::Database& d, const std::string& experiment, const std::string& node) {
+    Members m;
+    std::map<std::string, std::string> stage_of;  // node -> stage
+    std::vector<std::pair<std::string, std::string>> rows;  // (key, node)
+    {
+        db::Statement st(d, "SELECT ej.job_key, ej.node, ej.stage FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
+                            "WHERE e.name = ?1 AND (?2 = '' OR ej.node = ?2)");
+        st.bind(1, experiment).bind(2, node);
+        std::string last;
+        while (st.step()) {
+            const std::string_view n = st.column_view(1);
+            if (n != last) last.assign(n), stage_of.emplace(last, st.column_text(2));
+            rows.emplace_back(st.column_text(0), last);
+        }
+    }
+    std::map<std::string, int> index;
+    for (const auto& [n, stage] : stage_of) index[n] = static_cast<int>(m.nodes.size()), m.nodes.push_back(n), m.stages.push_back(stage);
+    m.rows.reserve(rows.size());
+    for (auto& [key, n] : rows) m.rows.push_back({std::move(key), index.at(n)});
+    std::sort(m.rows.begin(), m.rows.end(), [](const Members::Row& a, const Members::Row& b) { return a.key != b.key ? a.key < b.key : a.node < b.node; });
+    return m;
+}
+
+std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
+    std::vector<NodeJobs> out(m.nodes.size());
+    std::vector<std::unordered_set<std::string>> params(m.nodes.size());
+    for (std::size_t n = 0; n < out.size(); ++n) out[n].node = m.nodes[n], out[n].stage = m.stages[n];
+    std::vector<bool> found(m.rows.size(), false);
+    db::Statement st(d, "SELECT key, status, seconds, params FROM jobs ORDER BY key");
+    std::size_t at = 0;
+    while (st.step() && at < m.rows.size()) {
+        const std::string_view key = st.column_view(0);
+        for_members(m, at, key, [&](const Members::Row& r) {
+            NodeJobs& j = out[static_cast<std::size_t>(r.node)];
+            found[static_cast<std::size_t>(&r - m.rows.data())] = true;
+            const std::string_view status = st.column_view(1);
+            ++j.jobs;
+            if (status == "done") ++j.done;
+            else if (status == "failed") ++j.failed;
+            else ++j.other;
+            if (!st.is_null(2)) j.seconds += st.column_double(2);
+            params[static_cast<std::size_t>(r.node)].emplace(st.column_view(3));
+        });
+    }
+    for (std::size_t i = 0; i < m.rows.size(); ++i) {
+        NodeJobs& j = out[static_cast<std::size_t>(m.rows[i].node)];
+        if (j.first_key.empty()) j.first_key = m.rows[i].key;  // the rows are in key order
+        if (!found[i]) ++j.jobs, ++j.other;                   // no job row: pending
+    }
+    for (std::size_t n = 0; n < out.size(); ++n) {
+        out[n].params.assign(params[n].begin(), params[n].end());
+        std::sort(out[n].params.begin(), out[n].params.end());
+    }
+    return out;
+}
+
+std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& m) {
+    if (!has_table(d, "backproject_counts")) return {};
+    // backproject_counts is keyed by (job_key, label): ORDER BY job_key is its
+    // scan, no sort (an older database, keyed by rowid, is sorted).
+    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap, positives FROM backproject_counts ORDER BY job_key");
+    using Config = std::tuple<int, double, std::string, bool, std::int64_t>;  // node, theta, space, normalised, bins
+    std::map<Config, std::vector<DetectionCell>> configs;                    // each one's colours in the order met
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::size_t at = 0;
+    std::string space;
+    // A job's rows (one a colour) come together and share its configuration:
+    // it is looked up when the member or the configuration changes.
+    const Members::Row* last = nullptr;
+    std::vector<DetectionCell>* colours_of_last = nullptr;
+    double last_theta = 0;
+    bool last_normalised = false;
+    std::int64_t last_bins = 0;
+    while (st.step() && at < m.rows.size()) {
+        const std::string_view key = st.column_view(0);
+        for_members(m, at, key, [&](const Members::Row& r) {
+            const double theta = st.column_double(1);
+            const bool normalised = st.column_int(3) != 0;
+            const std::int64_t bins = st.column_int(4);
+            if (&r != last || theta != last_theta || st.column_view(2) != space || normalised != last_normalised || bins != last_bins) {
+                space.assign(st.column_view(2));
+                last = &r, last_theta = theta, last_normalised = normalised, last_bins = bins;
+                colours_of_last = &configs[{r.node, theta, space, normalised, bins}];
+            }
+            std::vector<DetectionCell>& colours = *colours_of_last;
+            const std::string_view colour = st.column_view(5);
+            auto cell = std::find_if(colours.begin(), colours.end(), [&](const DetectionCell& c) { return c.colour == colour; });
+            if (cell == colours.end()) {
+                colours.push_back({m.nodes[static_cast<std::size_t>(r.node)], theta, space, normalised, bins, std::string(colour), 0, 0, 0, 0, {}, {}, {}, {}, {}, {},
+                                   -1, {}});
+                cell = colours.end() - 1;
+            }
+            const std::int64_t tp = st.column_int(6), fp = st.column_int(7), fn = st.column_int(8);
+            ++cell->images, cell->tp += tp, cell->fp += fp, cell->fn += fn;
+            if (!st.is_null(9)) cell->ap.add(st.column_double(9));
+            // As the SQL would: an integer sum, then a division in double.
+            cell->recall.add(tp + fn > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fn) : nan);
+            const double precision = tp + fp > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fp) : nan;
+            cell->precision.add(precision), cell->precision0.add(precision == precision ? precision : 0.0);
+            const double f = 2 * tp + fp + fn > 0 ? 2.0 * static_cast<double>(tp) / static_cast<double>(2 * tp + fp + fn) : nan;
+            cell->f.add(f), cell->f0.add(f == f ? f : 0.0);
+            // Jobs come in key order: the first with the most is the smallest key.
+            if (st.column_int(10) > 0 && tp > cell->best_tp) cell->best_tp = tp, cell->best_job.assign(key);
+        });
+    }
+    // In key order: node names are numbered in name order.
+    std::vector<DetectionCell> out;
+    for (auto& [config, cells] : configs) {
+        std::sort(cells.begin(), cells.end(), [](const DetectionCell& a, const DetectionCell& b) { return a.colour < b.colour; });
+        for (DetectionCell& c : cells) out.push_back(std::move(c));
+    }
+    return out;
+}
+
+const Members& SharedReads::members() {
+    if (!members_) members_ = read_members(d_, experiment_);
+    return *members_;
+}
+
+const std::vector<DetectionCell>& SharedReads::detection_cells() {
+    if (!cells_) cells_ = read_detection_cells(d_, members());
+    return *cells_;
+}
+
+const std::vector<NodeJobs>& SharedReads::node_jobs() {
+    if (!node_jobs_) node_jobs_ = read_node_jobs(d_, members());
+    return *node_jobs_;
+}
+
+}  // namespace chromasweep::report

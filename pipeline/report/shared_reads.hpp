@@ -1,0 +1,64 @@
+// What the report reads of an experiment's jobs, read in key order.
+//
+// Every job and result table is keyed by job key, and an experiment's
+// membership (experiment_jobs) by (node, coordinates). SQLite joins them
+// by looking each membership's key up in the other table's B-tree: in the
+// paper sweep 1.2 M random lookups, 2-3 s a query. Here the membership is
+// read once, sorted by key, and joined to a table scanned in its own key
+// order in one pass (a merge). SharedReads keeps what more than one
+// section of a page reads, read once.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/sqlite.hpp"
+#include "pipeline/report/measures.hpp"
+
+namespace chromasweep::report {
+
+// An experiment's memberships (of one node; "" for every node), sorted by
+// job key: a job in two nodes is there twice.
+struct Members {
+    struct Row {
+        std::string key;
+        int node = 0;  // into nodes
+    };
+    std::vector<std::string> nodes, stages;  // node names, in name order; each one's stage
+    std::vector<Row> rows;
+};
+Members read_members(db::Database& d, const std::string& experiment, const std::string& node = "");
+
+// A node's jobs as the job table has them: what job_overview gives, summed.
+struct NodeJobs {
+    std::string node, stage;
+    std::int64_t jobs = 0, done = 0, failed = 0, other = 0;  // other: skipped, or no job row yet (pending)
+    double seconds = 0;                                       // the done jobs' own time
+    std::string first_key;                                    // the smallest job key
+    std::vector<std::string> params;                          // the distinct stored parameter objects, sorted
+};
+// One a node of `m`, in node order.
+std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m);
+
+// The cells of read_detection_cells (measures.hpp) from the members `m`.
+std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& m);
+
+class SharedReads {
+public:
+    SharedReads(db::Database& d, std::string experiment) : d_(d), experiment_(std::move(experiment)) {}
+    const std::string& experiment() const { return experiment_; }
+    const Members& members();                            // of every node
+    const std::vector<DetectionCell>& detection_cells();  // of every node
+    const std::vector<NodeJobs>& node_jobs();
+
+private:
+    db::Database& d_;
+    std::string experiment_;
+    std::optional<Members> members_;
+    std::optional<std::vector<DetectionCell>> cells_;
+    std::optional<std::vector<NodeJobs>> node_jobs_;
+};
+
+}  // namespace chromasweep::report
