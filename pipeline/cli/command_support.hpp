@@ -49,9 +49,10 @@ db::Store open_for_writing(const std::string& path, const pipeline::StageRegistr
 db::Store open_for_reading(const std::string& path, const pipeline::StageRegistry& reg);
 // The experiment's rankings with their intervals, recomputed and stored.
 void update_rankings(db::Store& store, const std::string& experiment, const Common& c);
-// Plans and runs one experiment whose row exists, here; prints the outcome.
+// Plans (unless given its plan) and runs one experiment whose row exists,
+// here; prints the outcome. The plan is freed before the rankings are made.
 int run_experiment(const pipeline::Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c,
-                   const pipeline::Plan* planned = nullptr);
+                   std::optional<pipeline::Plan> planned = std::nullopt);
 // submit MANIFEST (local): validated and planned before anything is
 // written, recorded, run (or only recorded: queue).
 int submit_manifest(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg);

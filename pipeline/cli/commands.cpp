@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <malloc.h>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -166,10 +167,9 @@ void update_rankings(db::Store& store, const std::string& experiment, const Comm
 }
 
 // Plans and runs one experiment whose row exists; prints the outcome.
-int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c, const pipeline::Plan* planned) {
-    std::optional<pipeline::Plan> made;
-    if (!planned) made = pipeline::make_plan(m, plan_options(c));
-    const pipeline::Plan& plan = planned ? *planned : *made;
+int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow& row, const Common& c, std::optional<pipeline::Plan> planned) {
+    pipeline::Plan plan = planned ? std::move(*planned) : pipeline::make_plan(m, plan_options(c));
+    planned.reset();
     if (g_stop) return stopped_before_start();
     if (!c.quiet)
         std::cerr << "chromasweep: experiment " << m.experiment << ": " << plan.jobs.size() << " jobs, --jobs " << c.jobs << ", database "
@@ -177,6 +177,10 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
     // Rankings current before a run that changes no result stay current.
     const bool current = report::confidence_is_current(store.db(), m.experiment, &c.confidence);
     const pipeline::RunSummary s = pipeline::run_plan(plan, store, row.id, run_options(c));
+    // The plan of the paper sweep is 0.4 GB, and the rankings' tables are
+    // made after it; glibc keeps what the run freed in its heap unless told.
+    plan = pipeline::Plan{};
+    malloc_trim(0);
     std::cout << m.experiment << ": " << s.line() << " in " << std::fixed << std::setprecision(1) << s.seconds << " s\n";
     std::cout.unsetf(std::ios::floatfield);
     for (const auto& f : s.failures) std::cerr << "chromasweep: failed: " << f << '\n';
@@ -194,7 +198,7 @@ int run_experiment(const Manifest& m, db::Store& store, const db::ExperimentRow&
 int submit_manifest(const std::string& path, bool queue, const Common& c, const pipeline::StageRegistry& reg) {
     install_signal_handlers();  // first: a stop request before the run must also be clean
     const Manifest m = pipeline::load_manifest(path, reg);
-    const pipeline::Plan plan = pipeline::make_plan(m, plan_options(c));  // every error before anything is written
+    pipeline::Plan plan = pipeline::make_plan(m, plan_options(c));  // every error before anything is written
     if (g_stop) return stopped_before_start();
     const std::string dbp = resolve_db(c, &m);
     if (fs::path(dbp).has_parent_path()) fs::create_directories(fs::path(dbp).parent_path());
@@ -207,7 +211,7 @@ int submit_manifest(const std::string& path, bool queue, const Common& c, const 
         std::cout << "queued experiment " << m.experiment << " in " << dbp << "; run it with: chromasweep worker --db " << dbp << '\n';
         return 0;
     }
-    return run_experiment(m, store, row, c, &plan);
+    return run_experiment(m, store, row, c, std::move(plan));
 }
 
 Manifest manifest_from_row(const db::ExperimentRow& row, const pipeline::StageRegistry& reg) {

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <deque>
+#include <initializer_list>
 #include <functional>
 #include <map>
 #include <ostream>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <tuple>
@@ -16,6 +20,7 @@
 #include <tbb/task_arena.h>
 
 #include "pipeline/report/common.hpp"
+#include "pipeline/report/shared_reads.hpp"
 #include "stages/stats/bootstrap.hpp"
 #include "stages/stats/rank_tests.hpp"
 
@@ -57,11 +62,20 @@ using Slot = std::pair<std::int64_t, std::string>;
 
 // One result row: its unit, configuration, group (what the unit must have
 // for each configuration: a bin count, a target; 0 if one), slot (the
-// components' place within the configuration) and up to three values.
+// components' place within the configuration), and its components: up to
+// three counts (a detection's TP, FP, FN) and a value (its AP, a
+// silhouette, a time; NaN: undefined). 32 bytes: the paper sweep's 9.6 M
+// detections were 56 a row, 0.54 GB, most of the peak memory of a submit.
 struct Record {
-    int unit, config, group, slot;
-    double v[5];
+    std::int32_t unit, config;
+    std::uint16_t group, slot;
+    std::uint32_t count[3];
+    double value;
 };
+
+// A slot's components in the table: the counts, if the block has them
+// (kCountedWidth), then the sum of the defined values and their number.
+constexpr int kValueWidth = 2, kCountedWidth = 5;
 
 // The rows of one ranking block (node and theta or bins), as read.
 struct Collected {
@@ -69,8 +83,18 @@ struct Collected {
     Interner<ConfigKey> configs;
     Interner<std::int64_t> groups;
     Interner<Slot> slots;  // what the components are of: (bins, colour) for detectability, ("", target) for the search
-    std::vector<Record> records;
+    std::deque<Record> records;  // a deque: no copy of them all as it grows
     std::string unit_name;
+    void add(int unit, int config, int group, int slot, double value, std::initializer_list<std::int64_t> counts = {}) {
+        if (group > 0xffff || slot > 0xffff) throw std::runtime_error("rankings: more than 65536 groups or slots in a block");
+        Record r{unit, config, static_cast<std::uint16_t>(group), static_cast<std::uint16_t>(slot), {0, 0, 0}, value};
+        std::size_t i = 0;
+        for (std::int64_t n : counts) {
+            if (n < 0 || n > 0xffffffffLL) throw std::runtime_error("rankings: a count of " + std::to_string(n) + " is out of range");
+            r.count[i++] = static_cast<std::uint32_t>(n);
+        }
+        records.push_back(r);
+    }
 };
 
 // A statistic of a configuration's components (their sums over the units
@@ -141,7 +165,9 @@ Table tabulate(const Collected& c, int slot_width) {
         const int k = config_kept[static_cast<std::size_t>(config_pos[static_cast<std::size_t>(r.config)])];
         if (u < 0 || k < 0) continue;
         double* cell = const_cast<double*>(t.at(u, k)) + static_cast<std::ptrdiff_t>(slot_pos[static_cast<std::size_t>(r.slot)]) * slot_width;
-        for (int j = 0; j < slot_width; ++j) cell[j] += r.v[j];
+        if (slot_width == kCountedWidth)
+            for (int j = 0; j < 3; ++j) *cell++ += r.count[j];
+        if (!std::isnan(r.value)) cell[0] += r.value, cell[1] += 1;
     }
     return t;
 }
@@ -314,7 +340,7 @@ enum class Score { Recall, Precision, F, AP };
 
 // A detection slot's components: tp, fp, fn summed over units, and the sum
 // and count of the units' defined average precisions.
-constexpr int kDetectionWidth = 5;
+constexpr int kDetectionWidth = kCountedWidth;
 
 // A measure of (tp, fp, fn, AP sum, AP count) as the views compute it:
 // recall undefined without positives; precision and F 0 where undefined
@@ -353,12 +379,17 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     std::map<std::pair<std::string, double>, Collected> blocks;  // (node, theta)
     // A fold is a photo's placement, not more of the unit; a learned space's input is its configuration.
     UnitOf unit_of({"space", "mode", "normalised", "bins", "theta", "fold", "input"});
-    db::Statement st(d, "SELECT ej.node, ej.coords, r.theta, r.space, r.normalised, r.bins, r.colour, r.tp, r.fp, r.fn, r.ap "
-                        "FROM experiment_jobs ej JOIN backproject_counts r ON r.job_key = ej.job_key WHERE ej.experiment_id = ?");
-    st.bind(1, experiment_id);
+    // The memberships in key order beside the rows in theirs (a merge,
+    // shared_reads.hpp: SQLite's join looked each of the paper sweep's
+    // 0.8 M jobs up in a B-tree).
+    std::optional<Members> read = read_members(d, experiment_id, {"", "backproject", [&unit_of](std::string_view coords) { return unit_of(coords); }});
+    const Members& members = *read;
+    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap FROM backproject_counts ORDER BY job_key");
+    std::size_t at = 0;
     // One job's rows come together: its block, unit and configuration are
     // looked up once a job; a row's slot is its (bins, colour).
     Collected* block = nullptr;
+    const Members::Row* last_member = nullptr;
     int unit = -1, config = -1;
     std::string node, space;
     double theta = kNaN;
@@ -370,35 +401,36 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         std::map<std::string, std::set<int>> units_of_node;
     };
     std::map<std::pair<std::string, double>, Sources> sources;
-    while (st.step()) {
-        const std::string_view n = st.column_view(0);
-        const double th = st.column_double(2);
-        const std::string& u = unit_of(st.column_view(1));
-        if (!block || n != node || th != theta || unit_of.fresh) {
-            node.assign(n), theta = th;
+    while (st.step() && at < members.rows.size()) for_members(members, at, st.column_view(0), [&](const Members::Row& member) {
+        const std::string_view n = members.nodes[static_cast<std::size_t>(member.node)];
+        const double th = st.column_double(1);
+        const std::string& u = members.units[static_cast<std::size_t>(member.unit)];
+        if (!block || n != node || th != theta || &member != last_member) {
+            node.assign(n), theta = th, last_member = &member;
             const auto joined = joins.find(node);
             const std::pair<std::string, double> key{joined == joins.end() ? node : joined->second, theta};
             block = &blocks[key];
-            if (block->unit_name.empty()) block->unit_name = unit_name_of(unit_of.last_json);
+            if (block->unit_name.empty()) block->unit_name = unit_name_of(nlohmann::json::parse(u));
             unit = block->units(u);
-            space.assign(st.column_view(3));
-            const bool normalised = st.column_int(4) != 0;
+            space.assign(st.column_view(2));
+            const bool normalised = st.column_int(3) != 0;
             config = block->configs({space, normalised});
             if (!joins.empty()) {
                 Sources& src = sources[key];
                 const auto [it, fresh] = src.node_of_config.emplace(config, node);
                 if (!fresh && it->second != node)
-                    throw std::runtime_error("rankings: " + space + (normalised ? "'" : "") + " comes from node " + it->second + " and from node " + node +
+                    throw std::runtime_error("rankings: " + space + (normalised ? "'" : "") + " comes from node " + std::min(it->second, node) +
+                                             " and from node " + std::max(it->second, node) +
                                              ", which rank_with joins: a configuration must come from one node");
                 src.units_of_node[node].insert(unit);
             }
         }
-        const std::int64_t bins = st.column_int(5);
-        const double ap = st.is_null(10) ? kNaN : st.column_double(10);
-        block->records.push_back({unit, config, block->groups(bins), block->slots({bins, std::string(st.column_view(6))}),
-                              {static_cast<double>(st.column_int(7)), static_cast<double>(st.column_int(8)), static_cast<double>(st.column_int(9)),
-                               std::isnan(ap) ? 0.0 : ap, std::isnan(ap) ? 0.0 : 1.0}});
-    }
+        const std::int64_t bins = st.column_int(4);
+        const double ap = st.is_null(9) ? kNaN : st.column_double(9);
+        block->add(unit, config, block->groups(bins), block->slots({bins, std::string(st.column_view(5))}), ap,
+                   {st.column_int(6), st.column_int(7), st.column_int(8)});
+    });
+    read.reset();  // before the tables are made
     // A joined node with no unit in common with the others is a mistake (other
     // images, another dataset); partial cover is a failed job's, handled as
     // any: a configuration missing units is left out of its ranking.
@@ -426,7 +458,7 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
             const auto g = std::find(colours.begin(), colours.end(), s.second) - colours.begin();
             where.push_back({static_cast<int>(b), static_cast<int>(g)});
         }
-        const Table t = tabulate(c, kDetectionWidth);
+        const Table t = tabulate(c, kCountedWidth);
         c = Collected{};  // the rows are in the table now
         // slot of (bins b, colour g): -1 where that pair has no rows
         std::vector<int> slot_of(bins.size() * colours.size(), -1);
@@ -477,11 +509,10 @@ void discriminability(db::Database& d, std::int64_t experiment_id, const Confide
         const std::string& unit = unit_of(st.column_text(1));
         if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
         const bool defined = !st.is_null(5);
-        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(0), c.slots({0, ""}),
-                             {defined ? st.column_double(5) : 0.0, defined ? 1.0 : 0.0, 0.0}});
+        c.add(c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(0), c.slots({0, ""}), defined ? st.column_double(5) : kNaN);
     }
     for (auto& [key, c] : blocks) {
-        const Table t = tabulate(c, 2);
+        const Table t = tabulate(c, kValueWidth);
         c = Collected{};
         // The mean over images of the defined silhouettes.
         std::vector<Statistic> stats{{"silhouette_em", "", [](const double* x) { return x[1] > 0 ? x[0] / x[1] : kNaN; }}};
@@ -504,12 +535,13 @@ void search(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions
         if (c.unit_name.empty()) c.unit_name = unit_name_of(unit_of.last_json);
         const std::string target = st.column_text(2);
         const int slot = c.slots({0, target});
-        c.records.push_back({c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(slot), slot, {st.column_double(5), 1.0, 0.0}});
+        // A time is always defined (a NULL one reads as 0, as it always has).
+        c.add(c.units(unit), c.configs({st.column_text(3), st.column_int(4) != 0}), c.groups(slot), slot, st.column_double(5));
     }
     for (auto& [node, c] : blocks) {
         std::vector<std::string> names;
         for (const Slot& k : c.slots.sorted_keys()) names.push_back(k.second);
-        const Table t = tabulate(c, 2);
+        const Table t = tabulate(c, kValueWidth);
         c = Collected{};
         const std::size_t T = names.size();
         // Each target's mean time; the whole ranking: their mean (each target counts once).
@@ -595,12 +627,12 @@ std::vector<RankedConfig> rank_unit_means(const std::vector<std::pair<std::strin
             char unit[16];
             std::snprintf(unit, sizeof unit, "%09d", u);
             const double v = values[k * static_cast<std::size_t>(units) + static_cast<std::size_t>(u)];
-            c.records.push_back({c.units(unit), c.configs(configs[k]), c.groups(0), c.slots({0, ""}), {std::isnan(v) ? 0.0 : v, std::isnan(v) ? 0.0 : 1.0, 0.0}});
+            c.add(c.units(unit), c.configs(configs[k]), c.groups(0), c.slots({0, ""}), v);
         }
     c.unit_name = "unit";
     std::vector<RankedConfig> out;
     const std::vector<Statistic> stats{{"mean", "", [](const double* x) { return x[1] > 0 ? x[0] / x[1] : kNaN; }}};
-    rank_block({"", "", 0, 0, lower_is_better, true}, tabulate(c, 2), stats, o, out);
+    rank_block({"", "", 0, 0, lower_is_better, true}, tabulate(c, kValueWidth), stats, o, out);
     return out;
 }
 

@@ -26,7 +26,7 @@ bool name_order(const T& a, const T& b) {
 }  // namespace
 
 std::vector<DetectionCell> read_detection_cells(db::Database& d, const std::string& experiment, const std::string& node) {
-    return read_detection_cells(d, read_members(d, experiment, node));
+    return read_detection_cells(d, read_members(d, experiment, {node, "", nullptr}));
 }
 
 std::vector<ColourScore> read_detectability(db::Database& d, const std::string& experiment, const std::string& node) {

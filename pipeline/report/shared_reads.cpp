@@ -10,40 +10,57 @@
 #include "pipeline/report/common.hpp"
 
 namespace chromasweep::report {
-namespace {
 
-// Calls f(row index) for each member whose key is `key`, the members and
-// the keys both met in ascending order; `at` is the first member not yet
-// passed.
-template <class F>
-void for_members(const Members& m, std::size_t& at, std::string_view key, F&& f) {
-    while (at < m.rows.size() && std::string_view(m.rows[at].key) < key) ++at;
-    for (std::size_t i = at; i < m.rows.size() && std::string_view(m.rows[i].key) == key; ++i) f(m.rows[i]);
+Members read_members_from(db::Statement& st, const std::function<std::string(std::string_view)>& unit) {
+    Members m;
+    std::map<std::string, int> node_index, unit_index;
+    std::vector<std::string> node_names, node_stages;  // in first-met order
+    std::string last_node;
+    int node = -1;
+    while (st.step()) {
+        const std::string_view n = st.column_view(1);
+        if (node < 0 || n != last_node) {
+            last_node.assign(n);
+            const auto [it, fresh] = node_index.try_emplace(last_node, static_cast<int>(node_names.size()));
+            if (fresh) node_names.push_back(last_node), node_stages.push_back(st.column_text(2));
+            node = it->second;
+        }
+        const std::string_view key = st.column_view(0);
+        Members::Row r{m.keys_.size(), static_cast<std::uint32_t>(key.size()), node, -1};
+        m.keys_.append(key);
+        if (unit) {
+            const auto [it, fresh] = unit_index.try_emplace(unit(st.column_view(3)), static_cast<int>(m.units.size()));
+            if (fresh) m.units.push_back(it->first);
+            r.unit = it->second;
+        }
+        m.rows.push_back(r);
+    }
+    // Nodes renumbered in name order.
+    std::vector<int> renumber(node_names.size());
+    for (const auto& [name, first_met] : node_index) {
+        renumber[static_cast<std::size_t>(first_met)] = static_cast<int>(m.nodes.size());
+        m.nodes.push_back(name), m.stages.push_back(node_stages[static_cast<std::size_t>(first_met)]);
+    }
+    for (Members::Row& r : m.rows) r.node = renumber[static_cast<std::size_t>(r.node)];
+    std::sort(m.rows.begin(), m.rows.end(), [&m](const Members::Row& a, const Members::Row& b) {
+        const std::string_view x = m.key(a), y = m.key(b);
+        return x != y ? x < y : a.node < b.node;
+    });
+    return m;
 }
 
-}  // namespace
+Members read_members(db::Database& d, const std::string& experiment, const MemberQuery& q) {
+    db::Statement st(d, "SELECT ej.job_key, ej.node, ej.stage, ej.coords FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
+                        "WHERE e.name = ?1 AND (?2 = '' OR ej.node = ?2) AND (?3 = '' OR ej.stage = ?3)");
+    st.bind(1, experiment).bind(2, q.node).bind(3, q.stage);
+    return read_members_from(st, q.unit);
+}
 
-Members read_members(db::Database& d, const std::string& experiment, const std::string& node) {
-    Members m;
-    std::map<std::string, std::string> stage_of;  // node -> stage
-    std::vector<std::pair<std::string, std::string>> rows;  // (key, node)
-    {
-        db::Statement st(d, "SELECT ej.job_key, ej.node, ej.stage FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
-                            "WHERE e.name = ?1 AND (?2 = '' OR ej.node = ?2)");
-        st.bind(1, experiment).bind(2, node);
-        std::string last;
-        while (st.step()) {
-            const std::string_view n = st.column_view(1);
-            if (n != last) last.assign(n), stage_of.emplace(last, st.column_text(2));
-            rows.emplace_back(st.column_text(0), last);
-        }
-    }
-    std::map<std::string, int> index;
-    for (const auto& [n, stage] : stage_of) index[n] = static_cast<int>(m.nodes.size()), m.nodes.push_back(n), m.stages.push_back(stage);
-    m.rows.reserve(rows.size());
-    for (auto& [key, n] : rows) m.rows.push_back({std::move(key), index.at(n)});
-    std::sort(m.rows.begin(), m.rows.end(), [](const Members::Row& a, const Members::Row& b) { return a.key != b.key ? a.key < b.key : a.node < b.node; });
-    return m;
+Members read_members(db::Database& d, std::int64_t experiment_id, const MemberQuery& q) {
+    db::Statement st(d, "SELECT job_key, node, stage, coords FROM experiment_jobs WHERE experiment_id = ?1 AND (?2 = '' OR node = ?2) "
+                        "AND (?3 = '' OR stage = ?3)");
+    st.bind(1, experiment_id).bind(2, q.node).bind(3, q.stage);
+    return read_members_from(st, q.unit);
 }
 
 std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
@@ -69,7 +86,7 @@ std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
     }
     for (std::size_t i = 0; i < m.rows.size(); ++i) {
         NodeJobs& j = out[static_cast<std::size_t>(m.rows[i].node)];
-        if (j.first_key.empty()) j.first_key = m.rows[i].key;  // the rows are in key order
+        if (j.first_key.empty()) j.first_key = m.key(m.rows[i]);  // the rows are in key order
         if (!found[i]) ++j.jobs, ++j.other;                   // no job row: pending
     }
     for (std::size_t n = 0; n < out.size(); ++n) {

@@ -10,8 +10,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "db/sqlite.hpp"
@@ -19,17 +21,44 @@
 
 namespace chromasweep::report {
 
-// An experiment's memberships (of one node; "" for every node), sorted by
-// job key: a job in two nodes is there twice.
-struct Members {
+// An experiment's memberships, sorted by job key: a job in two nodes is
+// there twice. The keys are kept in one buffer (1.2 M of them in the paper
+// sweep: 24 bytes a row, where a string each was about 80).
+class Members {
+public:
     struct Row {
-        std::string key;
-        int node = 0;  // into nodes
+        std::uint64_t at = 0;  // the key's place in the buffer
+        std::uint32_t size = 0;
+        int node = 0;   // into nodes
+        int unit = -1;  // into units, if asked for
     };
     std::vector<std::string> nodes, stages;  // node names, in name order; each one's stage
+    std::vector<std::string> units;          // the distinct units the query made, in first-met order
     std::vector<Row> rows;
+    std::string_view key(const Row& r) const { return std::string_view(keys_).substr(r.at, r.size); }
+
+private:
+    friend Members read_members_from(db::Statement& st, const std::function<std::string(std::string_view)>& unit);
+    std::string keys_;
 };
-Members read_members(db::Database& d, const std::string& experiment, const std::string& node = "");
+
+// Which memberships: of one node and stage ("": every one); `unit`, if
+// given, makes each one's unit from its coordinates (JSON).
+struct MemberQuery {
+    std::string node, stage;
+    std::function<std::string(std::string_view coords)> unit;
+};
+Members read_members(db::Database& d, const std::string& experiment, const MemberQuery& q = {});
+Members read_members(db::Database& d, std::int64_t experiment_id, const MemberQuery& q = {});
+
+// The merge: calls f(member) for each member whose key is `key`, for keys
+// met in ascending order (a table scanned ORDER BY its job key); `at` is
+// the first member not yet passed, 0 to start.
+template <class F>
+void for_members(const Members& m, std::size_t& at, std::string_view key, F&& f) {
+    while (at < m.rows.size() && m.key(m.rows[at]) < key) ++at;
+    for (std::size_t i = at; i < m.rows.size() && m.key(m.rows[i]) == key; ++i) f(m.rows[i]);
+}
 
 // A node's jobs as the job table has them: what job_overview gives, summed.
 struct NodeJobs {

@@ -89,5 +89,5 @@ n["backproject_learned_big"] = {"stage": "backproject", "rank_with": "backprojec
 json.dump(m, open(sys.argv[2], "w"))
 PY
 out=$("$bin" submit "$d/twice.json" --db "$d/twice.sqlite" --progress none 2>&1); st=$?
-check "two joined nodes making the same configuration are an error, not a sum (exit $st)" "[ $st != 0 ] && [[ \"\$out\" == *'FisherLin comes from node backproject_learned and from node backproject_learned_big'* ]]"
+check "two joined nodes making the same configuration are an error, not a sum (exit $st)" "[ $st != 0 ] && [[ \"\$out\" == *'rankings: Fisher'*' comes from node backproject_learned and from node backproject_learned_big, which rank_with joins'* ]]"
 exit $fail

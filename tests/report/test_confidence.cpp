@@ -202,6 +202,23 @@ TEST(Confidence, AConfigurationMissingAUnitIsLeftOutNotTheUnit) {
     for (const RankedConfig* r : some) EXPECT_EQ(r->units, units) << r->label;
 }
 
+// The records hold counts in 32 bits: a count that does not fit (a
+// damaged row, or an image of more than 4 G pixels) is an error naming it,
+// not a wrapped number; the detections' scores are as before otherwise.
+TEST(Confidence, ACountBeyond32BitsIsRefusedNotWrapped) {
+    const testing::TempDir dir("confidence_count");
+    db::Store store = fixture_store(dir);
+    store.db().exec("UPDATE backproject_counts SET fp = 5000000000 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
+    try {
+        compute_confidence(store.db(), "fixture");
+        ADD_FAILURE() << "a count of 5e9 was taken";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("a count of 5000000000 is out of range"), std::string::npos) << e.what();
+    }
+    store.db().exec("UPDATE backproject_counts SET fp = -1 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
+    EXPECT_THROW(compute_confidence(store.db(), "fixture"), std::runtime_error);
+}
+
 TEST(Confidence, TooFewResamplesAreRefused) {
     ConfidenceOptions o;
     o.resamples = 99;

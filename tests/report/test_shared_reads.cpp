@@ -55,14 +55,26 @@ TEST_F(SharedReadsTest, MembersAreEveryMembershipInKeyOrder) {
     db::Statement st(db_, "SELECT count(*) FROM experiment_jobs");
     ASSERT_TRUE(st.step());
     ASSERT_EQ(static_cast<std::int64_t>(m.rows.size()), st.column_int(0));
-    EXPECT_TRUE(std::is_sorted(m.rows.begin(), m.rows.end(), [](const Members::Row& a, const Members::Row& b) { return a.key < b.key; }));
+    EXPECT_TRUE(std::is_sorted(m.rows.begin(), m.rows.end(), [&m](const Members::Row& a, const Members::Row& b) { return m.key(a) < m.key(b); }));
     EXPECT_TRUE(std::is_sorted(m.nodes.begin(), m.nodes.end()));
     EXPECT_EQ(std::count(m.nodes.begin(), m.nodes.end(), "again"), 1);
-    const Members one = read_members(db_, "fixture", "again");
+    const Members one = read_members(db_, "fixture", {"again", "", nullptr});
     ASSERT_EQ(one.rows.size(), 1u);
     EXPECT_EQ(one.nodes, std::vector<std::string>{"again"});
     EXPECT_EQ(one.stages, std::vector<std::string>{"backproject"});
     EXPECT_TRUE(read_members(db_, "no such experiment").rows.empty());
+    // By stage, with units: each membership's unit is what the function made of its coordinates.
+    const Members units = read_members(db_, std::int64_t{1}, {"", "backproject", [](std::string_view coords) { return std::to_string(coords.size()); }});
+    db::Statement by_stage(db_, "SELECT count(*), count(DISTINCT length(coords)) FROM experiment_jobs WHERE stage = 'backproject'");
+    ASSERT_TRUE(by_stage.step());
+    EXPECT_EQ(static_cast<std::int64_t>(units.rows.size()), by_stage.column_int(0));
+    EXPECT_EQ(static_cast<std::int64_t>(units.units.size()), by_stage.column_int(1));
+    for (const Members::Row& r : units.rows) {
+        db::Statement coords(db_, "SELECT length(coords) FROM experiment_jobs WHERE job_key = ? AND node = ?");
+        coords.bind(1, std::string(units.key(r))).bind(2, units.nodes[static_cast<std::size_t>(r.node)]);
+        ASSERT_TRUE(coords.step());
+        EXPECT_EQ(units.units.at(static_cast<std::size_t>(r.unit)), std::to_string(coords.column_int(0)));
+    }
 }
 
 TEST_F(SharedReadsTest, DetectionCellsAreTheViewsSums) {
