@@ -53,7 +53,7 @@ Database::Database(const std::string& path, const OpenOptions& opt) : path_(path
             exec("PRAGMA synchronous=NORMAL");
         }
         exec("PRAGMA foreign_keys=ON");
-        if (opt.mapped && (opt.read_only || opt.untouched) && path != ":memory:" && !path.empty()) exec("PRAGMA mmap_size=1099511627776");
+        if (opt.mapped && opt.read_only && !opt.untouched && path != ":memory:" && !path.empty()) exec("PRAGMA mmap_size=1099511627776");
     } catch (...) {
         sqlite3_close_v2(db_);
         db_ = nullptr;

@@ -41,7 +41,8 @@ struct OpenOptions {
     bool untouched = false;
     // Read pages through a memory map instead of a read() a page
     // (PRAGMA mmap_size; SQLite caps it, 2 GB in Debian's build). On for
-    // read-only connections: a report's scans of the paper database spent
+    // read-only connections, not untouched ones (they take no lock, so a
+    // file shrunk under them, by a vacuum, would fault a mapped read): a report's scans of the paper database spent
     // 35 of its 100 s in the kernel copying pages. Mapped pages count in the
     // process's resident size while they are in the page cache.
     bool mapped = true;

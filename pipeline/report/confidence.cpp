@@ -72,6 +72,7 @@ struct Record {
     std::uint32_t count[3];
     double value;
 };
+static_assert(sizeof(Record) == 32);
 
 // A slot's components in the table: the counts, if the block has them
 // (kCountedWidth), then the sum of the defined values and their number.
@@ -90,7 +91,8 @@ struct Collected {
         Record r{unit, config, static_cast<std::uint16_t>(group), static_cast<std::uint16_t>(slot), {0, 0, 0}, value};
         std::size_t i = 0;
         for (std::int64_t n : counts) {
-            if (n < 0 || n > 0xffffffffLL) throw std::runtime_error("rankings: a count of " + std::to_string(n) + " is out of range");
+            if (n < 0 || n > 0xffffffffLL)
+                throw std::runtime_error("rankings: a count of " + std::to_string(n) + " is out of range (0 to 2^32 - 1: an image of more than 4 G pixels)");
             r.count[i++] = static_cast<std::uint32_t>(n);
         }
         records.push_back(r);
@@ -384,7 +386,9 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     // 0.8 M jobs up in a B-tree).
     std::optional<Members> read = read_members(d, experiment_id, {"", "backproject", [&unit_of](std::string_view coords) { return unit_of(coords); }});
     const Members& members = *read;
-    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap FROM backproject_counts ORDER BY job_key");
+    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap FROM backproject_counts WHERE job_key BETWEEN ?1 AND ?2 "
+                        "ORDER BY job_key");
+    st.bind(1, std::string(members.first_key())).bind(2, std::string(members.last_key()));
     std::size_t at = 0;
     // One job's rows come together: its block, unit and configuration are
     // looked up once a job; a row's slot is its (bins, colour).
@@ -401,7 +405,7 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         std::map<std::string, std::set<int>> units_of_node;
     };
     std::map<std::pair<std::string, double>, Sources> sources;
-    while (st.step() && at < members.rows.size()) for_members(members, at, st.column_view(0), [&](const Members::Row& member) {
+    while (at < members.rows.size() && st.step()) for_members(members, at, st.column_view(0), [&](const Members::Row& member) {
         const std::string_view n = members.nodes[static_cast<std::size_t>(member.node)];
         const double th = st.column_double(1);
         const std::string& u = members.units[static_cast<std::size_t>(member.unit)];
@@ -428,7 +432,7 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         const std::int64_t bins = st.column_int(4);
         const double ap = st.is_null(9) ? kNaN : st.column_double(9);
         block->add(unit, config, block->groups(bins), block->slots({bins, std::string(st.column_view(5))}), ap,
-                   {st.column_int(6), st.column_int(7), st.column_int(8)});
+                   {count_of(st, 6, "backproject_counts", "tp"), count_of(st, 7, "backproject_counts", "fp"), count_of(st, 8, "backproject_counts", "fn")});
     });
     read.reset();  // before the tables are made
     // A joined node with no unit in common with the others is a mistake (other

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <limits>
 #include <map>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <tuple>
 #include <unordered_set>
@@ -63,14 +65,28 @@ Members read_members(db::Database& d, std::int64_t experiment_id, const MemberQu
     return read_members_from(st, q.unit);
 }
 
+std::int64_t count_of(const db::Statement& st, int column, std::string_view table, std::string_view name) {
+    const db::ColumnType type = st.column_type(column);
+    if (type == db::ColumnType::Integer) {
+        const std::int64_t n = st.column_int(column);
+        if (n >= 0) return n;
+    }
+    const std::string what = type == db::ColumnType::Null      ? std::string("NULL")
+                             : type == db::ColumnType::Integer ? std::to_string(st.column_int(column))
+                                                               : "'" + st.column_text(column) + "'";
+    throw std::runtime_error(std::string(table) + ": job " + st.column_text(0) + " has " + std::string(name) + " = " + what +
+                             ", not a count (an integer >= 0): the row is damaged; `chromasweep gc` and a rerun of its experiment rebuild it");
+}
+
 std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
     std::vector<NodeJobs> out(m.nodes.size());
     std::vector<std::unordered_set<std::string>> params(m.nodes.size());
     for (std::size_t n = 0; n < out.size(); ++n) out[n].node = m.nodes[n], out[n].stage = m.stages[n];
     std::vector<bool> found(m.rows.size(), false);
-    db::Statement st(d, "SELECT key, status, seconds, params FROM jobs ORDER BY key");
+    db::Statement st(d, "SELECT key, status, seconds, params FROM jobs WHERE key BETWEEN ?1 AND ?2 ORDER BY key");
+    st.bind(1, std::string(m.first_key())).bind(2, std::string(m.last_key()));
     std::size_t at = 0;
-    while (st.step() && at < m.rows.size()) {
+    while (at < m.rows.size() && st.step()) {
         const std::string_view key = st.column_view(0);
         for_members(m, at, key, [&](const Members::Row& r) {
             NodeJobs& j = out[static_cast<std::size_t>(r.node)];
@@ -100,7 +116,11 @@ std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& 
     if (!has_table(d, "backproject_counts")) return {};
     // backproject_counts is keyed by (job_key, label): ORDER BY job_key is its
     // scan, no sort (an older database, keyed by rowid, is sorted).
-    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap, positives FROM backproject_counts ORDER BY job_key");
+    // Only the keys between the members' first and last: a small experiment
+    // in a large database reads its own part of the table.
+    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap, positives FROM backproject_counts "
+                        "WHERE job_key BETWEEN ?1 AND ?2 ORDER BY job_key");
+    st.bind(1, std::string(m.first_key())).bind(2, std::string(m.last_key()));
     using Config = std::tuple<int, double, std::string, bool, std::int64_t>;  // node, theta, space, normalised, bins
     std::map<Config, std::vector<DetectionCell>> configs;                    // each one's colours in the order met
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -113,7 +133,7 @@ std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& 
     double last_theta = 0;
     bool last_normalised = false;
     std::int64_t last_bins = 0;
-    while (st.step() && at < m.rows.size()) {
+    while (at < m.rows.size() && st.step()) {
         const std::string_view key = st.column_view(0);
         for_members(m, at, key, [&](const Members::Row& r) {
             const double theta = st.column_double(1);
@@ -132,7 +152,8 @@ std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& 
                                    -1, {}});
                 cell = colours.end() - 1;
             }
-            const std::int64_t tp = st.column_int(6), fp = st.column_int(7), fn = st.column_int(8);
+            const std::int64_t tp = count_of(st, 6, "backproject_counts", "tp"), fp = count_of(st, 7, "backproject_counts", "fp"),
+                               fn = count_of(st, 8, "backproject_counts", "fn");
             ++cell->images, cell->tp += tp, cell->fp += fp, cell->fn += fn;
             if (!st.is_null(9)) cell->ap.add(st.column_double(9));
             // As the SQL would: an integer sum, then a division in double.
@@ -142,7 +163,7 @@ std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& 
             const double f = 2 * tp + fp + fn > 0 ? 2.0 * static_cast<double>(tp) / static_cast<double>(2 * tp + fp + fn) : nan;
             cell->f.add(f), cell->f0.add(f == f ? f : 0.0);
             // Jobs come in key order: the first with the most is the smallest key.
-            if (st.column_int(10) > 0 && tp > cell->best_tp) cell->best_tp = tp, cell->best_job.assign(key);
+            if (count_of(st, 10, "backproject_counts", "positives") > 0 && tp > cell->best_tp) cell->best_tp = tp, cell->best_job.assign(key);
         });
     }
     // In key order: node names are numbered in name order.

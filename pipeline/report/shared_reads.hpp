@@ -36,6 +36,10 @@ public:
     std::vector<std::string> units;          // the distinct units the query made, in first-met order
     std::vector<Row> rows;
     std::string_view key(const Row& r) const { return std::string_view(keys_).substr(r.at, r.size); }
+    // The smallest and largest key (empty if there are no rows): a merge
+    // scans only the table's keys between them.
+    std::string_view first_key() const { return rows.empty() ? std::string_view() : key(rows.front()); }
+    std::string_view last_key() const { return rows.empty() ? std::string_view() : key(rows.back()); }
 
 private:
     friend Members read_members_from(db::Statement& st, const std::function<std::string(std::string_view)>& unit);
@@ -60,11 +64,18 @@ void for_members(const Members& m, std::size_t& at, std::string_view key, F&& f)
     for (std::size_t i = at; i < m.rows.size() && m.key(m.rows[i]) == key; ++i) f(m.rows[i]);
 }
 
+// A count of a result row (tp, fp, fn, positives) at `column` of a statement
+// whose column 0 is the job key: an integer >= 0, or an error naming the
+// table, the column and the job. A damaged or hand-edited row would
+// otherwise read as 0 (NULL) or enter the sums negative, where the views
+// leave a NULL out.
+std::int64_t count_of(const db::Statement& st, int column, std::string_view table, std::string_view name);
+
 // A node's jobs as the job table has them: what job_overview gives, summed.
 struct NodeJobs {
     std::string node, stage;
     std::int64_t jobs = 0, done = 0, failed = 0, other = 0;  // other: skipped, or no job row yet (pending)
-    double seconds = 0;                                       // the done jobs' own time
+    double seconds = 0;                                       // the jobs' own time (every status, as job_overview)
     std::string first_key;                                    // the smallest job key
     std::vector<std::string> params;                          // the distinct stored parameter objects, sorted
 };

@@ -216,7 +216,13 @@ TEST(Confidence, ACountBeyond32BitsIsRefusedNotWrapped) {
         EXPECT_NE(std::string(e.what()).find("a count of 5000000000 is out of range"), std::string::npos) << e.what();
     }
     store.db().exec("UPDATE backproject_counts SET fp = -1 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
-    EXPECT_THROW(compute_confidence(store.db(), "fixture"), std::runtime_error);
+    try {
+        compute_confidence(store.db(), "fixture");
+        ADD_FAILURE() << "a count of -1 was taken";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("backproject_counts: job "), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(" has fp = -1, not a count"), std::string::npos) << e.what();
+    }
 }
 
 TEST(Confidence, TooFewResamplesAreRefused) {

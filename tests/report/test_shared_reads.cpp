@@ -12,6 +12,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "db/sqlite.hpp"
 #include "pipeline/report/measures.hpp"
@@ -131,6 +132,37 @@ TEST_F(SharedReadsTest, DetectionCellsAreTheViewsSums) {
     ASSERT_FALSE(again.empty());
     EXPECT_EQ(static_cast<std::ptrdiff_t>(again.size()),
               std::count_if(cells.begin(), cells.end(), [](const DetectionCell& c) { return c.node == "again"; }));
+    // Its one job is the table's only key it reads (the scan bounded by the
+    // members' first and last key, both ends included): the same sums.
+    for (const DetectionCell& a : again) {
+        const auto c = std::find_if(cells.begin(), cells.end(), [&a](const DetectionCell& x) {
+            return x.node == a.node && x.space == a.space && x.normalised == a.normalised && x.bins == a.bins && x.colour == a.colour;
+        });
+        ASSERT_NE(c, cells.end()) << a.space << " " << a.colour;
+        EXPECT_EQ(a.images, 1) << a.colour;
+        EXPECT_EQ(std::make_tuple(a.images, a.tp, a.fp, a.fn, a.best_tp, a.best_job), std::make_tuple(c->images, c->tp, c->fp, c->fn, c->best_tp, c->best_job))
+            << a.colour;
+    }
+}
+
+// A damaged count (NULL, negative, text) is an error naming the table, the
+// column and the job, not a 0 in the sums.
+TEST_F(SharedReadsTest, ADamagedCountIsRefusedNamingItsJob) {
+    db::Statement first(db_, "SELECT min(job_key) FROM backproject_counts");
+    ASSERT_TRUE(first.step());
+    const std::string key = first.column_text(0);
+    for (const auto& [set, shown] : std::vector<std::pair<std::string, std::string>>{
+             {"tp = NULL", "tp = NULL"}, {"fn = -3", "fn = -3"}, {"fp = 'many'", "fp = 'many'"}, {"positives = 2.5", "positives = '2.5'"}}) {
+        const testing::TempDir dir("shared-reads-damaged");
+        db::Database copy(testing::previous_version_copy(dir));
+        copy.exec("UPDATE backproject_counts SET " + set + " WHERE job_key = '" + key + "'");
+        try {
+            read_detection_cells(copy, "fixture", "");
+            ADD_FAILURE() << set << " was read";
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("backproject_counts: job " + key + " has " + shown + ", not a count"), std::string::npos) << e.what();
+        }
+    }
 }
 
 TEST_F(SharedReadsTest, DetectabilityIsTheViewsByColour) {
