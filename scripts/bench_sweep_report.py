@@ -2,6 +2,7 @@
 """The whole paper sweep on two cores: time, memory, bytes (docs/benchmarks.md, "The whole sweep").
 
 Usage: bench_sweep_report.py BUILD_DIR --work DIR [--reference OLD_CHROMASWEEP] [--json FILE]
+       bench_sweep_report.py BUILD_DIR --work DIR --half-only [--full-json FILE] [--json FILE]
 
 Into DIR (it needs about 12 GB with a reference), with BUILD_DIR/chromasweep and,
 if given, an earlier build's binary, each in turn, in this one command:
@@ -11,8 +12,10 @@ if given, an earlier build's binary, each in turn, in this one command:
      by artifact type, each stage's job time from the job table;
   2. its fully cached rerun (best of 3);
   3. `report --out` on that database;
-  4. the same manifest with half the lightings (0-65), from empty: the full
-     sweep's time and bytes over these (the cost of a sweep twice as long);
+  4. the same manifest with half the lightings, from empty, two ways: the
+     first 66 (0-65) and every other one (0, 2, ..., 130, the full sweep's
+     mix of directional and point lights): the full sweep's time, bytes and
+     jobs' CPU over each (the cost of a sweep twice as long);
   5. on copies of the full database: a backproject parameter changed (theta
      0.1 -> 0.2), a cluster parameter changed (tol 1e-3 -> 1e-4), and a space
      added (Oklab) to both conversion nodes: each rerun's time, and that
@@ -84,6 +87,27 @@ def half_lightings(m):
     m["nodes"]["render"]["sweep"]["lighting"] = list(range(66))
 
 
+def even_lightings(m):
+    m["experiment"] = "paper-synthetic-even"
+    m["nodes"]["render"]["sweep"]["lighting"] = list(range(0, 132, 2))
+
+
+def half_sweeps(binary, work, log):
+    """Step 4: the sweep over half the lightings, two ways: the first 66
+    (0-65: all 12 directional lights and 54 point lights) and every other one
+    (6 and 60, the full sweep's mix); each one's time, bytes and jobs' CPU."""
+    r = {}
+    for name, edit in (("half", half_lightings), ("even", even_lightings)):
+        hdb = os.path.join(work, f"{name}.sqlite")
+        fresh(hdb)
+        hm = manifest_with(edit, os.path.join(work, f"{name}.json"))
+        r[f"{name}_s"], r[f"{name}_peak_kb"], _ = run([binary, "submit", hm, "--db", hdb, "--jobs", "2", "--quiet"], log)
+        r[f"{name}_bytes"] = os.path.getsize(hdb)
+        r[f"{name}_job_cpu_s"] = sqlite3.connect(f"file:{hdb}?mode=ro", uri=True).execute("SELECT sum(seconds) FROM jobs").fetchone()[0]
+        fresh(hdb)
+    return r
+
+
 def backproject_theta(m):
     m["nodes"]["backproject"].setdefault("params", {})["theta"] = 0.2
 
@@ -104,17 +128,15 @@ def sweep(binary, work, tag, log, half):
     cmd = [binary, "submit", MANIFEST, "--db", db, "--jobs", "2", "--quiet"]
     r["fresh_s"], r["fresh_peak_kb"], _ = run(cmd, log)
     r["bytes"] = database_bytes(db)
-    r["cached_s"] = min(run(cmd, log)[0] for _ in range(3))
+    cached = [run(cmd, log) for _ in range(3)]
+    r["cached_s"] = min(c[0] for c in cached)
+    r["cached_peak_kb"] = max(c[1] for c in cached)
     out_dir = os.path.join(work, f"{tag}-report")
     shutil.rmtree(out_dir, ignore_errors=True)
-    r["report_s"], _, _ = run([binary, "report", "--db", db, "--out", out_dir], log)
+    r["report_s"], r["report_peak_kb"], _ = run([binary, "report", "--db", db, "--out", out_dir], log)
+    r["job_cpu_s"] = sqlite3.connect(f"file:{db}?mode=ro", uri=True).execute("SELECT sum(seconds) FROM jobs").fetchone()[0]
     if half:
-        hdb = os.path.join(work, f"{tag}-half.sqlite")
-        fresh(hdb)
-        hm = manifest_with(half_lightings, os.path.join(work, "half.json"))
-        r["half_s"], _, _ = run([binary, "submit", hm, "--db", hdb, "--jobs", "2", "--quiet"], log)
-        r["half_bytes"] = os.path.getsize(hdb)
-        os.remove(hdb)
+        r.update(half_sweeps(binary, work, log))
     for name, edit in (("theta", backproject_theta), ("tol", cluster_tol), ("space", add_space)):
         copy = os.path.join(work, f"{tag}-{name}.sqlite")
         fresh(copy)
@@ -148,9 +170,27 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--reference")
     ap.add_argument("--json")
+    ap.add_argument("--half-only", action="store_true", help="step 4 alone, for this build (the full sweep's figures from --full-json)")
+    ap.add_argument("--full-json", help="with --half-only: an earlier --json of this build, for the full sweep's time and bytes")
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
     log = os.path.join(args.work, "bench_sweep.log")
+    if args.half_only:
+        t = half_sweeps(os.path.join(args.build, "chromasweep"), args.work, log)
+        full = json.load(open(args.full_json))["this"] if args.full_json else None
+        this_db = os.path.join(args.work, "this.sqlite")
+        if full and "job_cpu_s" not in full and os.path.exists(this_db):  # a --json from before the figure was kept
+            full["job_cpu_s"] = sqlite3.connect(f"file:{this_db}?mode=ro", uri=True).execute("SELECT sum(seconds) FROM jobs").fetchone()[0]
+        for name in ("half", "even"):
+            line = f"{name}: {t[name + '_s']:.0f} s, {mb(t[name + '_bytes'])}, jobs' CPU {t[name + '_job_cpu_s']:.0f} s"
+            if full:
+                line += f"; the full sweep {full['fresh_s'] / t[name + '_s']:.2f}x the time, {full['bytes']['file'] / t[name + '_bytes']:.2f}x the bytes"
+                if "job_cpu_s" in full:
+                    line += f", {full['job_cpu_s'] / t[name + '_job_cpu_s']:.2f}x the jobs' CPU"
+            print(line)
+        if args.json:
+            json.dump(t, open(args.json, "w"), indent=1)
+        return
     results = {"this": sweep(os.path.join(args.build, "chromasweep"), args.work, "this", log, half=True)}
     if args.reference:
         results["reference"] = sweep(args.reference, args.work, "reference", log, half=False)
@@ -171,13 +211,17 @@ def main():
     row("peak memory", "fresh_peak_kb", lambda v: f"{v / 1e6:.2f} GB")
     row("database", None, mb, sub=lambda r: r["bytes"]["file"])
     row("fully cached rerun (best of 3)", "cached_s", lambda v: f"{v:.1f} s")
+    row("its peak memory", "cached_peak_kb", lambda v: f"{v / 1e6:.2f} GB")
     row("`report --out` on it", "report_s", lambda v: f"{v:.1f} s")
+    row("its peak memory", "report_peak_kb", lambda v: f"{v / 1e6:.2f} GB")
     for name, label in (("theta", "backproject theta 0.1 → 0.2"), ("tol", "cluster tol 1e-3 → 1e-4"), ("space", "a space added (Oklab)")):
         row(f"{label}: rerun", f"{name}_s", lambda v: f"{v:.0f} s")
     print()
     t = results["this"]
-    print(f"Half the lightings (66): {t['half_s']:.0f} s, {mb(t['half_bytes'])}; the full sweep is "
-          f"{t['fresh_s'] / t['half_s']:.2f}× the time and {t['bytes']['file'] / t['half_bytes']:.2f}× the bytes.")
+    for name, label in (("half", "the first 66"), ("even", "every other one")):
+        print(f"Half the lightings, {label}: {t[name + '_s']:.0f} s, {mb(t[name + '_bytes'])}, jobs' CPU {t[name + '_job_cpu_s']:.0f} s; "
+              f"the full sweep is {t['fresh_s'] / t[name + '_s']:.2f}× the time, {t['bytes']['file'] / t[name + '_bytes']:.2f}× the bytes "
+              f"and {t['job_cpu_s'] / t[name + '_job_cpu_s']:.2f}× the jobs' CPU.")
     for c in cols:
         r = results[c]
         done = [n for n in ("theta", "tol", "space") if n + "_s" in r]

@@ -104,6 +104,8 @@ add_test(NAME cli.recommend_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/recommend_binary.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.beyond_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/beyond_binary.sh" "$<TARGET_FILE:chromasweep>")
+add_test(NAME cli.layout_bytes
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/layout_bytes.sh" "$<TARGET_FILE:chromasweep>" "${PROJECT_SOURCE_DIR}")
 add_test(NAME cli.detect_binary
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/detect_binary.sh" "$<TARGET_FILE:chromasweep>")
 # The paper's synthetic manifest expands to exactly the study's 4752 renders.
