@@ -12,6 +12,8 @@
 #include <set>
 #include <thread>
 
+#include <pthread.h>
+
 namespace chromasweep::pipeline {
 namespace {
 
@@ -30,7 +32,11 @@ std::string inputs_json(const Plan& plan, const Job& job) {
 class Writer {
 public:
     Writer(db::Store& store, std::int64_t run_id, const RunOptions& opt)
-        : store_(store), run_id_(run_id), opt_(opt), thread_([this] { loop(); }) {}
+        : store_(store), run_id_(run_id), opt_(opt), thread_([this] {
+              // Named, so a profile or /proc/PID/task/*/comm tells its CPU apart from the workers'.
+              pthread_setname_np(pthread_self(), "cs-writer");
+              loop();
+          }) {}
     ~Writer() { finish(); }
 
     // Blocks while max_queued jobs wait to be written: when the database is
