@@ -386,10 +386,6 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     // 0.8 M jobs up in a B-tree).
     std::optional<Members> read = read_members(d, experiment_id, {"", "backproject", [&unit_of](std::string_view coords) { return unit_of(coords); }});
     const Members& members = *read;
-    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap FROM backproject_counts WHERE job_key BETWEEN ?1 AND ?2 "
-                        "ORDER BY job_key");
-    st.bind(1, std::string(members.first_key())).bind(2, std::string(members.last_key()));
-    std::size_t at = 0;
     // One job's rows come together: its block, unit and configuration are
     // looked up once a job; a row's slot is its (bins, colour).
     Collected* block = nullptr;
@@ -405,7 +401,8 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         std::map<std::string, std::set<int>> units_of_node;
     };
     std::map<std::pair<std::string, double>, Sources> sources;
-    while (at < members.rows.size() && st.step()) for_members(members, at, st.column_view(0), [&](const Members::Row& member) {
+    merge_rows(d, members, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap FROM backproject_counts", "job_key",
+               [&](const db::Statement& st, const Members::Row& member) {
         const std::string_view n = members.nodes[static_cast<std::size_t>(member.node)];
         const double th = st.column_double(1);
         const std::string& u = members.units[static_cast<std::size_t>(member.unit)];

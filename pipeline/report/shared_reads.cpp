@@ -83,23 +83,17 @@ std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
     std::vector<std::unordered_set<std::string>> params(m.nodes.size());
     for (std::size_t n = 0; n < out.size(); ++n) out[n].node = m.nodes[n], out[n].stage = m.stages[n];
     std::vector<bool> found(m.rows.size(), false);
-    db::Statement st(d, "SELECT key, status, seconds, params FROM jobs WHERE key BETWEEN ?1 AND ?2 ORDER BY key");
-    st.bind(1, std::string(m.first_key())).bind(2, std::string(m.last_key()));
-    std::size_t at = 0;
-    while (at < m.rows.size() && st.step()) {
-        const std::string_view key = st.column_view(0);
-        for_members(m, at, key, [&](const Members::Row& r) {
-            NodeJobs& j = out[static_cast<std::size_t>(r.node)];
-            found[static_cast<std::size_t>(&r - m.rows.data())] = true;
-            const std::string_view status = st.column_view(1);
-            ++j.jobs;
-            if (status == "done") ++j.done;
-            else if (status == "failed") ++j.failed;
-            else ++j.other;
-            if (!st.is_null(2)) j.seconds += st.column_double(2);
-            params[static_cast<std::size_t>(r.node)].emplace(st.column_view(3));
-        });
-    }
+    merge_rows(d, m, "SELECT key, status, seconds, params FROM jobs", "key", [&](const db::Statement& st, const Members::Row& r) {
+        NodeJobs& j = out[static_cast<std::size_t>(r.node)];
+        found[static_cast<std::size_t>(&r - m.rows.data())] = true;
+        const std::string_view status = st.column_view(1);
+        ++j.jobs;
+        if (status == "done") ++j.done;
+        else if (status == "failed") ++j.failed;
+        else ++j.other;
+        if (!st.is_null(2)) j.seconds += st.column_double(2);
+        params[static_cast<std::size_t>(r.node)].emplace(st.column_view(3));
+    });
     for (std::size_t i = 0; i < m.rows.size(); ++i) {
         NodeJobs& j = out[static_cast<std::size_t>(m.rows[i].node)];
         if (j.first_key.empty()) j.first_key = m.key(m.rows[i]);  // the rows are in key order
@@ -114,17 +108,9 @@ std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
 
 std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& m) {
     if (!has_table(d, "backproject_counts")) return {};
-    // backproject_counts is keyed by (job_key, label): ORDER BY job_key is its
-    // scan, no sort (an older database, keyed by rowid, is sorted).
-    // Only the keys between the members' first and last: a small experiment
-    // in a large database reads its own part of the table.
-    db::Statement st(d, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap, positives FROM backproject_counts "
-                        "WHERE job_key BETWEEN ?1 AND ?2 ORDER BY job_key");
-    st.bind(1, std::string(m.first_key())).bind(2, std::string(m.last_key()));
     using Config = std::tuple<int, double, std::string, bool, std::int64_t>;  // node, theta, space, normalised, bins
     std::map<Config, std::vector<DetectionCell>> configs;                    // each one's colours in the order met
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    std::size_t at = 0;
     std::string space;
     // A job's rows (one a colour) come together and share its configuration:
     // it is looked up when the member or the configuration changes.
@@ -133,39 +119,39 @@ std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& 
     double last_theta = 0;
     bool last_normalised = false;
     std::int64_t last_bins = 0;
-    while (at < m.rows.size() && st.step()) {
-        const std::string_view key = st.column_view(0);
-        for_members(m, at, key, [&](const Members::Row& r) {
-            const double theta = st.column_double(1);
-            const bool normalised = st.column_int(3) != 0;
-            const std::int64_t bins = st.column_int(4);
-            if (&r != last || theta != last_theta || st.column_view(2) != space || normalised != last_normalised || bins != last_bins) {
-                space.assign(st.column_view(2));
-                last = &r, last_theta = theta, last_normalised = normalised, last_bins = bins;
-                colours_of_last = &configs[{r.node, theta, space, normalised, bins}];
-            }
-            std::vector<DetectionCell>& colours = *colours_of_last;
-            const std::string_view colour = st.column_view(5);
-            auto cell = std::find_if(colours.begin(), colours.end(), [&](const DetectionCell& c) { return c.colour == colour; });
-            if (cell == colours.end()) {
-                colours.push_back({m.nodes[static_cast<std::size_t>(r.node)], theta, space, normalised, bins, std::string(colour), 0, 0, 0, 0, {}, {}, {}, {}, {}, {},
-                                   -1, {}});
-                cell = colours.end() - 1;
-            }
-            const std::int64_t tp = count_of(st, 6, "backproject_counts", "tp"), fp = count_of(st, 7, "backproject_counts", "fp"),
-                               fn = count_of(st, 8, "backproject_counts", "fn");
-            ++cell->images, cell->tp += tp, cell->fp += fp, cell->fn += fn;
-            if (!st.is_null(9)) cell->ap.add(st.column_double(9));
-            // As the SQL would: an integer sum, then a division in double.
-            cell->recall.add(tp + fn > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fn) : nan);
-            const double precision = tp + fp > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fp) : nan;
-            cell->precision.add(precision), cell->precision0.add(precision == precision ? precision : 0.0);
-            const double f = 2 * tp + fp + fn > 0 ? 2.0 * static_cast<double>(tp) / static_cast<double>(2 * tp + fp + fn) : nan;
-            cell->f.add(f), cell->f0.add(f == f ? f : 0.0);
-            // Jobs come in key order: the first with the most is the smallest key.
-            if (count_of(st, 10, "backproject_counts", "positives") > 0 && tp > cell->best_tp) cell->best_tp = tp, cell->best_job.assign(key);
-        });
-    }
+    // backproject_counts is keyed by (job_key, label): ORDER BY job_key is its
+    // scan, no sort (an older database, keyed by rowid, is sorted).
+    merge_rows(d, m, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap, positives FROM backproject_counts", "job_key",
+               [&](const db::Statement& st, const Members::Row& r) {
+        const double theta = st.column_double(1);
+        const bool normalised = st.column_int(3) != 0;
+        const std::int64_t bins = st.column_int(4);
+        if (&r != last || theta != last_theta || st.column_view(2) != space || normalised != last_normalised || bins != last_bins) {
+            space.assign(st.column_view(2));
+            last = &r, last_theta = theta, last_normalised = normalised, last_bins = bins;
+            colours_of_last = &configs[{r.node, theta, space, normalised, bins}];
+        }
+        std::vector<DetectionCell>& colours = *colours_of_last;
+        const std::string_view colour = st.column_view(5);
+        auto cell = std::find_if(colours.begin(), colours.end(), [&](const DetectionCell& c) { return c.colour == colour; });
+        if (cell == colours.end()) {
+            colours.push_back({m.nodes[static_cast<std::size_t>(r.node)], theta, space, normalised, bins, std::string(colour), 0, 0, 0, 0, {}, {}, {}, {}, {}, {},
+                               -1, {}});
+            cell = colours.end() - 1;
+        }
+        const std::int64_t tp = count_of(st, 6, "backproject_counts", "tp"), fp = count_of(st, 7, "backproject_counts", "fp"),
+                           fn = count_of(st, 8, "backproject_counts", "fn");
+        ++cell->images, cell->tp += tp, cell->fp += fp, cell->fn += fn;
+        if (!st.is_null(9)) cell->ap.add(st.column_double(9));
+        // As the SQL would: an integer sum, then a division in double.
+        cell->recall.add(tp + fn > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fn) : nan);
+        const double precision = tp + fp > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fp) : nan;
+        cell->precision.add(precision), cell->precision0.add(precision == precision ? precision : 0.0);
+        const double f = 2 * tp + fp + fn > 0 ? 2.0 * static_cast<double>(tp) / static_cast<double>(2 * tp + fp + fn) : nan;
+        cell->f.add(f), cell->f0.add(f == f ? f : 0.0);
+        // Jobs come in key order: the first with the most is the smallest key.
+        if (count_of(st, 10, "backproject_counts", "positives") > 0 && tp > cell->best_tp) cell->best_tp = tp, cell->best_job.assign(st.column_view(0));
+    });
     // In key order: node names are numbered in name order.
     std::vector<DetectionCell> out;
     for (auto& [config, cells] : configs) {

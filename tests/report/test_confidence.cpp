@@ -202,27 +202,31 @@ TEST(Confidence, AConfigurationMissingAUnitIsLeftOutNotTheUnit) {
     for (const RankedConfig* r : some) EXPECT_EQ(r->units, units) << r->label;
 }
 
+// The error compute_confidence refuses the fixture's rows with, after
+// `update` (a failure if it ranks them).
+std::string refusal_after(db::Store& store, const std::string& update) {
+    store.db().exec(update);
+    try {
+        compute_confidence(store.db(), "fixture");
+    } catch (const std::runtime_error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "ranked after " << update;
+    return "";
+}
+
 // The records hold counts in 32 bits: a count that does not fit (a
 // damaged row, or an image of more than 4 G pixels) is an error naming it,
 // not a wrapped number; the detections' scores are as before otherwise.
 TEST(Confidence, ACountBeyond32BitsIsRefusedNotWrapped) {
     const testing::TempDir dir("confidence_count");
     db::Store store = fixture_store(dir);
-    store.db().exec("UPDATE backproject_counts SET fp = 5000000000 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
-    try {
-        compute_confidence(store.db(), "fixture");
-        ADD_FAILURE() << "a count of 5e9 was taken";
-    } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("a count of 5000000000 is out of range"), std::string::npos) << e.what();
-    }
-    store.db().exec("UPDATE backproject_counts SET fp = -1 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
-    try {
-        compute_confidence(store.db(), "fixture");
-        ADD_FAILURE() << "a count of -1 was taken";
-    } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("backproject_counts: job "), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find(" has fp = -1, not a count"), std::string::npos) << e.what();
-    }
+    const std::string wide =
+        refusal_after(store, "UPDATE backproject_counts SET fp = 5000000000 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
+    EXPECT_NE(wide.find("a count of 5000000000 is out of range"), std::string::npos) << wide;
+    const std::string negative = refusal_after(store, "UPDATE backproject_counts SET fp = -1 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
+    EXPECT_NE(negative.find("backproject_counts: job "), std::string::npos) << negative;
+    EXPECT_NE(negative.find(" has fp = -1, not a count"), std::string::npos) << negative;
 }
 
 TEST(Confidence, TooFewResamplesAreRefused) {
