@@ -309,6 +309,26 @@ struct Renderer::Impl {
     }
 };
 
+// Denormals flushed to zero while a thread traces (Embree's advice for its
+// speed), and the thread's own floating-point mode back when it is done: the
+// thread that calls render() is a pipeline worker, and a job it runs next (an
+// EM, a ranking's Wilcoxon p-value of 1e-310) must compute the same bits
+// whether or not a render ran on that thread before it (a resumed sweep's
+// renders are cached, a fresh one's are not).
+class FlushDenormals {
+public:
+    FlushDenormals() : csr_(_mm_getcsr()) {
+        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    }
+    ~FlushDenormals() { _mm_setcsr(csr_); }
+    FlushDenormals(const FlushDenormals&) = delete;
+    FlushDenormals& operator=(const FlushDenormals&) = delete;
+
+private:
+    unsigned csr_;
+};
+
 Renderer::Renderer(const Scene& scene, BuildQuality quality) : impl_(std::make_unique<Impl>(scene, quality)) {}
 Renderer::~Renderer() = default;
 
@@ -334,8 +354,7 @@ Rendered Renderer::render(const Camera& cam, const RenderOptions& opt) const {
     // pixel depends only on its own rays, so the image is the same for any
     // number of threads (tested).
     auto work = [&] {
-        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+        const FlushDenormals flush;
         Impl::Packet centre, sample;
         Vec3 radiance[Impl::kLanes];
         Vec3 sum[Impl::kLanes];

@@ -2,6 +2,8 @@
 // intersections in double precision for spheres, boxes, cylinders and the
 // ground, and analytic shadows.
 #include <gtest/gtest.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
 
 #include <cmath>
 #include <limits>
@@ -216,6 +218,25 @@ TEST(Renderer, RenderingTwiceIsByteIdentical) {
     const Rendered a = render_scene(s, o), b = render_scene(s, o);
     EXPECT_EQ(cv::norm(a.image.rgb, b.image.rgb, cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::norm(a.image.labels, b.image.labels, cv::NORM_INF), 0.0);
+}
+
+// Rendering flushes denormals on its threads, the caller's among them, and
+// hands the caller's floating-point mode back: what the calling thread
+// computes next is what it would have computed had it not rendered.
+TEST(Renderer, LeavesTheCallersDenormalsAsTheyWere) {
+    Scene s = base_scene();
+    s.primitives.push_back(object(Shape::Sphere, {0, 0.35, 0}, {0.35, 0, 0}, 2));
+    s.lights.push_back({LightKind::Point, {1, 10, -1}, 150.0});
+    volatile double tiny = std::numeric_limits<double>::min();
+    const double before = tiny / 4;  // a denormal, as IEEE arithmetic makes it
+    ASSERT_GT(before, 0.0);
+    const unsigned csr = _mm_getcsr();
+    RenderOptions o;
+    o.threads = 2;
+    const Rendered r = render_scene(s, o);
+    EXPECT_GT(cv::countNonZero(r.image.labels == 2), 100);
+    EXPECT_EQ(_mm_getcsr() & (_MM_FLUSH_ZERO_MASK | _MM_DENORMALS_ZERO_MASK), csr & (_MM_FLUSH_ZERO_MASK | _MM_DENORMALS_ZERO_MASK));
+    EXPECT_EQ(tiny / 4, before) << "a denormal flushed to zero after a render";
 }
 
 TEST(Renderer, TwoThreadsGiveTheSameBytesAsOne) {
