@@ -1,5 +1,7 @@
 #include "db/merge.hpp"
 
+#include "db/result_storage.hpp"
+
 #include <sqlite3.h>
 #include <xxhash.h>
 
@@ -23,12 +25,13 @@ std::optional<std::string> meta(Database& d, const std::string& key) {
     return st.column_text(0);
 }
 
-// A table's columns as "name type pk; ...", to compare two databases' tables.
+// A result table's columns as "name type; ...", to compare two databases'
+// tables (rows are copied by column name, into the target's own layout).
 std::string layout(Database& d, const std::string& schema, const std::string& table) {
-    Statement st(d, "SELECT name, upper(type), pk FROM " + schema + ".pragma_table_info(?) ORDER BY cid");
+    Statement st(d, "SELECT name, upper(type) FROM " + schema + ".pragma_table_info(?) ORDER BY cid");
     st.bind(1, table);
     std::string out;
-    while (st.step()) out += st.column_text(0) + " " + st.column_text(1) + " " + st.column_text(2) + "; ";
+    while (st.step()) out += st.column_text(0) + " " + st.column_text(1) + "; ";
     return out;
 }
 
@@ -198,11 +201,13 @@ MergeOutcome merge_shard(Store& into, const std::string& path, const std::string
                    INSERT INTO main.artifacts(job_key, type, size, checksum, data)
                      SELECT job_key, type, size, checksum, data FROM shard.artifacts WHERE job_key IN (SELECT key FROM temp.merge_take))");
         // Result rows of the jobs taken: any held here for them (of an
-        // attempt that did not finish) replaced. Same columns, same order (checked above).
+        // attempt that did not finish) replaced. Same columns (checked
+        // above), copied by name into this database's layout (a numbered
+        // table's jobs take this database's numbers).
         for (const auto& [t, columns] : tables) {
-            to.exec("DELETE FROM main." + t + " WHERE job_key IN (SELECT key FROM temp.merge_take)");
-            to.exec("INSERT INTO main." + t + " SELECT * FROM shard." + t + " WHERE job_key IN (SELECT key FROM temp.merge_take)");
-            out.rows += to.changes();
+            const ResultTableSpec spec = stored_spec(to, "main", t);
+            delete_rows(to, spec, "temp.merge_take");
+            out.rows += copy_rows(to, spec, "shard." + t, "temp.merge_take");
         }
         to.exec("DELETE FROM temp.merge_take");
         tx.commit();

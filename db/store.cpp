@@ -1,5 +1,7 @@
 #include "db/store.hpp"
 
+#include "db/result_storage.hpp"
+
 #include <xxhash.h>
 
 #include <algorithm>
@@ -70,69 +72,12 @@ std::int64_t checksum(const std::vector<std::uint8_t>& data) {
     return static_cast<std::int64_t>(XXH3_64bits(data.data(), data.size()));
 }
 
-void bind_cell(Statement& st, int i, const Cell& c) {
-    if (const auto* v = std::get_if<std::int64_t>(&c)) st.bind(i, *v);
-    else if (const auto* d = std::get_if<double>(&c)) {
-        if (std::isnan(*d)) st.bind_null(i);  // undefined (e.g. the AP of an absent colour) is SQL NULL
-        else st.bind(i, *d);
-    }
-    else st.bind(i, std::get<std::string>(c));
-}
-
 std::string checked_name(const std::string& s, const char* what) {
     if (!is_identifier(s)) throw DbError(std::string("not a ") + what + " name: '" + s + "'", 0);
     return s;
 }
 
-// Keyed by (job_key, key...), WITHOUT ROWID: the rows are stored, and
-// scanned, in key order whatever order they were written in.
-std::string create_table_sql(const std::string& name, const ResultTableSpec& t) {
-    std::string sql = "CREATE TABLE " + checked_name(name, "table") + "(job_key TEXT NOT NULL REFERENCES jobs(key) ON DELETE CASCADE";
-    for (const auto& c : t.columns) sql += ", " + checked_name(c.name, "column") + " " + c.type;
-    sql += ", PRIMARY KEY(job_key";
-    for (const auto& k : t.key) sql += ", " + checked_name(k, "column");
-    return sql + ")) WITHOUT ROWID";
-}
-
-// INSERT INTO t(job_key, a, b) VALUES(?, ?, ?): by name, so a row goes where
-// its declaration says whatever order the table's columns are in.
-std::string insert_sql(const std::string& name, const std::vector<ResultColumn>& columns) {
-    std::string cols = "job_key", marks = "?";
-    for (const auto& c : columns) cols += ", " + c.name, marks += ", ?";
-    return "INSERT INTO " + name + "(" + cols + ") VALUES(" + marks + ")";
-}
-
-void insert_rows(Statement& st, const std::string& key, const std::vector<Row>& rows, const ResultTableSpec& t) {
-    for (const Row& row : rows) {
-        if (row.size() != t.columns.size())
-            throw std::logic_error("a row of " + t.name + " has " + std::to_string(row.size()) + " cells for " + std::to_string(t.columns.size()) +
-                                   " columns");
-        st.bind(1, key);
-        for (std::size_t i = 0; i < row.size(); ++i) bind_cell(st, static_cast<int>(i) + 2, row[i]);
-        st.run();
-    }
-}
-
 std::string meta_key(const ResultTableSpec& t) { return "result_table:" + t.name; }
-
-// PRAGMA legacy_alter_table=ON while it lives: renaming a table then leaves
-// the views that read it alone (they are recreated and checked afterwards).
-class LegacyAlter {
-public:
-    explicit LegacyAlter(Database& d) : d_(d) { d_.exec("PRAGMA legacy_alter_table=ON"); }
-    ~LegacyAlter() {
-        try {
-            d_.exec("PRAGMA legacy_alter_table=OFF");
-        } catch (...) {
-            // Never throws; a connection left in legacy mode only renames the old way.
-        }
-    }
-    LegacyAlter(const LegacyAlter&) = delete;
-    LegacyAlter& operator=(const LegacyAlter&) = delete;
-
-private:
-    Database& d_;
-};
 
 constexpr std::pair<RunStatus, const char*> kRunWords[] = {{RunStatus::Queued, "queued"},     {RunStatus::Running, "running"},
                                                            {RunStatus::Complete, "complete"}, {RunStatus::Failed, "failed"},
@@ -206,6 +151,31 @@ CREATE VIEW search_confidence AS
          r.rank, r.best, r.diff, r.diff_lo, r.diff_hi, r.p_bootstrap, r.p_bootstrap_holm, r.wilcoxon, r.p_wilcoxon, r.p_wilcoxon_holm, r.tied,
          r.units, r.unit, r.resamples, r.seed, r.level
   FROM rankings r JOIN experiments e ON e.id = r.experiment_id WHERE r.analysis = 'search';
+)sql"},
+        // 2 -> 3: the membership keyed by (experiment, node, job key,
+        // coordinates), without its index by key. The table being WITHOUT
+        // ROWID, that index repeated each membership's node and coordinates:
+        // 185 MB of the paper sweep's database, for lookups of one job's
+        // experiments, which the report does from the membership it reads
+        // in key order and a rebuild does in one pass. Keyed so, a node's
+        // members are read in key order (every view that averages groups by
+        // node: its sums see the rows in the order they had, read through
+        // the index, and no other), and a node's job is found by its key.
+        // (The plan makes each (node, coordinates) once.)
+        {2, R"sql(
+PRAGMA legacy_alter_table=ON;
+CREATE TABLE experiment_jobs_v3(
+  experiment_id INTEGER NOT NULL REFERENCES experiments(id) ON DELETE CASCADE,
+  node TEXT NOT NULL,
+  coords TEXT NOT NULL,
+  job_key TEXT NOT NULL,
+  stage TEXT NOT NULL,
+  PRIMARY KEY (experiment_id, node, job_key, coords)) WITHOUT ROWID;
+INSERT INTO experiment_jobs_v3(experiment_id, node, coords, job_key, stage)
+  SELECT experiment_id, node, coords, job_key, stage FROM experiment_jobs ORDER BY experiment_id, node, job_key, coords;
+DROP TABLE experiment_jobs;
+ALTER TABLE experiment_jobs_v3 RENAME TO experiment_jobs;
+PRAGMA legacy_alter_table=OFF;
 )sql"}};
     return m;
 }
@@ -308,7 +278,8 @@ Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& m
         if (!has_meta) throw DbError("'" + path + "' is empty: no chromasweep schema", 0);
         // An older schema is read as it is: each step so far only added
         // tables (readers do without what is missing: a version-1 database
-        // has no rankings, which a report then computes). A newer one is not.
+        // has no rankings, which a report then computes) or changed how
+        // one is keyed (version 2's membership). A newer one is not.
         const int v = schema_version();
         if (v > current_schema_version(migrations) || v < 1)
             throw DbError("'" + path + "' has schema version " + std::to_string(v) + "; this chromasweep reads versions 1 to " +
@@ -397,6 +368,24 @@ std::unordered_map<std::string, std::string> Store::membership(std::int64_t expe
 }
 
 void Store::replace_membership(std::int64_t experiment_id, const std::vector<MembershipRow>& rows) {
+    {
+        // (hash of node and coords, row), sorted: equal hashes side by side, then compared in full.
+        std::vector<std::pair<std::uint64_t, std::size_t>> seen;
+        seen.reserve(rows.size());
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+            const std::string_view n = rows[i].node, c = rows[i].coords;
+            seen.emplace_back(XXH3_64bits_withSeed(c.data(), c.size(), XXH3_64bits(n.data(), n.size())), i);
+        }
+        std::sort(seen.begin(), seen.end());
+        for (std::size_t i = 0; i + 1 < seen.size(); ++i)
+            for (std::size_t j = i + 1; j < seen.size() && seen[j].first == seen[i].first; ++j) {
+                const MembershipRow &a = rows[seen[i].second], &b = rows[seen[j].second];
+                if (a.node == b.node && a.coords == b.coords)
+                    throw DbError("'" + db_.path() + "': the membership of experiment " + std::to_string(experiment_id) + " gives node " + a.node +
+                                      " at " + a.coords + " twice (jobs " + a.key + " and " + b.key + "); nothing was changed",
+                                  0);
+            }
+    }
     Transaction tx(db_);
     Statement del(db_, "DELETE FROM experiment_jobs WHERE experiment_id=?");
     del.bind(1, experiment_id).run();
@@ -518,7 +507,7 @@ void Store::write_batch(const std::vector<FinishedJob>& batch, std::int64_t run_
                   "INSERT OR REPLACE INTO jobs(key, stage, version, params, inputs, status, reason, error, started_at, seconds, run_id) "
                   "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     Statement art(db_, "INSERT OR REPLACE INTO artifacts(job_key, type, size, checksum, data) VALUES(?, ?, ?, ?, ?)");
-    std::unordered_map<const ResultTableSpec*, Statement> result_inserts;
+    std::unordered_map<const ResultTableSpec*, RowWriter> result_writers;
     for (const FinishedJob& f : batch) {
         job.bind(1, f.key).bind(2, f.stage).bind(3, f.version).bind(4, f.params).bind(5, f.inputs).bind(6, text(f.status));
         job.bind(7, f.reason);
@@ -533,10 +522,9 @@ void Store::write_batch(const std::vector<FinishedJob>& batch, std::int64_t run_
         }
         if (!f.result_rows.empty()) {
             if (!f.result_table) throw std::logic_error("job " + f.key + " has result rows and no table");
-            auto it = result_inserts.find(f.result_table);
-            if (it == result_inserts.end())
-                it = result_inserts.emplace(f.result_table, Statement(db_, insert_sql(f.result_table->name, f.result_table->columns))).first;
-            insert_rows(it->second, f.key, f.result_rows, *f.result_table);
+            auto it = result_writers.find(f.result_table);
+            if (it == result_writers.end()) it = result_writers.emplace(f.result_table, RowWriter(db_, *f.result_table)).first;
+            it->second.write(f.key, f.result_rows);
         }
     }
     tx.commit();
@@ -555,14 +543,11 @@ std::optional<std::vector<std::uint8_t>> Store::read_artifact(const std::string&
 
 std::string Store::difference(const ResultTableSpec& t, bool* layout_only) {
     std::vector<ResultColumn> have;
-    std::vector<std::pair<int, std::string>> pk;  // (position in the key, column)
     {
-        Statement st(db_, "SELECT name, upper(type), pk FROM pragma_table_info(?) ORDER BY cid");
+        Statement st(db_, "SELECT name, upper(type) FROM pragma_table_info(?) ORDER BY cid");
         st.bind(1, t.name);
-        while (st.step()) {
-            if (st.column_int(2) > 0) pk.emplace_back(static_cast<int>(st.column_int(2)), st.column_text(0));
+        while (st.step())
             if (st.column_text(0) != "job_key") have.push_back({st.column_text(0), st.column_text(1)});
-        }
     }
     if (layout_only) *layout_only = false;
     if (have.empty()) return "";  // no such table
@@ -585,19 +570,8 @@ std::string Store::difference(const ResultTableSpec& t, bool* layout_only) {
     const std::string recorded = v.step() ? v.column_text(0) : "1";
     if (recorded != t.version) note("version " + recorded + " -> " + t.version + " (the rows of the same artifacts change)");
     const bool contents = !out.empty();
-    // How the rows are stored: keyed by (job_key, key...) and without rowid.
-    std::sort(pk.begin(), pk.end());
-    std::vector<std::string> want{"job_key"}, got;
-    want.insert(want.end(), t.key.begin(), t.key.end());
-    for (const auto& [_, name] : pk) got.push_back(name);
-    Statement wr(db_, "SELECT wr FROM pragma_table_list WHERE name = ?");
-    wr.bind(1, t.name);
-    const bool without_rowid = wr.step() && wr.column_int(0) != 0;
-    if (got != want || !without_rowid) {
-        std::string k;
-        for (const auto& w : want) k += (k.empty() ? "" : ", ") + w;
-        note("rows stored by key (" + k + "), in one order whatever order they were written in");
-    }
+    // How the rows are stored: keyed, or numbered (db/result_storage.hpp).
+    if (const std::string layout = storage_difference(db_, t); !layout.empty()) note(layout);
     if (layout_only) *layout_only = !contents && !out.empty();
     return out;
 }
@@ -632,17 +606,16 @@ void Store::create_views(const ResultTableSpec& t) {
     }
 }
 
-TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
+TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change, bool layout_only) {
     if (t.stage.empty()) throw std::logic_error("result table " + t.name + " has no stage to rebuild its rows from");
-    TableSync out{t.name, change, false, 0, 0, {}, 0};
-    const std::string fresh = t.name + "__rebuild";
+    TableSync out{t.name, change, layout_only, 0, 0, {}, 0};
     const std::int64_t done = [&] {
         Statement st(db_, "SELECT count(*) FROM jobs WHERE stage=? AND status='done'");
         st.bind(1, t.stage);
         st.step();
         return st.column_int(0);
     }();
-    if (done > 0 && !t.rows_from_artifact)
+    if (done > 0 && !t.rows_from_artifact && !layout_only)
         throw DbError("'" + db_.path() + "': result table '" + t.name + "' differs from this chromasweep's declaration (" + change +
                           ") and cannot be rebuilt: stage " + t.stage + " stores no artifacts to rebuild its rows from; nothing was changed",
                       0);
@@ -652,10 +625,22 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
         st.step();
         out.dropped = st.column_int(0);
     }
-    db_.exec("DROP TABLE IF EXISTS " + fresh + "; " + create_table_sql(fresh, t));
-    Statement ins(db_, insert_sql(fresh, t.columns));
+    // The old storage set aside (the views that read it keep its name, and
+    // read the new one), the new one made under the table's own names.
+    const std::string old = set_aside(db_, t.name);
+    create_storage(db_, t);
     std::vector<std::pair<std::string, std::string>> unreadable;  // key, why
-    {
+    if (layout_only) {
+        // The same rows, stored another way: moved by SQL, no job's rows
+        // recomputed (a stage that is a view has no artifacts to read them from).
+        db_.exec("CREATE TEMP TABLE IF NOT EXISTS rebuild_keys(key TEXT PRIMARY KEY) WITHOUT ROWID; DELETE FROM temp.rebuild_keys;");
+        Statement keys(db_, "INSERT INTO temp.rebuild_keys SELECT key FROM jobs WHERE stage = ? AND status = 'done'");
+        keys.bind(1, t.stage).run();
+        out.rows = copy_rows(db_, t, "main." + old, "temp.rebuild_keys");
+        out.jobs = query_int(db_, "SELECT count(DISTINCT job_key) FROM main." + old + " WHERE job_key IN (SELECT key FROM temp.rebuild_keys)").value_or(0);
+        db_.exec("DELETE FROM temp.rebuild_keys");
+    } else {
+        RowWriter ins(db_, t);
         // (The new table keeps its rows in key order, whatever order they come in.)
         Statement st(db_, "SELECT j.key, a.size, a.checksum, a.data, a.job_key IS NOT NULL, a.type FROM jobs j LEFT JOIN artifacts a ON a.job_key = j.key "
                           "WHERE j.stage = ? AND j.status = 'done' ORDER BY j.key");
@@ -682,24 +667,28 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change) {
                 unreadable.emplace_back(key, std::string("its artifact cannot be read: ") + e.what());
                 continue;
             }
-            insert_rows(ins, key, rows, t);
+            ins.write(key, rows);
             ++out.jobs;
             out.rows += static_cast<std::int64_t>(rows.size());
         }
     }
     Statement fail(db_, "UPDATE jobs SET status='failed', error=? WHERE key=?");
-    // A complete experiment with such a job is no longer complete: resume runs it.
-    Statement reopen(db_, "UPDATE experiments SET status='interrupted', updated_at=? WHERE status='complete' AND id IN "
-                          "(SELECT experiment_id FROM experiment_jobs WHERE job_key=?)");
+    db_.exec("CREATE TEMP TABLE IF NOT EXISTS rebuild_failed(key TEXT PRIMARY KEY) WITHOUT ROWID; DELETE FROM temp.rebuild_failed;");
+    Statement failed(db_, "INSERT OR IGNORE INTO temp.rebuild_failed VALUES(?)");
     for (const auto& [key, why] : unreadable) {
         fail.bind(1, "result table " + t.name + " was rebuilt and " + why + "; the job runs again").bind(2, key).run();
-        reopen.bind(1, now_iso8601()).bind(2, key).run();
+        failed.bind(1, key).run();
         out.unreadable.push_back(key + ": " + why);
     }
-    {
-        const LegacyAlter legacy(db_);
-        db_.exec("DROP TABLE " + t.name + "; ALTER TABLE " + fresh + " RENAME TO " + t.name + ";");
+    // A complete experiment with such a job is no longer complete: resume
+    // runs it (one pass over the membership, which has no index by key).
+    if (!unreadable.empty()) {
+        Statement reopen(db_, "UPDATE experiments SET status='interrupted', updated_at=? WHERE status='complete' AND id IN "
+                              "(SELECT experiment_id FROM experiment_jobs WHERE job_key IN (SELECT key FROM temp.rebuild_failed))");
+        reopen.bind(1, now_iso8601()).run();
     }
+    db_.exec("DELETE FROM temp.rebuild_failed");
+    drop_storage(db_, old);
     create_views(t);
     record(t);
     return out;
@@ -726,12 +715,12 @@ std::optional<TableSync> Store::ensure_result_table(const ResultTableSpec& t) {
     checked_name(t.name, "table");
     std::optional<TableSync> out;
     Transaction tx(db_);
-    if (const std::string change = difference(t); !change.empty()) {
-        out = rebuild(t, change);
+    bool layout_only = false;
+    if (const std::string change = difference(t, &layout_only); !change.empty()) {
+        out = rebuild(t, change, layout_only);
         check_views();
     } else {
-        if (query_int(db_, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='" + t.name + "'").value_or(0) == 0)
-            db_.exec(create_table_sql(t.name, t));
+        if (stored_as(db_, "main", t.name) == Storage::None) create_storage(db_, t);
         create_views(t);
         record(t);
     }
@@ -746,8 +735,7 @@ std::vector<TableSync> Store::sync_result_tables(const std::vector<const ResultT
         checked_name(t->name, "table");
         bool layout_only = false;
         if (const std::string change = difference(*t, &layout_only); !change.empty()) {
-            out.push_back(rebuild(*t, change));
-            out.back().layout_only = layout_only;
+            out.push_back(rebuild(*t, change, layout_only));
         }
     }
     if (!out.empty()) check_views();

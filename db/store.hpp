@@ -63,10 +63,16 @@ struct ResultTableSpec {
     bool stored = true;
     std::vector<ResultColumn> columns;
     // The columns that tell a job's rows apart (none: one row a job). The
-    // table is keyed by (job_key, key...) and stored in that order, so every
+    // table is keyed by (job_key, key...) and stored in that order (a
+    // numbered one by (job number, key...), the same order), so every
     // scan, and every average a view takes, sees its rows in one order
     // whatever order the jobs finished in.
     std::vector<std::string> key;
+    // Columns whose value is the same in every row of a job (the space and
+    // bins of a detection's twelve colours): held once a job, the rows
+    // numbered (db/result_storage.hpp); the table a view with the same
+    // columns. Empty: one keyed table.
+    std::vector<std::string> per_job;
     // Created with the table, in order (each may read the ones before), over
     // <name>_by_experiment: the table with experiment, node and coordinates.
     std::vector<ViewDef> views;
@@ -208,6 +214,9 @@ public:
 
     // The jobs an experiment currently consists of ("node\ncoords" -> key).
     std::unordered_map<std::string, std::string> membership(std::int64_t experiment_id);
+    // Each (node, coords) once (DbError naming the first given twice, and
+    // nothing changed): the table is keyed by (experiment, node, job key,
+    // coords), which does not hold it by itself.
     void replace_membership(std::int64_t experiment_id, const std::vector<MembershipRow>& rows);
 
     // Every job the database knows, with what the cache decision needs of
@@ -262,7 +271,9 @@ private:
     // the rows are stored (their key), not what they hold.
     std::string difference(const ResultTableSpec& table, bool* layout_only = nullptr);
     // Inside the caller's transaction.
-    TableSync rebuild(const ResultTableSpec& table, const std::string& change);
+    // A change of layout alone moves the rows by SQL (the stage may store no
+    // artifacts to rebuild them from); any other reads the artifacts.
+    TableSync rebuild(const ResultTableSpec& table, const std::string& change, bool layout_only);
     void check_views();
     void create_views(const ResultTableSpec& table);
     void record(const ResultTableSpec& table);

@@ -127,8 +127,16 @@ public:
         keys_.push_back(name);
         return column(std::move(name), std::move(field));
     }
+    // A column whose value is the same in every row of a job: stored once a
+    // job, the rows numbered (db/result_storage.hpp); read as any other.
+    template <class F>
+    Columns& job_column(std::string name, F field) {
+        per_job_.push_back(name);
+        return column(std::move(name), std::move(field));
+    }
     const std::vector<db::ResultColumn>& columns() const { return columns_; }
     const std::vector<std::string>& keys() const { return keys_; }
+    const std::vector<std::string>& per_job() const { return per_job_; }
     db::Row row(const Row& r) const {
         db::Row out;
         out.reserve(cells_.size());
@@ -138,7 +146,7 @@ public:
 
 private:
     std::vector<db::ResultColumn> columns_;
-    std::vector<std::string> keys_;
+    std::vector<std::string> keys_, per_job_;
     std::vector<std::function<Cell(const Row&)>> cells_;
 };
 
@@ -349,7 +357,8 @@ public:
     Columns<Out>& results(std::string table, std::string version = "1") {
         auto columns = std::make_shared<Columns<Out>>();
         table_ = Table{std::move(table), std::move(version), [columns] { return columns->columns(); }, [columns] { return columns->keys(); },
-                       [columns](const Value& v) { return std::vector<Row>{columns->row(v.as<Out>())}; }, false};
+                       [columns] { return columns->per_job(); }, [columns](const Value& v) { return std::vector<Row>{columns->row(v.as<Out>())}; },
+                       false};
         return *columns;
     }
 
@@ -362,6 +371,7 @@ public:
                        std::move(version),
                        [columns] { return columns->columns(); },
                        [columns] { return columns->keys(); },
+                       [columns] { return columns->per_job(); },
                        [columns, rows = std::move(rows)](const Value& v) {
                            std::vector<Row> out;
                            for (const R& r : rows(v.as<Out>())) out.push_back(columns->row(r));
@@ -394,6 +404,9 @@ public:
             t.spec.version = table_->version;
             t.spec.columns = table_->columns();
             t.spec.key = table_->keys();
+            t.spec.per_job = table_->per_job();
+            if (!t.spec.per_job.empty() && !table_->many_rows)
+                throw std::logic_error("stage " + def_.name + ": table " + t.spec.name + " has one row a job and columns held once a job");
             if (table_->many_rows && t.spec.key.empty())
                 throw std::logic_error("stage " + def_.name + ": table " + t.spec.name + " has many rows a job and no key column to tell them apart");
             t.spec.views = views_;
@@ -407,7 +420,7 @@ private:
     struct Table {
         std::string name, version;
         std::function<std::vector<db::ResultColumn>()> columns;
-        std::function<std::vector<std::string>()> keys;
+        std::function<std::vector<std::string>()> keys, per_job;
         std::function<std::vector<Row>(const Value&)> rows;
         bool many_rows = false;
     };

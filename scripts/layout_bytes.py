@@ -10,7 +10,10 @@ not), and prints each one's bytes from SQLite's dbstat beside the bytes the
 database holds. The candidates (docs/benchmarks.md, "The floor for 1.5 GB"):
 
   backproject_counts   as it is: each row repeats its job's 32-digit key and
-                       the job's space, normalisation, bins, theta and pixels;
+                       the job's space, normalisation, bins, theta and pixels
+                       (the keyed table; a database with numbered rows, which
+                       chromasweep now writes, stores the next layout, and
+                       its "stored" figure is that of its two tables);
   numbered             the per-job columns once in a per-job table numbered
                        by SQLite's rowid, each row (job number, label, colour,
                        positives, tp, fp, fn, ap);
@@ -107,11 +110,14 @@ def main():
     def b(*names):
         return s.execute(f"SELECT coalesce(sum(pgsize), 0) FROM dbstat WHERE name IN ({','.join('?' * len(names))})", names).fetchone()[0]
 
+    # A database with numbered rows stores backproject_counts in two tables behind a view.
+    bp_stored = sum(stored.get(n, 0) for n in ("backproject_counts", "backproject_counts_jobs", "backproject_counts_rows",
+                                                "sqlite_autoindex_backproject_counts_jobs_1"))
     rows = int(s.execute("SELECT count(*) FROM bp").fetchone()[0])
     jobs = int(s.execute("SELECT count(*) FROM jobs").fetchone()[0])
     members = int(s.execute("SELECT count(*) FROM ej").fetchone()[0])
     table = [
-        ("backproject_counts", "as it is", stored.get("backproject_counts", 0), b("bp"), rows),
+        ("backproject_counts", "as it is", bp_stored, b("bp"), rows),
         ("", "numbered (per-job table + rows)", None, b("bp_jobs", "sqlite_autoindex_bp_jobs_1", "bp_rows"), rows),
         ("", "numbered, no colour name", None, b("bp_jobs", "sqlite_autoindex_bp_jobs_1", "bp_rows_nc"), rows),
         ("jobs", "as it is", stored.get("jobs", 0), b("jobs"), jobs),

@@ -129,14 +129,21 @@ int exit_status(const pipeline::RunSummary& s) {
     return s.status == db::RunStatus::Complete ? 0 : 1;
 }
 
+// What bringing a result table in line did: its rows moved (a change of
+// layout alone) or rebuilt from the artifacts.
+std::string synced(const db::TableSync& t) {
+    if (t.layout_only)
+        return "stored " + t.table + " anew: " + std::to_string(t.rows) + " rows of " + std::to_string(t.jobs) + " jobs moved by SQL (no artifact read): " + t.change;
+    return "rebuilt " + t.table + " from " + std::to_string(t.jobs) + " stored artifacts (" + std::to_string(t.rows) + " rows): " + t.change;
+}
+
 // A database opened to write: its result tables brought in line with this
 // build's declarations first (rebuilt from the stored artifacts where they
 // differ, no job recomputed), what was rebuilt said on stderr.
 db::Store open_for_writing(const std::string& path, const pipeline::StageRegistry& reg) {
     db::Store store(path);
     for (const db::TableSync& t : store.sync_result_tables(reg.result_tables())) {
-        std::cerr << "chromasweep: result table " << t.table << " rebuilt from " << t.jobs << " stored artifacts (" << t.rows << " rows): " << t.change
-                  << '\n';
+        std::cerr << "chromasweep: " << synced(t) << '\n';
         for (const auto& u : t.unreadable) std::cerr << "chromasweep:   job " << u << "; it runs again at the next submit or resume\n";
         if (t.dropped) std::cerr << "chromasweep:   " << t.dropped << " rows of jobs that are not done were left out\n";
     }
@@ -416,10 +423,13 @@ int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
     }
     auto lock = lock_db(c.db, c.wait);
     if (!lock) return kBusy;
+    const int version = db::Store(c.db, db::Store::Mode::ReadOnly).schema_version();
     db::Store store(c.db);  // brings the schema to this build's
+    const bool stepped = store.schema_version() != version;
+    if (stepped) std::cout << "schema version " << version << " -> " << store.schema_version() << " (docs/database.md)\n";
     const auto rebuilt = store.sync_result_tables(reg.result_tables());
     for (const db::TableSync& t : rebuilt) {
-        std::cout << "rebuilt " << t.table << " from " << t.jobs << " stored artifacts (" << t.rows << " rows): " << t.change << '\n';
+        std::cout << synced(t) << '\n';
         for (const auto& u : t.unreadable) std::cout << "  job " << u << "; it runs again at the next submit or resume\n";
         if (t.dropped) std::cout << "  " << t.dropped << " rows of jobs that are not done were left out\n";
     }
@@ -430,7 +440,13 @@ int cmd_migrate(const Common& c, const pipeline::StageRegistry& reg) {
             update_rankings(store, e.name, c);
             std::cout << "ranked " << e.name << "'s results with intervals\n", ++ranked;
         }
-    if (rebuilt.empty() && ranked == 0) std::cout << c.db << ": every result table is as this chromasweep declares it, every ranking stored; nothing to do\n";
+    if (rebuilt.empty() && ranked == 0 && !stepped)
+        std::cout << c.db << ": every result table is as this chromasweep declares it, every ranking stored; nothing to do\n";
+    // What the old layout held is free pages now: reused by later writes, or given back.
+    const std::int64_t free_bytes = db::query_int(store.db(), "PRAGMA freelist_count").value_or(0) * db::query_int(store.db(), "PRAGMA page_size").value_or(0);
+    if ((stepped || !rebuilt.empty()) && free_bytes >= (std::int64_t{64} << 20))
+        std::cout << c.db << ": " << free_bytes / 1000000 << " MB of the file are free pages, which later writes reuse; `chromasweep gc --db " << c.db
+                  << " --vacuum` gives them back\n";
     return 0;
 }
 

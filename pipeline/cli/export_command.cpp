@@ -18,7 +18,12 @@ std::vector<std::string> run_export(const ExportArgs& a) {
     db::Database d(a.db, ro);
     std::vector<std::string> views;
     {
-        db::Statement st(d, "SELECT name FROM sqlite_master WHERE type='view' ORDER BY name");
+        // Every view but a result table's own (the numbered detections read
+        // as a table): its rows are exported in <table>_by_experiment.
+        const bool has_meta = db::query_int(d, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'meta'").value_or(0) > 0;
+        db::Statement st(d, std::string("SELECT name FROM sqlite_master WHERE type='view'") +
+                                (has_meta ? " AND name NOT IN (SELECT substr(key, 14) FROM meta WHERE substr(key, 1, 13) = 'result_table:')" : "") +
+                                " ORDER BY name");
         while (st.step()) views.push_back(st.column_text(0));
     }
     std::error_code ec;

@@ -47,19 +47,22 @@ void declare_backproject(Catalogue& c) {
     d.not_stored();
     d.run([](const P& p, const CellCounts& image, const Templates& templates) { return detect(image, templates, p); });
     d.ranked();
+    // Twelve rows a job, whose space, normalisation, bins, theta and pixels
+    // are the job's: held once a job (9.6 M rows of the paper sweep, 43
+    // bytes a row against 90; docs/database.md).
     d.results<DetectionRow>("backproject_counts",
                             [](const Detections& det) {
                                 std::vector<DetectionRow> rows;
                                 for (const auto& colour : det.colours) rows.push_back({&det, &colour});
                                 return rows;
                             })
-        .column("space", [](const DetectionRow& r) { return name(r.all->space); })
-        .column("normalised", [](const DetectionRow& r) { return r.all->normalised; })
-        .column("bins", [](const DetectionRow& r) { return r.all->bins; })
-        .column("theta", [](const DetectionRow& r) { return r.all->theta; })
+        .job_column("space", [](const DetectionRow& r) { return name(r.all->space); })
+        .job_column("normalised", [](const DetectionRow& r) { return r.all->normalised; })
+        .job_column("bins", [](const DetectionRow& r) { return r.all->bins; })
+        .job_column("theta", [](const DetectionRow& r) { return r.all->theta; })
         .column("colour", [](const DetectionRow& r) { return classes_or_wheel(r.all->classes).name_of(r.colour->label); })
         .key("label", [](const DetectionRow& r) { return r.colour->label; })
-        .column("pixels", [](const DetectionRow& r) { return r.all->pixels; })
+        .job_column("pixels", [](const DetectionRow& r) { return r.all->pixels; })
         .column("positives", [](const DetectionRow& r) { return r.colour->positives; })
         .column("tp", [](const DetectionRow& r) { return r.colour->tp; })
         .column("fp", [](const DetectionRow& r) { return r.colour->fp; })

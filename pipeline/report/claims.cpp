@@ -303,7 +303,6 @@ std::vector<std::pair<std::string, std::vector<ConventionSet>>> base_convention_
         std::map<std::string, const NodeJobs*> jobs_of;
         for (const NodeJobs& j : shared.node_jobs()) nodes[j.node] = {j.stage, j.first_key}, jobs_of[j.node] = &j;
         db::Statement input_of(d, "SELECT inputs FROM jobs WHERE key = ?");
-        db::Statement node_of(d, "SELECT node FROM experiment_jobs WHERE experiment_id = ? AND job_key = ? LIMIT 1");
         auto upstream = [&](const std::string& key) -> std::string {
             input_of.bind(1, key);
             std::string first;
@@ -316,10 +315,9 @@ std::vector<std::pair<std::string, std::vector<ConventionSet>>> base_convention_
             }
             input_of.reset();
             if (first.empty()) return "";
-            node_of.bind(1, id).bind(2, first);
-            const std::string n = node_of.step() ? node_of.column_text(0) : std::string();
-            node_of.reset();
-            return n;
+            // Its node (the first by name), from the membership read in key order.
+            const Members::Row* m = shared.members().find(first);
+            return m ? shared.members().nodes[static_cast<std::size_t>(m->node)] : std::string();
         };
         std::vector<ConventionSet> mine;
         for (const auto& [node, stage_key] : nodes) {

@@ -271,7 +271,7 @@ bool html(HtmlContext& c) {
             if (v.size() >= 2) picks.push_back({code, v.front()->space, v.front()->normalised, v.front()->f, v.back()->space, v.back()->normalised, v.back()->f});
         }
         if (!picks.empty()) {
-            const std::vector<SampleRow> samples = sample_maps(c.store, node, theta, picks, c.reads.detection_cells());
+            const std::vector<SampleRow> samples = sample_maps(c.store, node, theta, picks, c.reads);
             if (!samples.empty()) {
                 o << "<table class=\"samples\"><caption>For each colour, the image in which its best space found most of its pixels, the colour's true "
                      "pixels, and its backprojection maps (white: h = max h) in the best and the worst space by F</caption>\n";

@@ -78,9 +78,9 @@ std::optional<LabelledImage> image_of(db::Store& store, const std::string& key) 
 
 }  // namespace
 
-std::vector<SampleRow> sample_maps(db::Store& store, const std::string& node, double theta, const std::vector<ColourPick>& picks,
-                                   const std::vector<DetectionCell>& cells) {
+std::vector<SampleRow> sample_maps(db::Store& store, const std::string& node, double theta, const std::vector<ColourPick>& picks, SharedReads& reads) {
     db::Database& d = store.db();
+    const std::vector<DetectionCell>& cells = reads.detection_cells();
     std::vector<SampleRow> out;
     struct Candidate {
         std::string key;
@@ -126,9 +126,16 @@ std::vector<SampleRow> sample_maps(db::Store& store, const std::string& node, do
         row.truth = image->labels == cls->value;
         row.best_map = backproject_map(image->rgb, reference->rgb, mask, *best, pick.best_normalised, image_source->black, bins);
         row.worst_map = backproject_map(image->rgb, reference->rgb, mask, *worst, pick.worst_normalised, image_source->black, bins);
-        db::Statement name(d, "SELECT node, coords FROM experiment_jobs WHERE job_key=? ORDER BY node LIMIT 1");
-        name.bind(1, image_source->image_key);
-        row.image_name = name.step() ? name.column_text(0) + " " + name.column_text(1) : image_source->image_key;
+        // Its node from the membership read in key order; its coordinates
+        // among that node's (the membership has no index by key).
+        row.image_name = image_source->image_key;
+        if (const Members::Row* m = reads.members().find(image_source->image_key)) {
+            const std::string& image_node = reads.members().nodes[static_cast<std::size_t>(m->node)];
+            db::Statement name(d, "SELECT ej.coords FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
+                                  "WHERE e.name = ? AND ej.node = ? AND ej.job_key = ?");
+            name.bind(1, reads.experiment()).bind(2, image_node).bind(3, image_source->image_key);
+            if (name.step()) row.image_name = image_node + " " + name.column_text(0);
+        }
         row.image_name += ", maps at " + std::to_string(bins) + " bins";
         out.push_back(std::move(row));
     }

@@ -14,6 +14,7 @@
 
 #include "db/store.hpp"
 #include "pipeline/report/measures.hpp"
+#include "pipeline/report/shared_reads.hpp"
 
 namespace chromasweep::report {
 
@@ -35,12 +36,12 @@ struct SampleRow : ColourPick {
 
 // One row a pick whose images can be found (none where the backproject
 // node's inputs are not stored images, e.g. swatches with their artifacts
-// collected). `store` is the report's read-only store; `cells`, the
-// experiment's (measures.hpp), name each cell's best job: for a pick, the
+// collected). `store` is the report's read-only store; the detection cells
+// of `reads` (measures.hpp) name each cell's best job: for a pick, the
 // job of its best space at `theta` in `node` that found the most pixels of
 // its colour, 64 bins preferred, then the smallest key.
-std::vector<SampleRow> sample_maps(db::Store& store, const std::string& node, double theta, const std::vector<ColourPick>& picks,
-                                   const std::vector<DetectionCell>& cells);
+// An image is named by its node and coordinates in the experiment.
+std::vector<SampleRow> sample_maps(db::Store& store, const std::string& node, double theta, const std::vector<ColourPick>& picks, SharedReads& reads);
 
 // The image, its ground truth, the best map and the worst map side by side,
 // labelled, as a PNG.

@@ -51,6 +51,11 @@ Members read_members_from(db::Statement& st, const std::function<std::string(std
     return m;
 }
 
+const Members::Row* Members::find(std::string_view k) const {
+    const auto it = std::lower_bound(rows.begin(), rows.end(), k, [this](const Row& r, std::string_view x) { return key(r) < x; });
+    return it != rows.end() && key(*it) == k ? &*it : nullptr;
+}
+
 Members read_members(db::Database& d, const std::string& experiment, const MemberQuery& q) {
     db::Statement st(d, "SELECT ej.job_key, ej.node, ej.stage, ej.coords FROM experiment_jobs ej JOIN experiments e ON e.id = ej.experiment_id "
                         "WHERE e.name = ?1 AND (?2 = '' OR ej.node = ?2) AND (?3 = '' OR ej.stage = ?3)");
@@ -107,7 +112,7 @@ std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
 }
 
 std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& m) {
-    if (!has_table(d, "backproject_counts")) return {};
+    if (!has_table(d, "backproject_counts") && !has_view(d, "backproject_counts")) return {};
     using Config = std::tuple<int, double, std::string, bool, std::int64_t>;  // node, theta, space, normalised, bins
     std::map<Config, std::vector<DetectionCell>> configs;                    // each one's colours in the order met
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -40,6 +40,8 @@ public:
     // scans only the table's keys between them.
     std::string_view first_key() const { return rows.empty() ? std::string_view() : key(rows.front()); }
     std::string_view last_key() const { return rows.empty() ? std::string_view() : key(rows.back()); }
+    // The first member (in node name order) whose key is `key`, or null.
+    const Row* find(std::string_view key) const;
 
 private:
     friend Members read_members_from(db::Statement& st, const std::function<std::string(std::string_view)>& unit);
@@ -100,6 +102,7 @@ std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& 
 
 class SharedReads {
 public:
+    // d: the report's connection; what it reads is of `experiment`.
     SharedReads(db::Database& d, std::string experiment) : d_(d), experiment_(std::move(experiment)) {}
     const std::string& experiment() const { return experiment_; }
     const Members& members();                            // of every node

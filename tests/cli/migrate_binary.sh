@@ -16,7 +16,8 @@ before=$(sha256sum "$d/old.sqlite" | cut -d' ' -f1)
 out=$("$bin" report --db "$d/asis.sqlite" search 2>&1); st=$?
 check "its tables are read as they are" "[ $st = 0 ] && [[ \"\$out\" == *'Visual search'* ]]"
 out=$("$bin" migrate --db "$d/asis.sqlite" 2>&1); st=$?
-check "migrate keys each of its 7 tables once (rows kept in key order), the same rows" "[ $st = 0 ] && [ \$(echo \"\$out\" | grep -c 'rows stored by key') = 7 ]"
+check "migrate steps the schema to version 3 and says so" "[ $st = 0 ] && [[ \"\$out\" == *'schema version 1 -> 3'* ]] && [ \"\$(\"$bin\" query --db $d/asis.sqlite \"SELECT count(*) FROM sqlite_master WHERE tbl_name = 'experiment_jobs' AND type = 'index' AND sql IS NOT NULL\" | tail -1)\" = 0 ]"
+check "migrate stores each of its 7 tables anew once (rows kept in key order; the detections numbered), moving the rows" "[ $st = 0 ] && [ \$(echo \"\$out\" | grep -c 'moved by SQL (no artifact read): rows stored by key') = 6 ] && [ \$(echo \"\$out\" | grep -c '^stored backproject_counts anew: 288 rows of 24 jobs moved by SQL (no artifact read): rows numbered') = 1 ]"
 out=$("$bin" migrate --db "$d/asis.sqlite" 2>&1); st=$?
 check "then it has nothing to migrate" "[ $st = 0 ] && [[ \"\$out\" == *'nothing to do'* ]]"
 
@@ -45,7 +46,7 @@ check "the experiment runs again with every job cached" "[ $st = 0 ] && [[ \"\$o
 cp "$fixture" "$d/old2.sqlite"
 /usr/bin/python3 -c "import sqlite3, sys; c = sqlite3.connect(sys.argv[1]); c.execute('ALTER TABLE search_trials DROP COLUMN first_in_view'); c.commit()" "$d/old2.sqlite"
 out=$("$bin" submit "${fixture%.sqlite}.json" --db "$d/old2.sqlite" --quiet 2>&1); st=$?
-check "submit rebuilds an old table first, says so, and recomputes nothing" "[ $st = 0 ] && [[ \"\$out\" == *'result table search_trials rebuilt from 16 stored artifacts'* ]] && [[ \"\$out\" == *'executed 0, cached 90'* ]]"
+check "submit rebuilds an old table first, says so, and recomputes nothing" "[ $st = 0 ] && [[ \"\$out\" == *'chromasweep: rebuilt search_trials from 16 stored artifacts'* ]] && [[ \"\$out\" == *'executed 0, cached 90'* ]]"
 
 # What is not a chromasweep database is refused, and nothing is made beside it.
 : > "$d/empty.sqlite"

@@ -67,8 +67,10 @@ check "a search-only database gets the search section alone (and the study's sea
 
 # Export.
 out=$("$bin" export --db "$d/r.sqlite" --format csv --out "$d/csv" 2>&1); st=$?
-views=$("$bin" query --db "$d/r.sqlite" "SELECT count(*) FROM sqlite_master WHERE type='view'" | tail -1)
+# Every view but a result table read through one (the numbered detections, whose rows are in backproject_counts_by_experiment).
+views=$("$bin" query --db "$d/r.sqlite" "SELECT count(*) FROM sqlite_master WHERE type='view' AND name <> 'backproject_counts'" | tail -1)
 check "export writes every view as CSV ($views)" "[ $st = 0 ] && [ \$(ls $d/csv/*.csv | wc -l) = $views ] && [[ \"$out\" == *\"exported $views views\"* ]]"
+check "but not the detections' table, which is a view: its rows are in backproject_counts_by_experiment" "[ ! -e $d/csv/backproject_counts.csv ] && [ -s $d/csv/backproject_counts_by_experiment.csv ] && [ \"\$(\"$bin\" query --db $d/r.sqlite \"SELECT type FROM sqlite_master WHERE name = 'backproject_counts'\" | tail -1)\" = view ]"
 rows=$("$bin" query --db "$d/r.sqlite" "SELECT count(*) FROM detectability" | tail -1)
 check "a view's CSV holds its rows ($rows)" "[ \$(tail -n +2 $d/csv/detectability.csv | wc -l) = $rows ]"
 out=$("$bin" export --db "$d/r.sqlite" --format json --out "$d/json" 2>&1); st=$?

@@ -132,7 +132,7 @@ TEST_F(ResultTables, AnAddedColumnIsRebuiltFromTheArtifacts) {
     EXPECT_EQ(query_int(s.db(), "SELECT total FROM t_view"), 10) << "the views read the rebuilt table";
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM t_by_experiment WHERE twice > 0"), 2);
     EXPECT_TRUE(s.sync_result_tables({&v2}).empty()) << "and it is now as declared";
-    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't__rebuild'"), 0);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name LIKE 't\\_\\_old%' ESCAPE '\\'"), 0) << "nothing left aside";
     EXPECT_EQ(query_int(s.db(), "SELECT wr FROM pragma_table_list WHERE name = 't'"), 1) << "keyed, without rowid";
 }
 
@@ -214,7 +214,7 @@ TEST_F(ResultTables, ATableThatCannotBeRebuiltIsRefusedAndLeftAsItWas) {
     }
     EXPECT_EQ(column_list(s), (std::vector<std::string>{"job_key TEXT", "a INTEGER"}));
     EXPECT_EQ(rows(s, "a"), (std::vector<std::string>{"a:3", "b:7"}));
-    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't__rebuild'"), 0);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name LIKE 't\\_\\_old%' ESCAPE '\\'"), 0) << "nothing left aside";
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 't_view'"), 1);
 }
 

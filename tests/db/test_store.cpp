@@ -23,6 +23,25 @@ TEST(Store, NewDatabaseGetsTheCurrentSchema) {
     Store s(p.string());
     EXPECT_EQ(s.schema_version(), current_schema_version());
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name IN ('jobs','artifacts','experiments','runs','experiment_jobs')"), 5);
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE type = 'index' AND tbl_name = 'experiment_jobs'"), 0)
+        << "the membership has no index by key (version 3)";
+    fs::remove(p);
+}
+
+TEST(Store, AMembershipGivingANodesCoordinatesTwiceIsRefused) {
+    const auto p = temp_db("twice.sqlite");
+    Store s(p.string());
+    const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Queued);
+    const std::string a(32, 'a'), b(32, 'b');
+    s.replace_membership(e.id, {{"n", "{\"x\":1}", a, "s"}, {"m", "{\"x\":1}", a, "s"}});
+    try {
+        s.replace_membership(e.id, {{"n", "{\"x\":2}", a, "s"}, {"n", "{\"x\":1}", a, "s"}, {"n", "{\"x\":1}", b, "s"}});
+        ADD_FAILURE() << "replaced";
+    } catch (const DbError& err) {
+        EXPECT_NE(std::string(err.what()).find("gives node n at {\"x\":1} twice (jobs " + a + " and " + b + ")"), std::string::npos) << err.what();
+    }
+    EXPECT_EQ(s.membership(e.id).size(), 2u) << "the membership as it was";
+    EXPECT_EQ(s.membership(e.id).count("m\n{\"x\":1}"), 1u);
     fs::remove(p);
 }
 
@@ -36,7 +55,7 @@ TEST(Store, MigratesForwardKeepingData) {
     {
         Database raw(p.string());
         raw.exec("DROP VIEW detectability_confidence; DROP VIEW discriminability_confidence; DROP VIEW search_confidence; DROP TABLE rankings; "
-                 "UPDATE meta SET value = '1' WHERE key = 'schema_version'");
+                 "CREATE INDEX experiment_jobs_by_key ON experiment_jobs(job_key); UPDATE meta SET value = '1' WHERE key = 'schema_version'");
     }
     std::vector<Migration> next = schema_migrations();
     const int last = current_schema_version();
@@ -44,6 +63,7 @@ TEST(Store, MigratesForwardKeepingData) {
     Store s(p.string(), Store::Mode::ReadWrite, next);
     EXPECT_EQ(s.schema_version(), last + 1);
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 'rankings'"), 1);  // version 1 -> 2 ran too
+    EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 'experiment_jobs_by_key'"), 0);  // and 2 -> 3
     Statement st(s.db(), "SELECT name, owner FROM experiments");
     ASSERT_TRUE(st.step());
     EXPECT_EQ(st.column_text(0), "old");

@@ -73,12 +73,15 @@ TEST(PreviousVersion, ItsResultTablesAreReadAsTheyAreAndKeyedOnceWritten) {
     EXPECT_GT(before.size(), 300u);
     db::Store s(path);
     // The previous version stored rows in the order jobs finished; this one
-    // keeps them in key order: every table is rebuilt once, the same rows.
+    // keeps them in key order, and the detections numbered (the per-job
+    // columns once a job): every table is rebuilt once, the same rows.
     const auto synced = s.sync_result_tables(catalogue().stages.result_tables());
     ASSERT_EQ(synced.size(), 7u);
     for (const auto& t : synced) {
         EXPECT_TRUE(t.layout_only) << t.table << ": " << t.change;
-        EXPECT_NE(t.change.find("rows stored by key (job_key"), std::string::npos) << t.change;
+        EXPECT_NE(t.change.find(t.table == "backproject_counts" ? "rows numbered: space, normalised, bins, theta, pixels once a job" : "rows stored by key (job_key"),
+                  std::string::npos)
+            << t.change;
         EXPECT_TRUE(t.unreadable.empty()) << t.table;
         EXPECT_EQ(t.dropped, 0) << t.table;
     }
@@ -86,6 +89,9 @@ TEST(PreviousVersion, ItsResultTablesAreReadAsTheyAreAndKeyedOnceWritten) {
     EXPECT_TRUE(s.sync_result_tables(catalogue().stages.result_tables()).empty());
     for (const char* table : {"render_summary", "photo_summary", "convert_summary", "templates", "backproject_counts", "cluster_scores", "search_trials"})
         EXPECT_GT(db::query_int(s.db(), std::string("SELECT count(*) FROM ") + table).value_or(0), 0) << table;
+    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE type = 'view' AND name = 'backproject_counts'"), 1);
+    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM backproject_counts_jobs"),
+              db::query_int(s.db(), "SELECT count(DISTINCT job_key) FROM backproject_counts"));
 }
 
 TEST(PreviousVersion, EveryOneOfItsJobsIsCachedHere) {
@@ -235,7 +241,7 @@ TEST(PreviousVersion, ATableThatCannotBeRebuiltLeavesTheDatabaseAsItWas) {
         EXPECT_NE(m.find("'silhouette_gap'"), std::string::npos) << m;
     }
     EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM pragma_table_info('cluster_scores') WHERE name = 'seed'"), 1) << "rolled back";
-    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name = 'cluster_scores__rebuild'"), 0);
+    EXPECT_EQ(db::query_int(s.db(), "SELECT count(*) FROM sqlite_master WHERE name LIKE 'cluster\\_scores\\_\\_old%' ESCAPE '\\'"), 0) << "nothing left aside";
 }
 
 }  // namespace
