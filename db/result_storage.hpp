@@ -40,8 +40,9 @@
 namespace chromasweep::db {
 
 bool numbered(const ResultTableSpec& t);
-// The number a job's rows take: its key's first 15 hex digits. The SQL
-// expression computes the same from a TEXT key expression.
+// The number a job's rows take: its key's first 15 hex digits (DbError for
+// a key that is not hex). The SQL expression computes the same from a TEXT
+// key expression, for the keys chromasweep makes; it does not check them.
 std::int64_t job_number(std::string_view key);
 std::string job_number_sql(const std::string& key_expr);
 

@@ -21,9 +21,11 @@ database holds. The candidates (docs/benchmarks.md, "The floor for 1.5 GB"):
   jobs                 as it is; with the key and the input keys as 16-byte
                        blobs (inputs concatenated); numbered (SQLite's rowid),
                        the key a blob with a unique index;
-  experiment_jobs      as it is, with its index by key (which, the table being
-                       WITHOUT ROWID, repeats the node and coordinates); with
-                       the job a number and the index on that number alone.
+  experiment_jobs      schema 2's, with its index by key (which, the table
+                       being WITHOUT ROWID, repeats the node and coordinates;
+                       schema 3 has no such index, so its "stored" figure is
+                       0 there); with the job a number and the index on that
+                       number alone.
 
 Nothing here changes DB; the figures are what a schema change would gain, for
 choosing one.
