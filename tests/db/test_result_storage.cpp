@@ -125,7 +125,7 @@ TEST_F(ResultStorage, RowsAreReadInKeyOrderWhateverOrderTheJobsFinishedIn) {
 
 TEST_F(ResultStorage, TheNumberIsTheKeysFirstFifteenDigitsInCAndInSql) {
     Store s(path_);
-    for (const std::string k : {key('a'), std::string("0123456789abcdef0123456789abcdef"), std::string("FFFFFFFFFFFFFFF0") + std::string(16, '0')}) {
+    for (const std::string& k : {key('a'), std::string("0123456789abcdef0123456789abcdef"), std::string("FFFFFFFFFFFFFFF0") + std::string(16, '0')}) {
         Statement st(s.db(), "SELECT " + job_number_sql("?1"));
         st.bind(1, k);
         ASSERT_TRUE(st.step());
