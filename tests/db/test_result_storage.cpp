@@ -10,6 +10,7 @@
 #include "db/result_storage.hpp"
 #include "db/store.hpp"
 #include "temp_dir.hpp"
+#include "db/toy_jobs.hpp"
 
 namespace chromasweep::db {
 namespace {
@@ -34,24 +35,10 @@ ResultTableSpec spec(bool per_job) {
     return t;
 }
 
-FinishedJob job(const std::string& key, std::vector<std::uint8_t> bytes, const ResultTableSpec& t, bool store_artifact = true) {
-    FinishedJob f;
-    f.key = key;
-    f.stage = "s";
-    f.version = "1";
-    f.params = "{}";
-    f.inputs = "[]";
-    f.reason = "new";
-    f.artifact = std::move(bytes);
-    f.artifact_type = "Bytes";
-    f.store_artifact = store_artifact;
-    f.result_table = &t;
-    f.result_rows = t.rows_from_artifact(f.artifact);
-    return f;
-}
+using testing_toys::key;
+using testing_toys::toy_job;
 
 // Keys: 'a'..; the two with a shared 60-bit prefix differ in the 16th digit.
-std::string key(char c) { return std::string(32, c); }
 const std::string kTwinA = std::string(15, '7') + "1" + std::string(16, '0');
 const std::string kTwinB = std::string(15, '7') + "2" + std::string(16, '0');
 
@@ -77,7 +64,7 @@ protected:
     void fill(Store& s, const ResultTableSpec& t, bool reversed = false) {
         s.ensure_result_table(t);
         const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
-        std::vector<FinishedJob> jobs{job(key('b'), {2, 4, 6}, t), job(key('a'), {1, 3}, t), job(kTwinB, {9, 8}, t), job(kTwinA, {7}, t)};
+        std::vector<FinishedJob> jobs{toy_job(key('b'), {2, 4, 6}, t), toy_job(key('a'), {1, 3}, t), toy_job(kTwinB, {9, 8}, t), toy_job(kTwinA, {7}, t)};
         if (reversed) std::reverse(jobs.begin(), jobs.end());
         s.write_batch(jobs, 1);
         std::vector<MembershipRow> m;
@@ -164,7 +151,7 @@ TEST_F(ResultStorage, CrowdedNumbersAreAFunctionOfTheKeysNotOfTheirOrder) {
         Store s(path);
         s.ensure_result_table(numbered_);
         std::vector<FinishedJob> jobs;
-        for (const auto& k : keys) jobs.push_back(job(k, {1}, numbered_));
+        for (const auto& k : keys) jobs.push_back(toy_job(k, {1}, numbered_));
         // One batch a job: each written as it would finish.
         for (auto& j : jobs) s.write_batch({j}, 1);
         std::vector<std::int64_t> got;
@@ -184,9 +171,9 @@ TEST_F(ResultStorage, NumbersIncreaseWithTheKeysAfterDeletionsToo) {
     const std::string k0a = k("0a"), k0b = k("0b"), k1a = k("1a"), k1b = k("1b"), k1c = k("1c");
     Store s(path_);
     s.ensure_result_table(numbered_);
-    for (const auto& key : {k0b, k1a, k0a}) s.write_batch({job(key, {1}, numbered_)}, 1);
+    for (const auto& key : {k0b, k1a, k0a}) s.write_batch({toy_job(key, {1}, numbered_)}, 1);
     s.db().exec("DELETE FROM d WHERE job_key = '" + k0b + "'");  // a gap at P + 1, 1a above it
-    for (const auto& key : {k1b, k0b}) s.write_batch({job(key, {1}, numbered_)}, 1);
+    for (const auto& key : {k1b, k0b}) s.write_batch({toy_job(key, {1}, numbered_)}, 1);
     const auto in_key_order = [&] {
         std::vector<std::int64_t> numbers;
         Statement st(s.db(), "SELECT job FROM d_jobs ORDER BY job_key");
@@ -198,7 +185,7 @@ TEST_F(ResultStorage, NumbersIncreaseWithTheKeysAfterDeletionsToo) {
     // In bulk: 1c's own number is free (0b and 1a gone), below 1b's; it must land above 1b.
     s.db().exec("DELETE FROM d WHERE job_key IN ('" + k1a + "', '" + k0b + "')");
     ASSERT_EQ(query_int(s.db(), "SELECT count(*) FROM d_jobs WHERE job = " + std::to_string(job_number(k1c))), 0);
-    FinishedJob bare = job(k1c, {1}, numbered_);
+    FinishedJob bare = toy_job(k1c, {1}, numbered_);
     bare.result_table = nullptr;
     bare.result_rows.clear();
     s.write_batch({bare}, 1);
@@ -212,7 +199,7 @@ TEST_F(ResultStorage, NumbersIncreaseWithTheKeysAfterDeletionsToo) {
 TEST_F(ResultStorage, AJobWrittenAgainReplacesItsRows) {
     Store s(path_);
     fill(s, numbered_);
-    s.write_batch({job(key('a'), {5, 5, 5}, numbered_)}, 2);
+    s.write_batch({toy_job(key('a'), {5, 5, 5}, numbered_)}, 2);
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM d WHERE job_key = '" + key('a') + "' AND space = 'sp5'"), 3);
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM d WHERE job_key = '" + key('a') + "'"), 3);
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM d_jobs"), 4);
@@ -227,7 +214,7 @@ TEST_F(ResultStorage, RowsOfOneJobThatDisagreeInAPerJobColumnAreRefused) {
     Store s(path_);
     fill(s, numbered_);
     const auto before = rows(s.db());
-    FinishedJob f = job(key('c'), {1, 2}, numbered_);
+    FinishedJob f = toy_job(key('c'), {1, 2}, numbered_);
     f.result_rows[1][0] = std::string("other");
     try {
         s.write_batch({f}, 2);
@@ -267,8 +254,8 @@ TEST_F(ResultStorage, AKeyedTableBecomesNumberedAndBackByMovingItsRowsNotRecompu
         Store s(path_);
         s.ensure_result_table(keyed);
         const auto e = s.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Complete);
-        std::vector<FinishedJob> jobs{job(key('b'), {2, 4, 6}, keyed_, false), job(key('a'), {1, 3}, keyed_, false), job(kTwinB, {9, 8}, keyed_, false),
-                                      job(kTwinA, {7}, keyed_, false)};
+        std::vector<FinishedJob> jobs{toy_job(key('b'), {2, 4, 6}, keyed_, false), toy_job(key('a'), {1, 3}, keyed_, false), toy_job(kTwinB, {9, 8}, keyed_, false),
+                                      toy_job(kTwinA, {7}, keyed_, false)};
         for (auto& j : jobs) j.result_table = &keyed;
         s.write_batch(jobs, 1);
         std::vector<MembershipRow> m;
@@ -299,7 +286,7 @@ TEST_F(ResultStorage, RowsThatCannotBeNumberedAreRefusedAndNothingChanges) {
     {
         Store s(path_);
         s.ensure_result_table(keyed);
-        FinishedJob f = job(key('a'), {1, 2}, keyed_, false);
+        FinishedJob f = toy_job(key('a'), {1, 2}, keyed_, false);
         f.result_table = &keyed;
         f.result_rows[1][2] = std::int64_t{32};  // bins differ within the job
         s.write_batch({f}, 1);
@@ -325,12 +312,12 @@ TEST_F(ResultStorage, AShardsRowsTakeTheTargetsNumbers) {
         Store target(path_);
         target.ensure_result_table(numbered_);
         target.upsert_experiment("e", "{}", "m.json", "/", RunStatus::Running);
-        target.write_batch({job(kTwinB, {9, 8}, numbered_)}, 1);  // takes the twins' number first
+        target.write_batch({toy_job(kTwinB, {9, 8}, numbered_)}, 1);  // takes the twins' number first
     }
     {
         Store shard(shard_path);
         shard.ensure_result_table(numbered_);
-        shard.write_batch({job(kTwinA, {7}, numbered_), job(key('a'), {1, 3}, numbered_)}, 1);
+        shard.write_batch({toy_job(kTwinA, {7}, numbered_), toy_job(key('a'), {1, 3}, numbered_)}, 1);
         write_shard_record(shard.db(), ShardRecord{"e", digest, 1, 0, 0, 2});
     }
     Store target(path_);

@@ -8,6 +8,7 @@
 
 #include "db/store.hpp"
 #include "temp_dir.hpp"
+#include "db/toy_jobs.hpp"
 
 namespace chromasweep::db {
 namespace {
@@ -24,23 +25,9 @@ ResultTableSpec spec_v1() {
     return t;
 }
 
-FinishedJob job(const std::string& key, std::uint8_t x, const ResultTableSpec& t) {
-    FinishedJob f;
-    f.key = key;
-    f.stage = "s";
-    f.version = "1";
-    f.params = "{}";
-    f.inputs = "[]";
-    f.reason = "new";
-    f.artifact = {x};
-    f.artifact_type = "Byte";
-    f.store_artifact = true;
-    f.result_table = &t;
-    f.result_rows = t.rows_from_artifact(f.artifact);
-    return f;
-}
+using testing_toys::key;
 
-std::string key(char c) { return std::string(32, c); }
+FinishedJob job(const std::string& k, std::uint8_t x, const ResultTableSpec& t) { return testing_toys::toy_job(k, {x}, t); }
 
 class ResultTables : public ::testing::Test {
 protected:
