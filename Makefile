@@ -6,6 +6,7 @@
 #   make test        deps + build + every test (ctest), with its summary
 #   make bench       benchmarks, with the tables of docs/benchmarks.md
 #   make bench-sweep the study's 4752 renders, their detectability and discriminability through the pipeline; the whole sweep's time, bytes and reruns (~60 min)
+#   make bench-linearity  the same jobs (lightings 0-65) run four ways: where a sweep twice as long spends its extra (~30 min)
 #   make asan        ASan + UBSan build in build-asan/, running the tests
 #   make fuzz        the libFuzzer targets (manifests and plans; artifact decoders), FUZZ_SECONDS each (600), side by side
 #   make deps-optional  scikit-image, scikit-learn, POV-Ray, Chromium and Slurm for the optional checks
@@ -35,7 +36,7 @@ define install_missing
 	fi
 endef
 
-.PHONY: deps deps-optional build run test bench bench-sweep asan fuzz regen-ranges clean
+.PHONY: deps deps-optional build run test bench bench-sweep bench-linearity asan fuzz regen-ranges clean
 
 deps:
 	$(call install_missing,$(DEPS))
@@ -81,6 +82,9 @@ bench: deps build
 bench-sweep: deps build
 	/usr/bin/python3 scripts/bench_render_report.py $(BUILD) --sweep
 	/usr/bin/python3 scripts/bench_sweep_report.py $(BUILD) --work $(BUILD)/bench-sweep $(if $(REFERENCE),--reference $(REFERENCE))
+
+bench-linearity: deps build
+	/usr/bin/python3 scripts/bench_linearity.py $(BUILD) --work $(BUILD)/bench-linearity
 
 asan: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCHROMASWEEP_SANITIZE=ON -DCHROMASWEEP_BENCH=OFF

@@ -27,6 +27,7 @@ struct Common {
     bool quiet = false;
     bool fail_fast = false;
     bool wait = false;
+    double commit_seconds = pipeline::RunOptions{}.batch_seconds;
     std::string progress = "auto";
     report::ConfidenceOptions confidence;
 };

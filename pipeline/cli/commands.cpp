@@ -98,6 +98,7 @@ pipeline::RunOptions run_options(const Common& c) {
     pipeline::RunOptions o;
     o.jobs = c.jobs;
     o.fail_fast = c.fail_fast;
+    o.batch_seconds = c.commit_seconds;
     o.stop = &g_stop;
     o.progress = c.quiet ? pipeline::ProgressMode::None
                  : c.progress == "bar" ? pipeline::ProgressMode::Bar
@@ -591,6 +592,10 @@ void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db, bool plans =
         add_confidence(cmd, c);
         cmd->add_flag("--quiet,-q", c.quiet, "No progress output (the summary line is still printed)");
         cmd->add_flag("--fail-fast", c.fail_fast, "Stop scheduling at the first failed job");
+        cmd->add_option("--commit-seconds", c.commit_seconds,
+                        "Longest a finished job waits to be written: one transaction at most this often (a kill loses at most this much work)")
+            ->check(CLI::Range(0.001, 60.0))
+            ->capture_default_str();
         cmd->add_option("--progress", c.progress, "auto | bar | lines | none")
             ->check(CLI::IsMember({"auto", "bar", "lines", "none"}))
             ->capture_default_str();

@@ -40,6 +40,8 @@ out=$("$bin" plan "$d" 2>&1); st=$?
 check "a directory is no manifest" "[ $st = 2 ] && [[ \"\$out\" == *'is a directory, not a manifest file'* ]]"
 out=$(printf '{"experiment": "piped", "nodes": {"s": {"stage": "swatches"}}}' | "$bin" plan /dev/stdin --db "$d/none.sqlite" 2>&1); st=$?
 check "a manifest from a pipe is read" "[ $st = 0 ] && [[ \"\$out\" == *'total: 1 jobs'* ]]"
+out=$(printf '{"experiment": "piped", "nodes": {"s": {"stage": "swatches"}}}' | "$bin" submit /dev/stdin --db "$d/commit.sqlite" --commit-seconds 0 2>&1); st=$?
+check "a commit interval of 0 is refused by name, before a database is made" "[ $st = 2 ] && [[ \"\$out\" == *'--commit-seconds: Value 0 not in range'* ]] && [ ! -e $d/commit.sqlite ]"
 mkdir -p "$d/set/images" "$d/set/labels"
 mkfifo "$d/set/images/p.png"
 printf '{"experiment": "e", "nodes": {"p": {"stage": "photo", "params": {"image": "set/images/p.png"}}}}' > "$d/fifo.json"
