@@ -207,7 +207,7 @@ MergeOutcome merge_shard(Store& into, const std::string& path, const std::string
         for (const auto& [t, columns] : tables) {
             const ResultTableSpec spec = stored_spec(to, "main", t);
             delete_rows(to, spec, "temp.merge_take");
-            out.rows += copy_rows(to, spec, "shard." + t, "temp.merge_take");
+            out.rows += copy_rows(to, spec, "shard." + t, "temp.merge_take").rows;
         }
         to.exec("DELETE FROM temp.merge_take");
         tx.commit();

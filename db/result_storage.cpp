@@ -387,12 +387,18 @@ void RowWriter::write(const std::string& key, const std::vector<Row>& rows) {
     }
 }
 
-std::int64_t copy_rows(Database& d, const ResultTableSpec& t, const std::string& from, const std::string& keys) {
+Copied copy_rows(Database& d, const ResultTableSpec& t, const std::string& from, const std::string& keys) {
     const std::string in_keys = "s.job_key IN (SELECT key FROM " + keys + ")";
+    Copied out;
     if (!numbered(t)) {
         d.exec("INSERT INTO main." + t.name + "(job_key" + all_columns(t) + ") SELECT s.job_key" + all_columns(t, "s.") + " FROM " + from +
                " s WHERE " + in_keys + " ORDER BY s.job_key" + key_list(t, "s."));
-        return d.changes();
+        out.rows = d.changes();
+        // (Counted in the copy, by its key index: the rows just written.)
+        Statement jobs(d, "SELECT count(DISTINCT s.job_key) FROM main." + t.name + " s WHERE " + in_keys);
+        jobs.step();
+        out.jobs = jobs.column_int(0);
+        return out;
     }
     const std::string jobs = "main." + jobs_table(t.name), per = list(t, true), per_s = list(t, true, "s.");
     const std::string distinct = "SELECT DISTINCT s.job_key AS job_key, " + per_s + " FROM " + from + " s WHERE " + in_keys;
@@ -409,6 +415,7 @@ std::int64_t copy_rows(Database& d, const ResultTableSpec& t, const std::string&
     d.exec("INSERT INTO " + jobs + "(job, job_key, " + per + ") SELECT n, job_key, " + per + " FROM (SELECT " + job_number_sql("job_key") +
            " AS n, * FROM (" + distinct + ")) c WHERE coalesce((SELECT p.job FROM " + jobs +
            " p WHERE p.job_key < c.job_key ORDER BY p.job_key DESC LIMIT 1), -1) < n ORDER BY job_key ON CONFLICT(job) DO NOTHING");
+    out.jobs = d.changes();
     // Keys whose number another holds (they share 60 bits), placed in key order.
     std::vector<std::pair<std::string, Row>> left;
     {
@@ -422,10 +429,12 @@ std::int64_t copy_rows(Database& d, const ResultTableSpec& t, const std::string&
     if (!left.empty()) {
         Statement ins(d, insert_jobs_sql(t));
         for (const auto& [key, cells] : left) place(d, t, ins, key, cells);
+        out.jobs += static_cast<std::int64_t>(left.size());
     }
     d.exec("INSERT INTO main." + rows_table(t.name) + "(job, " + list(t, false) + ") SELECT j.job, " + list(t, false, "s.") + " FROM " + from +
            " s JOIN " + jobs + " j ON j.job_key = s.job_key WHERE " + in_keys + " ORDER BY s.job_key" + key_list(t, "s."));
-    return d.changes();
+    out.rows = d.changes();
+    return out;
 }
 
 void delete_rows(Database& d, const ResultTableSpec& t, const std::string& keys) {

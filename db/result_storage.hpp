@@ -85,9 +85,12 @@ private:
 // Copies into t's storage in main the rows of relation `from` (any
 // schema, either layout, t's columns) of the jobs listed in `keys` (a
 // relation with a column `key`), by SQL; numbers are taken in key order.
-// Returns the rows copied. A job whose rows disagree in a per-job column is
-// a DbError naming the table and job.
-std::int64_t copy_rows(Database& d, const ResultTableSpec& t, const std::string& from, const std::string& keys);
+// Returns the rows and the jobs copied. A job whose rows disagree in a
+// per-job column is a DbError naming the table and job.
+struct Copied {
+    std::int64_t rows = 0, jobs = 0;
+};
+Copied copy_rows(Database& d, const ResultTableSpec& t, const std::string& from, const std::string& keys);
 // Deletes from t's storage in main the rows of the jobs listed in `keys`.
 void delete_rows(Database& d, const ResultTableSpec& t, const std::string& keys);
 

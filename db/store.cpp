@@ -636,8 +636,9 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change, bo
         db_.exec("CREATE TEMP TABLE IF NOT EXISTS rebuild_keys(key TEXT PRIMARY KEY) WITHOUT ROWID; DELETE FROM temp.rebuild_keys;");
         Statement keys(db_, "INSERT INTO temp.rebuild_keys SELECT key FROM jobs WHERE stage = ? AND status = 'done'");
         keys.bind(1, t.stage).run();
-        out.rows = copy_rows(db_, t, "main." + old, "temp.rebuild_keys");
-        out.jobs = query_int(db_, "SELECT count(DISTINCT job_key) FROM main." + old + " WHERE job_key IN (SELECT key FROM temp.rebuild_keys)").value_or(0);
+        const Copied copied = copy_rows(db_, t, "main." + old, "temp.rebuild_keys");
+        out.rows = copied.rows;
+        out.jobs = copied.jobs;
         db_.exec("DELETE FROM temp.rebuild_keys");
     } else {
         RowWriter ins(db_, t);

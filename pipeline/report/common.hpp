@@ -26,9 +26,11 @@ inline std::string fixed(double v, int digits = 3) {
 inline std::string fixed_or_dash(double v, int digits = 3) { return v != v ? std::string("-") : fixed(v, digits); }
 
 // Whether the database has this view (an experiment's results create it),
-// or this table.
+// or this table, or either: a result table is a view over two tables when its
+// rows are numbered (db/result_storage.hpp) and a table otherwise.
 bool has_view(db::Database& d, const std::string& name);
 bool has_table(db::Database& d, const std::string& name);
+bool has_table_or_view(db::Database& d, const std::string& name);
 
 // A nullable REAL column: NaN for SQL's NULL.
 inline double nullable(const db::Statement& st, int i) { return st.is_null(i) ? std::numeric_limits<double>::quiet_NaN() : st.column_double(i); }

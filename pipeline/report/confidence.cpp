@@ -376,7 +376,7 @@ std::map<std::string, std::string> ranked_with(db::Database& d, std::int64_t exp
 }
 
 void detectability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
-    if (!has_table(d, "backproject_counts") && !has_view(d, "backproject_counts")) return;
+    if (!has_table_or_view(d, "backproject_counts")) return;
     const std::map<std::string, std::string> joins = ranked_with(d, experiment_id);
     std::map<std::pair<std::string, double>, Collected> blocks;  // (node, theta)
     // A fold is a photo's placement, not more of the unit; a learned space's input is its configuration.

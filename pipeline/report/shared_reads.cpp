@@ -112,7 +112,7 @@ std::vector<NodeJobs> read_node_jobs(db::Database& d, const Members& m) {
 }
 
 std::vector<DetectionCell> read_detection_cells(db::Database& d, const Members& m) {
-    if (!has_table(d, "backproject_counts") && !has_view(d, "backproject_counts")) return {};
+    if (!has_table_or_view(d, "backproject_counts")) return {};
     using Config = std::tuple<int, double, std::string, bool, std::int64_t>;  // node, theta, space, normalised, bins
     std::map<Config, std::vector<DetectionCell>> configs;                    // each one's colours in the order met
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -191,7 +191,9 @@ TEST_F(ResultStorage, NumbersIncreaseWithTheKeysAfterDeletionsToo) {
     s.write_batch({bare}, 1);
     s.db().exec("CREATE TABLE src AS SELECT * FROM d WHERE 0; INSERT INTO src VALUES('" + k1c + "', 'sp9', 0, 16, 0.5); "
                 "CREATE TABLE src_keys(key TEXT); INSERT INTO src_keys VALUES('" + k1c + "');");
-    EXPECT_EQ(copy_rows(s.db(), numbered_, "main.src", "main.src_keys"), 1);
+    const Copied copied = copy_rows(s.db(), numbered_, "main.src", "main.src_keys");
+    EXPECT_EQ(copied.rows, 1);
+    EXPECT_EQ(copied.jobs, 1);
     EXPECT_TRUE(in_key_order());
     EXPECT_EQ(query_int(s.db(), "SELECT count(*) FROM d WHERE job_key = '" + k1c + "' AND space = 'sp9'"), 1);
 }
