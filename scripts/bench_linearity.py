@@ -32,6 +32,7 @@ import shutil
 import sqlite3
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -72,12 +73,15 @@ def submit(binary, manifest_path, db, log):
     peak kB, and its I/O counters as last read, every 0.5 s, while it ran."""
     cmd = ["/usr/bin/time", "-f", "TIME %e %U %S %M", binary, "submit", manifest_path, "--db", db, "--jobs", "2", "--quiet"]
     t = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
-    io = {}
-    while p.poll() is None:
-        io = io_of_child(p.pid) or io
-        time.sleep(0.5)
-    out = p.stdout.read()
+    # Its output to a file, not a pipe, which a chatty run could fill while nothing reads it.
+    with tempfile.TemporaryFile(mode="w+") as f:
+        p = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
+        io = {}
+        while p.poll() is None:
+            io = io_of_child(p.pid) or io
+            time.sleep(0.5)
+        f.seek(0)
+        out = f.read()
     wall = time.perf_counter() - t
     with open(log, "a") as f:
         f.write(f"$ {' '.join(cmd)}\n{out}\n[{wall:.1f} s]\n")
