@@ -35,24 +35,14 @@ import sys
 import tempfile
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-MANIFEST = os.path.join(ROOT, "experiments", "paper-synthetic.json")
-
-
-def fresh(path):
-    for suffix in ("", "-wal", "-shm"):
-        if os.path.exists(path + suffix):
-            os.remove(path + suffix)
+from bench_sweep_report import MANIFEST, ROOT, fresh, manifest_with
 
 
 def manifest(work, name, lightings):
-    m = json.load(open(MANIFEST))
-    m["experiment"] = f"paper-synthetic-{name}"
-    m["nodes"]["render"]["sweep"]["lighting"] = lightings
-    path = os.path.join(work, f"{name}.json")
-    json.dump(m, open(path, "w"), indent=1)
-    return path
+    def edit(m):
+        m["experiment"] = f"paper-synthetic-{name}"
+        m["nodes"]["render"]["sweep"]["lighting"] = lightings
+    return manifest_with(edit, os.path.join(work, f"{name}.json"))
 
 
 def io_of_child(pid):

@@ -593,7 +593,7 @@ void add_common(CLI::App* cmd, Common& c, bool runs, bool needs_db, bool plans =
         cmd->add_flag("--quiet,-q", c.quiet, "No progress output (the summary line is still printed)");
         cmd->add_flag("--fail-fast", c.fail_fast, "Stop scheduling at the first failed job");
         cmd->add_option("--commit-seconds", c.commit_seconds,
-                        "Longest a finished job waits to be written: one transaction at most this often (a kill loses at most this much work)")
+                        "Longest a finished job waits to be written, one transaction a batch: a kill loses about this much finished work")
             ->check(CLI::Range(0.001, 60.0))
             ->capture_default_str();
         cmd->add_option("--progress", c.progress, "auto | bar | lines | none")

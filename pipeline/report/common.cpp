@@ -21,11 +21,7 @@ bool has_object(db::Database& d, const char* type, const std::string& name) {
 
 bool has_view(db::Database& d, const std::string& name) { return has_object(d, "view", name); }
 bool has_table(db::Database& d, const std::string& name) { return has_object(d, "table", name); }
-bool has_table_or_view(db::Database& d, const std::string& name) {
-    db::Statement st(d, "SELECT 1 FROM sqlite_master WHERE type IN ('table', 'view') AND name=?");
-    st.bind(1, name);
-    return st.step();
-}
+bool has_table_or_view(db::Database& d, const std::string& name) { return has_table(d, name) || has_view(d, name); }
 
 std::string space_label(std::string_view space, bool normalised) {
     return space == "none" ? std::string("no colour") : display_name(space, normalised);
