@@ -331,41 +331,56 @@ void drop_storage(Database& d, const std::string& name) {
     }
 }
 
-RowWriter::RowWriter(Database& d, const ResultTableSpec& t)
+std::string staged_table(const std::string& name) { return name + "__staged"; }
+
+void create_staging(Database& d, const ResultTableSpec& t) {
+    name_of(t.name, "table");
+    std::string sql = "CREATE TABLE IF NOT EXISTS main." + staged_table(t.name) + "(staged_job INTEGER NOT NULL, job_key TEXT NOT NULL";
+    for (const auto& c : t.columns) sql += ", " + name_of(c.name, "column") + " " + c.type;
+    d.exec(sql + ")");
+}
+
+RowWriter::RowWriter(Database& d, const ResultTableSpec& t, Into into)
     : d_(&d),
       t_(&t),
-      jobs_(d, numbered(t) ? insert_jobs_sql(t) : "SELECT 1"),
+      staging_(into == Into::Staging),
+      keyed_(staging_ || !numbered(t)),
+      jobs_(d, keyed_ ? "SELECT 1" : insert_jobs_sql(t)),
       rows_(d, [&] {
           // By name, so a row goes where its declaration says whatever order the table's columns are in.
-          std::string cols = numbered(t) ? "job" : "job_key", marks = "?";
+          std::string cols = staging_ ? "staged_job, job_key" : keyed_ ? "job_key" : "job", marks = staging_ ? "?, ?" : "?";
           for (const auto& c : t.columns)
-              if (!numbered(t) || !is_per_job(t, c.name)) cols += ", " + c.name, marks += ", ?";
-          return "INSERT INTO main." + (numbered(t) ? rows_table(t.name) : t.name) + "(" + cols + ") VALUES(" + marks + ")";
+              if (keyed_ || !is_per_job(t, c.name)) cols += ", " + c.name, marks += ", ?";
+          const std::string table = into == Into::Staging ? staged_table(t.name) : numbered(t) ? rows_table(t.name) : t.name;
+          return "INSERT INTO main." + table + "(" + cols + ") VALUES(" + marks + ")";
       }()),
-      before_(d, numbered(t) ? "SELECT job FROM main." + jobs_table(t.name) + " WHERE job_key < ? ORDER BY job_key DESC LIMIT 1" : "SELECT 1") {
+      before_(d, keyed_ ? "SELECT 1" : "SELECT job FROM main." + jobs_table(t.name) + " WHERE job_key < ? ORDER BY job_key DESC LIMIT 1") {
     for (std::size_t i = 0; i < t.columns.size(); ++i) (numbered(t) && is_per_job(t, t.columns[i].name) ? per_job_ : per_row_).push_back(static_cast<int>(i));
 }
 
-void RowWriter::write(const std::string& key, const std::vector<Row>& rows) {
+void RowWriter::write(const std::string& key, const std::vector<Row>& rows, std::int64_t staged_job) {
     const ResultTableSpec& t = *t_;
     for (const Row& row : rows)
         if (row.size() != t.columns.size())
             throw std::logic_error("a row of " + t.name + " has " + std::to_string(row.size()) + " cells for " + std::to_string(t.columns.size()) +
                                    " columns");
     if (rows.empty()) return;
-    if (!numbered(t)) {
-        for (const Row& row : rows) {
-            rows_.bind(1, key);
-            for (std::size_t i = 0; i < row.size(); ++i) bind_cell(rows_, static_cast<int>(i) + 2, row[i]);
-            rows_.run();
-        }
-        return;
-    }
+    // Checked as the rows are written, staged or not: a staged job's rows meet the storage only when merged.
     for (const Row& row : rows)
         for (int i : per_job_)
             if (!same_cell(row[static_cast<std::size_t>(i)], rows.front()[static_cast<std::size_t>(i)]))
                 throw std::logic_error("job " + key + ": its rows of " + t.name + " differ in '" + t.columns[static_cast<std::size_t>(i)].name +
                                        "', a column held once a job");
+    if (keyed_) {
+        const int first = staging_ ? 3 : 2;
+        for (const Row& row : rows) {
+            if (staging_) rows_.bind(1, staged_job).bind(2, key);
+            else rows_.bind(1, key);
+            for (std::size_t i = 0; i < row.size(); ++i) bind_cell(rows_, static_cast<int>(i) + first, row[i]);
+            rows_.run();
+        }
+        return;
+    }
     std::vector<Cell> cells;
     for (int i : per_job_) cells.push_back(rows.front()[static_cast<std::size_t>(i)]);
     // Its own number, or past the key before it (pushed up by an earlier
@@ -434,6 +449,33 @@ Copied copy_rows(Database& d, const ResultTableSpec& t, const std::string& from,
     d.exec("INSERT INTO main." + rows_table(t.name) + "(job, " + list(t, false) + ") SELECT j.job, " + list(t, false, "s.") + " FROM " + from +
            " s JOIN " + jobs + " j ON j.job_key = s.job_key WHERE " + in_keys + " ORDER BY s.job_key" + key_list(t, "s."));
     out.rows = d.changes();
+    return out;
+}
+
+Copied write_in_key_order(Database& d, const ResultTableSpec& t, const std::string& from) {
+    RowWriter w(d, t);
+    Statement st(d, "SELECT job_key" + all_columns(t) + " FROM " + from + " ORDER BY rowid");
+    Copied out;
+    std::string key;
+    std::vector<Row> rows;
+    auto flush = [&] {
+        if (rows.empty()) return;
+        w.write(key, rows);
+        ++out.jobs;
+        rows.clear();
+    };
+    while (st.step()) {
+        if (st.column_view(0) != key) {
+            flush();
+            key = st.column_text(0);
+        }
+        Row r;
+        r.reserve(t.columns.size());
+        for (int i = 1; i < st.column_count(); ++i) r.push_back(read_cell(st, i));
+        rows.push_back(std::move(r));
+        ++out.rows;
+    }
+    flush();
     return out;
 }
 

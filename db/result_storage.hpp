@@ -67,17 +67,30 @@ std::string set_aside(Database& d, const std::string& name);
 // Drops whatever storage is under `name` in main.
 void drop_storage(Database& d, const std::string& name);
 
-// Writes jobs' rows into t's storage, prepared once.
+// The staging table of t's rows (db/staging.hpp): <name>__staged, a plain
+// table of staged_job (the rowid of the job's row in jobs__staged) and the
+// keyed layout's columns (job_key, then t's columns in order), with no key,
+// appended to in the order jobs finish.
+std::string staged_table(const std::string& name);
+// Creates it in main if it is missing.
+void create_staging(Database& d, const ResultTableSpec& t);
+
+// Writes jobs' rows into t's storage, or (Into::Staging) into its staging
+// table, prepared once.
+enum class Into { Storage, Staging };
 class RowWriter {
 public:
-    RowWriter(Database& d, const ResultTableSpec& t);
+    RowWriter(Database& d, const ResultTableSpec& t, Into into = Into::Storage);
     // A numbered table's rows must agree in the per-job columns
     // (std::logic_error naming the table, job and column otherwise).
-    void write(const std::string& key, const std::vector<Row>& rows);
+    // staged_job: the job's row in jobs__staged (Into::Staging only).
+    void write(const std::string& key, const std::vector<Row>& rows, std::int64_t staged_job = 0);
 
 private:
     Database* d_;
     const ResultTableSpec* t_;
+    bool staging_;
+    bool keyed_;  // rows written with their key: a keyed table, or staging
     std::vector<int> per_job_, per_row_;  // positions in t.columns
     Statement jobs_, rows_, before_;  // before_: the number of the key before one
 };
@@ -91,6 +104,13 @@ struct Copied {
     std::int64_t rows = 0, jobs = 0;
 };
 Copied copy_rows(Database& d, const ResultTableSpec& t, const std::string& from, const std::string& keys);
+// Writes into t's storage in main every row of relation `from` (job_key,
+// then t's columns in order, read in rowid order, which must be key order:
+// a job's rows together, jobs by key, a job's rows by t's key), job by job
+// through a RowWriter: inserts in key order, each page of the tables
+// touched once (a numbered table's merge: db/staging.hpp). Returns the rows
+// and jobs written.
+Copied write_in_key_order(Database& d, const ResultTableSpec& t, const std::string& from);
 // Deletes from t's storage in main the rows of the jobs listed in `keys`.
 void delete_rows(Database& d, const ResultTableSpec& t, const std::string& keys);
 

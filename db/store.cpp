@@ -1,6 +1,7 @@
 #include "db/store.hpp"
 
 #include "db/result_storage.hpp"
+#include "db/staging.hpp"
 
 #include <xxhash.h>
 
@@ -68,9 +69,7 @@ CREATE TABLE experiment_jobs(
 CREATE INDEX experiment_jobs_by_key ON experiment_jobs(job_key);
 )sql";
 
-std::int64_t checksum(const std::vector<std::uint8_t>& data) {
-    return static_cast<std::int64_t>(XXH3_64bits(data.data(), data.size()));
-}
+std::int64_t checksum(const std::vector<std::uint8_t>& data) { return artifact_checksum(data); }
 
 std::string checked_name(const std::string& s, const char* what) {
     if (!is_identifier(s)) throw DbError(std::string("not a ") + what + " name: '" + s + "'", 0);
@@ -94,6 +93,10 @@ ExperimentRow experiment_row(const Statement& st) {
 }
 
 }  // namespace
+
+std::int64_t artifact_checksum(std::span<const std::uint8_t> data) {
+    return static_cast<std::int64_t>(XXH3_64bits(data.data(), data.size()));
+}
 
 const char* text(RunStatus s) {
     for (const auto& [v, w] : kRunWords)
@@ -292,6 +295,9 @@ Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& m
     // the jobs and artifacts B-trees: a 64 MB page cache keeps them in memory
     // (measured on 100k no-op jobs: 63 us a job with the 2 MB default, 29 us with this).
     db_.exec("PRAGMA cache_size=-65536");
+    // A run killed before its last merge left its finished jobs staged: they
+    // go to the tables before anything reads them (db/staging.hpp).
+    if (has_staging(db_)) merge_staging(db_, true);
 }
 
 int Store::schema_version() {
@@ -502,32 +508,21 @@ void Store::finish_run(std::int64_t run_id, const RunCounts& c, RunStatus status
 
 void Store::write_batch(const std::vector<FinishedJob>& batch, std::int64_t run_id) {
     if (batch.empty()) return;
+    stage_batch(batch, run_id);
+    merge_staged(true);
+}
+
+void Store::stage_batch(const std::vector<FinishedJob>& batch, std::int64_t run_id) {
+    if (batch.empty()) return;
     Transaction tx(db_);
-    Statement job(db_,
-                  "INSERT OR REPLACE INTO jobs(key, stage, version, params, inputs, status, reason, error, started_at, seconds, run_id) "
-                  "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    Statement art(db_, "INSERT OR REPLACE INTO artifacts(job_key, type, size, checksum, data) VALUES(?, ?, ?, ?, ?)");
-    std::unordered_map<const ResultTableSpec*, RowWriter> result_writers;
-    for (const FinishedJob& f : batch) {
-        job.bind(1, f.key).bind(2, f.stage).bind(3, f.version).bind(4, f.params).bind(5, f.inputs).bind(6, text(f.status));
-        job.bind(7, f.reason);
-        if (f.error.empty()) job.bind_null(8);
-        else job.bind(8, f.error);
-        job.bind(9, f.started_at).bind(10, f.seconds).bind(11, run_id);
-        job.run();
-        if (f.store_artifact) {
-            art.bind(1, f.key).bind(2, f.artifact_type).bind(3, static_cast<std::int64_t>(f.artifact.size()));
-            art.bind(4, checksum(f.artifact)).bind_blob(5, f.artifact);
-            art.run();
-        }
-        if (!f.result_rows.empty()) {
-            if (!f.result_table) throw std::logic_error("job " + f.key + " has result rows and no table");
-            auto it = result_writers.find(f.result_table);
-            if (it == result_writers.end()) it = result_writers.emplace(f.result_table, RowWriter(db_, *f.result_table)).first;
-            it->second.write(f.key, f.result_rows);
-        }
-    }
+    const std::int64_t n = stage(db_, batch, run_id);
     tx.commit();
+    staged_ += n;
+}
+
+void Store::merge_staged(bool drop) {
+    merge_staging(db_, drop);
+    staged_ = 0;
 }
 
 std::optional<std::vector<std::uint8_t>> Store::read_artifact(const std::string& key) {

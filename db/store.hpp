@@ -136,6 +136,9 @@ struct FinishedJob {
     std::vector<Row> result_rows;
 };
 
+// The checksum stored with an artifact (XXH3, 64 bits, as SQLite's signed integer).
+std::int64_t artifact_checksum(std::span<const std::uint8_t> data);
+
 struct MembershipRow {
     std::string node, coords, key, stage;
 };
@@ -233,8 +236,16 @@ public:
     std::int64_t begin_run(std::int64_t experiment_id, int threads, std::int64_t planned);
     void finish_run(std::int64_t run_id, const RunCounts& counts, RunStatus status);
 
-    // One transaction for a batch of finished jobs: their rows, artifacts and result rows.
+    // A batch of finished jobs, their rows, artifacts and result rows, in the
+    // tables: staged and merged at once (what a run does over many batches).
     void write_batch(const std::vector<FinishedJob>& batch, std::int64_t run_id);
+    // A run's write path (db/staging.hpp): one transaction appending the
+    // batch to the staging tables; merge_staged() moves what is staged into
+    // the tables (drop: and drops the staging tables, at a run's end).
+    void stage_batch(const std::vector<FinishedJob>& batch, std::int64_t run_id);
+    void merge_staged(bool drop);
+    // Jobs this connection staged since its last merge.
+    std::int64_t staged_jobs() const { return staged_; }
 
     // The artifact of a job, its checksum verified. nullopt if absent;
     // throws CorruptArtifact if the stored bytes do not match their checksum.
@@ -278,6 +289,7 @@ private:
     void create_views(const ResultTableSpec& table);
     void record(const ResultTableSpec& table);
     Database db_;
+    std::int64_t staged_ = 0;
 };
 
 struct CorruptArtifact : std::runtime_error {

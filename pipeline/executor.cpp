@@ -4,6 +4,7 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
@@ -46,7 +47,11 @@ public:
         bool full;
         {
             std::unique_lock<std::mutex> lk(m_);
-            room_.wait(lk, [this] { return queue_.size() < opt_.max_queued || done_ || failed_.load(); });
+            // While the writer merges (seconds, db/staging.hpp) the queue may
+            // grow further, so the workers go on.
+            room_.wait(lk, [this] {
+                return queue_.size() < (merging_.load() ? opt_.max_queued_merging : opt_.max_queued) || done_ || failed_.load();
+            });
             queue_.push_back(std::move(f));
             full = queue_.size() >= opt_.batch_jobs;
         }
@@ -74,7 +79,7 @@ private:
                 cv_.wait_for(lk, std::chrono::duration<double>(opt_.batch_seconds),
                              [this] { return done_ || queue_.size() >= opt_.batch_jobs; });
                 batch.swap(queue_);
-                if (batch.empty() && done_) return;
+                if (batch.empty() && done_) break;
             }
             room_.notify_all();
             if (batch.empty() || !fatal_.empty()) {
@@ -82,17 +87,33 @@ private:
                 continue;
             }
             try {
-                store_.write_batch(batch, run_id_);
+                store_.stage_batch(batch, run_id_);
                 // Readers (the workers loading artifacts) are almost always
                 // open, which starves SQLite's own checkpoints: rewind the
                 // WAL now and then (measured: 1.5 GB of WAL after 3 minutes
                 // of the paper sweep without this).
-                if (++batches_ % kCheckpointEvery == 0) store_.db().checkpoint_restart(50);
+                if (store_.staged_jobs() >= opt_.merge_jobs || steady_now() - last_merge_ >= merge_every_) {
+                    merging_ = true;
+                    room_.notify_all();
+                    const MergingDone done{merging_};
+                    store_.merge_staged(false);
+                    store_.db().checkpoint_restart(50);
+                    last_merge_ = steady_now();
+                    merge_every_ = std::min(2 * merge_every_, std::max(opt_.merge_seconds, opt_.merge_seconds_most));
+                } else if (++batches_ % kCheckpointEvery == 0) store_.db().checkpoint_restart(50);
             } catch (const std::exception& e) {
                 fatal_ = e.what();
                 failed_ = true;
             }
             batch.clear();
+        }
+        // What is staged goes to the tables, even after a failure (what
+        // could not be merged stays staged, for the next open to merge).
+        try {
+            store_.merge_staged(true);
+        } catch (const std::exception& e) {
+            if (fatal_.empty()) fatal_ = e.what();
+            failed_ = true;
         }
     }
 
@@ -107,6 +128,12 @@ private:
     bool done_ = false;
     std::string fatal_;
     std::atomic<bool> failed_{false};
+    std::atomic<bool> merging_{false};
+    double last_merge_ = steady_now(), merge_every_ = opt_.merge_seconds;
+    struct MergingDone {
+        std::atomic<bool>& merging;
+        ~MergingDone() { merging = false; }
+    };
     std::thread thread_;
 };
 

@@ -31,6 +31,20 @@ struct RunOptions {
     std::size_t batch_jobs = 512;  // most finished jobs in one transaction
     double batch_seconds = 0.05;   // longest a finished job waits to be written
     std::size_t max_queued = 4096; // finished jobs waiting for the writer before workers wait
+    // When the writer merges what is staged into the tables (db/staging.hpp):
+    // once merge_jobs are staged, or merge_seconds after the last merge (the
+    // run's start), an interval that doubles from merge_seconds to
+    // merge_seconds_most; and at the end. Readers (status, query) see a run's
+    // jobs as each merge commits: the first after 2 s, then at most a minute
+    // behind. (A merge rewrites the pages of the tables it touches, so merges
+    // every few seconds all through the paper sweep would write about what
+    // writing each job did.)
+    std::int64_t merge_jobs = 262144;
+    double merge_seconds = 2;
+    double merge_seconds_most = 60;
+    // Finished jobs that may wait while the writer merges (a paper-sweep
+    // merge takes seconds: the workers go on; a detection's job is about 5 kB).
+    std::size_t max_queued_merging = 32768;
     // A shard's run (pipeline/scaleout/): only the jobs `only` marks run and
     // are the experiment's members here; every other stored job is read from
     // input_databases[input_source[j]] (opened as immutable files) and is

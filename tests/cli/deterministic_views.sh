@@ -24,15 +24,25 @@ total=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM jobs WHERE statu
 
 "$bin" submit "$d/m.json" --db "$d/killed.sqlite" --jobs 2 --quiet > /dev/null 2>&1 &
 pid=$!
+# Finished jobs are staged as they finish and merged into jobs every few
+# seconds (db/staging.hpp): counted in both, and the kill lands before the
+# run's last merge, so the resume below first merges what the kill left staged.
+finished() {
+    local in_jobs staged
+    in_jobs=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'" 2>/dev/null | tail -1)
+    staged=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs__staged WHERE status = 'done'" 2>/dev/null | tail -1)
+    echo $(( ${in_jobs:-0} + ${staged:-0} ))
+}
 for _ in $(seq 1 400); do
-    n=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs" 2>/dev/null | tail -1)
+    n=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs__staged" 2>/dev/null | tail -1)
     [ -n "$n" ] && [ "$n" -gt $((total / 4)) ] && break
     sleep 0.02
 done
 kill -9 $pid 2> /dev/null
 wait $pid 2> /dev/null
-done_at_kill=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'" | tail -1)
-check "the kill landed half-way ($done_at_kill of $total jobs done)" "[ \"$done_at_kill\" -gt 0 ] && [ \"$done_at_kill\" -lt \"$total\" ]"
+done_at_kill=$(finished)
+staged_at_kill=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs__staged" 2>/dev/null | tail -1)
+check "the kill landed half-way ($done_at_kill of $total jobs done, ${staged_at_kill:-0} of them staged)" "[ \"$done_at_kill\" -gt 0 ] && [ \"$done_at_kill\" -lt \"$total\" ] && [ \"${staged_at_kill:-0}\" -gt 0 ]"
 current="SELECT count(*) FROM meta WHERE key = 'rankings_run:1' AND value = (SELECT CAST(max(id) AS TEXT) FROM runs)"
 check "a killed run leaves no current rankings (a report computes them from what is there)" "[ \"\$(\"$bin\" query --db \"$d/killed.sqlite\" \"$current\" | tail -1)\" = 0 ]"
 out=$("$bin" resume --db "$d/killed.sqlite" --quiet 2>&1); st=$?

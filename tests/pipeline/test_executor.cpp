@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 #include <thread>
@@ -38,6 +39,8 @@ protected:
         o.progress = ProgressMode::None;
         o.log = &log_;
         o.stop = stop;
+        o.merge_jobs = merge_jobs_;
+        o.max_queued = max_queued_;
         return run_plan(plan, store, row.id, o);
     }
 
@@ -55,6 +58,25 @@ protected:
         return st.step() ? st.column_text(0) : "";
     }
 
+    // Everything a run stores but its clock: the jobs, artifacts and result rows, as scans read them.
+    std::string stored() {
+        db::Store store(db_path());
+        std::string out;
+        for (const char* sql : {"SELECT key, stage, version, params, inputs, status, reason, error, run_id FROM jobs",
+                                "SELECT job_key, type, size, checksum, hex(data) FROM artifacts", "SELECT * FROM toy_results",
+                                "SELECT name FROM sqlite_master WHERE name LIKE '%staged%'"}) {
+            db::Statement st(store.db(), sql);
+            out += std::string(sql) + "\n";
+            while (st.step()) {
+                for (int i = 0; i < st.column_count(); ++i) out += (st.is_null(i) ? std::string("NULL") : st.column_text(i)) + "|";
+                out += "\n";
+            }
+        }
+        return out;
+    }
+
+    std::int64_t merge_jobs_ = RunOptions{}.merge_jobs;
+    std::size_t max_queued_ = RunOptions{}.max_queued;
     std::unique_ptr<testing::TempDir> tmp_;
     fs::path dir_;
     StageRegistry reg_, reg_v2_;
@@ -84,6 +106,25 @@ TEST_F(Executor, FirstRunExecutesEverythingAndARerunNothing) {
     EXPECT_EQ(again.counts.cached, 12);
     EXPECT_EQ(again.line(), "executed 0, cached 12, failed 0, skipped 0");
     EXPECT_EQ(testing::toy_counters().constant + testing::toy_counters().sum + testing::toy_counters().spin, 0);
+}
+
+TEST_F(Executor, MergingWhatIsStagedEveryFewJobsStoresWhatOneMergeAtTheEndDoes) {
+    std::string values;
+    for (int v = 1; v <= 60; ++v) values += (v > 1 ? ", " : "") + std::to_string(v);
+    const std::string sweep = with(kChain, "1, 2, 3, 4", values);
+    run(sweep);
+    const std::string once = stored();
+    ASSERT_GT(std::count(once.begin(), once.end(), '\n'), 180) << once;
+    EXPECT_EQ(once.find("__staged"), std::string::npos) << "no staging table left after a run";
+    fs::remove(db_path());
+    // A merge every 3 jobs, the workers waiting on the writer after every job.
+    merge_jobs_ = 3;
+    max_queued_ = 1;
+    for (int jobs : {1, 2}) {
+        run(sweep, jobs);
+        EXPECT_EQ(stored(), once) << jobs << " workers";
+        fs::remove(db_path());
+    }
 }
 
 TEST_F(Executor, ChangedParametersRerunThatStageAndDownstreamOnly) {

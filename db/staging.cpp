@@ -1,0 +1,176 @@
+#include "db/staging.hpp"
+
+#include "db/result_storage.hpp"
+
+#include <set>
+#include <string>
+#include <unordered_map>
+
+namespace chromasweep::db {
+namespace {
+
+constexpr const char* kJobColumns = "key, stage, version, params, inputs, status, reason, error, started_at, seconds, run_id";
+constexpr const char* kArtifactColumns = "job_key, type, size, checksum, data";
+const std::string kSuffix = staged_table("");  // "__staged"
+
+bool staged_directly(const FinishedJob& f) { return f.store_artifact && f.artifact.size() > kLargestStagedArtifact; }
+
+// The result tables main holds staged rows for (by the table's name).
+std::vector<std::string> staged_result_tables(Database& d) {
+    std::vector<std::string> out;
+    Statement st(d, "SELECT name FROM main.sqlite_master WHERE type = 'table' AND name LIKE ? ESCAPE '\\' AND name NOT IN (?, ?) ORDER BY name");
+    st.bind(1, "%\\_\\_staged").bind(2, staged_table("jobs")).bind(3, staged_table("artifacts"));
+    while (st.step()) {
+        const std::string n = st.column_text(0);
+        out.push_back(n.substr(0, n.size() - kSuffix.size()));
+    }
+    return out;
+}
+
+bool table_exists(Database& d, const std::string& name) {
+    Statement st(d, "SELECT 1 FROM main.sqlite_master WHERE type = 'table' AND name = ?");
+    st.bind(1, name);
+    return st.step();
+}
+
+}  // namespace
+
+bool has_staging(Database& d) {
+    return table_exists(d, staged_table("jobs")) || table_exists(d, staged_table("artifacts")) || !staged_result_tables(d).empty();
+}
+
+std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int64_t run_id) {
+    if (batch.empty()) return 0;
+    d.exec("CREATE TABLE IF NOT EXISTS main." + staged_table("jobs") +
+           "(key TEXT NOT NULL, stage TEXT NOT NULL, version TEXT NOT NULL, params TEXT NOT NULL, inputs TEXT NOT NULL, status TEXT NOT NULL, "
+           "reason TEXT NOT NULL, error TEXT, started_at REAL, seconds REAL, run_id INTEGER)");
+    d.exec("CREATE TABLE IF NOT EXISTS main." + staged_table("artifacts") +
+           "(job_key TEXT NOT NULL, type TEXT NOT NULL, size INTEGER NOT NULL, checksum INTEGER NOT NULL, data BLOB NOT NULL)");
+    const std::string marks = "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+    Statement staged_row(d, "INSERT INTO main." + staged_table("jobs") + "(" + kJobColumns + ") " + marks);
+    Statement direct_job(d, std::string("INSERT OR REPLACE INTO main.jobs(") + kJobColumns + ") " + marks);
+    Statement staged_art(d, "INSERT INTO main." + staged_table("artifacts") + "(" + kArtifactColumns + ") VALUES(?, ?, ?, ?, ?)");
+    Statement direct_art(d, std::string("INSERT OR REPLACE INTO main.artifacts(") + kArtifactColumns + ") VALUES(?, ?, ?, ?, ?)");
+    std::unordered_map<const ResultTableSpec*, RowWriter> staged_rows, direct_rows;
+    std::int64_t staged = 0;
+    for (const FinishedJob& f : batch) {
+        const bool direct = staged_directly(f);
+        Statement& job = direct ? direct_job : staged_row;
+        job.bind(1, f.key).bind(2, f.stage).bind(3, f.version).bind(4, f.params).bind(5, f.inputs).bind(6, text(f.status));
+        job.bind(7, f.reason);
+        if (f.error.empty()) job.bind_null(8);
+        else job.bind(8, f.error);
+        job.bind(9, f.started_at).bind(10, f.seconds).bind(11, run_id);
+        job.run();
+        const std::int64_t staged_job = direct ? 0 : d.last_insert_rowid();
+        if (f.store_artifact) {
+            Statement& art = direct ? direct_art : staged_art;
+            art.bind(1, f.key).bind(2, f.artifact_type).bind(3, static_cast<std::int64_t>(f.artifact.size()));
+            art.bind(4, artifact_checksum(f.artifact)).bind_blob(5, f.artifact);
+            art.run();
+        }
+        if (!f.result_rows.empty()) {
+            if (!f.result_table) throw std::logic_error("job " + f.key + " has result rows and no table");
+            auto& writers = direct ? direct_rows : staged_rows;
+            auto it = writers.find(f.result_table);
+            if (it == writers.end()) {
+                if (!direct) create_staging(d, *f.result_table);
+                it = writers.emplace(f.result_table, RowWriter(d, *f.result_table, direct ? Into::Storage : Into::Staging)).first;
+            }
+            it->second.write(f.key, f.result_rows, staged_job);
+        }
+        staged += direct ? 0 : 1;
+    }
+    return staged;
+}
+
+Merged merge_staging(Database& d, bool drop) {
+    Merged out;
+    Transaction tx(d);
+    const std::string sj = staged_table("jobs"), sa = staged_table("artifacts");
+    const bool jobs = table_exists(d, sj), arts = table_exists(d, sa);
+    const std::vector<std::string> tables = staged_result_tables(d);
+    if (!jobs && !arts && tables.empty()) return out;
+    // Each staging table copied to temp in the order it goes in and emptied
+    // first, so the pages it held are the ones the tables take: a merge
+    // leaves no free pages behind (the database keeps its size).
+    d.exec("DROP TABLE IF EXISTS temp.merge_jobs; DROP TABLE IF EXISTS temp.merge_artifacts; DROP TABLE IF EXISTS temp.merge_keys; "
+           "DROP TABLE IF EXISTS temp.merge_last");
+    d.exec("CREATE TEMP TABLE merge_keys(key TEXT PRIMARY KEY) WITHOUT ROWID; CREATE TEMP TABLE merge_last(staged_job INTEGER PRIMARY KEY)");
+    if (jobs) {
+        // A key staged twice (two nodes of a plan may make the same job)
+        // takes its last row, and only that row's result rows, as writing
+        // it twice did: the second row replaced the first and, by the
+        // foreign keys' cascade, the first one's rows.
+        d.exec("INSERT INTO temp.merge_last(staged_job) SELECT max(rowid) FROM main." + sj + " GROUP BY key");
+        d.exec("CREATE TEMP TABLE merge_jobs AS SELECT " + std::string(kJobColumns) + " FROM main." + sj +
+               " WHERE rowid IN (SELECT staged_job FROM temp.merge_last) ORDER BY key");
+        d.exec("DELETE FROM main." + sj);
+        d.exec("INSERT INTO temp.merge_keys(key) SELECT key FROM temp.merge_jobs ORDER BY rowid");
+    }
+    if (arts) {
+        d.exec("CREATE TEMP TABLE merge_artifacts AS SELECT " + std::string(kArtifactColumns) + " FROM main." + sa + " ORDER BY job_key, rowid");
+        d.exec("DELETE FROM main." + sa);
+    }
+    std::vector<ResultTableSpec> specs;
+    for (std::size_t i = 0; i < tables.size(); ++i) {
+        const std::string& name = tables[i];
+        const Storage s = stored_as(d, "main", name);
+        if (s != Storage::Keyed && s != Storage::Numbered) {
+            if (!query_int(d, "SELECT count(*) FROM main." + staged_table(name)).value_or(0)) continue;
+            throw DbError("'" + d.path() + "': rows of " + name + " are staged (by a run that did not finish) but the database holds no table " +
+                              name + " to merge them into; nothing was changed (dropping the staging tables, " + [&] {
+                              std::string all = jobs ? sj : "";
+                              if (arts) all += (all.empty() ? "" : ", ") + sa;
+                              for (const auto& t : tables) all += (all.empty() ? "" : ", ") + staged_table(t);
+                              return all;
+                          }() + ", discards that run's unmerged jobs, which then run again)",
+                          0);
+        }
+        specs.push_back(stored_spec(d, "main", name));
+        const std::string tmp = "temp.merge_rows_" + std::to_string(i);
+        d.exec("DROP TABLE IF EXISTS " + tmp);
+        // A numbered table's rows sorted here, in key order, for its writer (below).
+        const ResultTableSpec& t = specs.back();
+        std::string cols, order = " ORDER BY job_key";
+        for (const auto& c : t.columns) cols += ", " + c.name;
+        for (const auto& k : t.key) order += ", " + k;
+        d.exec("CREATE TABLE " + tmp + " AS SELECT job_key" + cols + " FROM main." + staged_table(name) +
+               " WHERE staged_job IN (SELECT staged_job FROM temp.merge_last)" + (numbered(t) ? order : ""));
+        d.exec("DELETE FROM main." + staged_table(name));
+        // A job's rows replace the ones it had (as when written directly: a
+        // job runs again only when it failed or its artifact did, so there are none).
+        delete_rows(d, specs.back(), "temp.merge_keys");
+    }
+    if (jobs) {
+        d.exec("INSERT OR REPLACE INTO main.jobs(" + std::string(kJobColumns) + ") SELECT " + kJobColumns + " FROM temp.merge_jobs ORDER BY rowid");
+        out.jobs = d.changes();
+    }
+    if (arts) {
+        d.exec("INSERT OR REPLACE INTO main.artifacts(" + std::string(kArtifactColumns) + ") SELECT " + kArtifactColumns +
+               " FROM temp.merge_artifacts ORDER BY rowid");
+        out.artifacts = d.changes();
+    }
+    for (std::size_t i = 0, k = 0; i < tables.size(); ++i) {
+        if (k == specs.size() || specs[k].name != tables[i]) continue;  // nothing staged for a table no longer held
+        // Numbered, through its writer in key order: a job's number is the
+        // key before it's plus one at least, which the writer finds on the
+        // page it just wrote (measured on the paper sweep, 262,144 jobs'
+        // 2.1 M rows: 4.5 s where copy_rows' SQL, which checks the per-job
+        // columns and finds the numbers taken, took 13 s). Keyed, by SQL.
+        const std::string from = "temp.merge_rows_" + std::to_string(i);
+        out.rows += numbered(specs[k]) ? write_in_key_order(d, specs[k], from).rows : copy_rows(d, specs[k], from, "temp.merge_keys").rows;
+        d.exec("DROP TABLE temp.merge_rows_" + std::to_string(i));
+        ++k;
+    }
+    d.exec("DROP TABLE IF EXISTS temp.merge_jobs; DROP TABLE IF EXISTS temp.merge_artifacts; DROP TABLE temp.merge_keys; DROP TABLE temp.merge_last");
+    if (drop) {
+        for (const auto& name : tables) d.exec("DROP TABLE main." + staged_table(name));
+        if (jobs) d.exec("DROP TABLE main." + sj);
+        if (arts) d.exec("DROP TABLE main." + sa);
+    }
+    tx.commit();
+    return out;
+}
+
+}  // namespace chromasweep::db
