@@ -103,9 +103,15 @@ protected:
         for (int i = 0; i < 800 && db::WriterLock::holder(db).find("pid " + std::to_string(pid)) == std::string::npos; ++i)
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+    // Finished jobs, merged or still staged (db/staging.hpp: a run merges
+    // what it staged every few seconds, and a killed run's staging is merged
+    // by the next open that writes).
     int done_jobs(const std::string& db) {
         if (!fs::exists(db)) return 0;
-        const Output o = run({"query", "--db", db, "SELECT count(*) FROM jobs WHERE status='done'"}, dir_);
+        Output o = run({"query", "--db", db,
+                        "SELECT count(*) FROM (SELECT key FROM jobs WHERE status='done' UNION SELECT key FROM jobs__staged WHERE status='done')"},
+                       dir_);
+        if (o.status != 0) o = run({"query", "--db", db, "SELECT count(*) FROM jobs WHERE status='done'"}, dir_);  // nothing staged
         return o.status == 0 ? std::stoi(o.out.substr(o.out.find('\n') + 1)) : 0;
     }
     std::string results_of(const std::string& db) {
