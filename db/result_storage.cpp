@@ -371,6 +371,24 @@ void RowWriter::write(const std::string& key, const std::vector<Row>& rows, std:
             if (!same_cell(row[static_cast<std::size_t>(i)], rows.front()[static_cast<std::size_t>(i)]))
                 throw std::logic_error("job " + key + ": its rows of " + t.name + " differ in '" + t.columns[static_cast<std::size_t>(i)].name +
                                        "', a column held once a job");
+    if (staging_) {
+        // What the storage's key would refuse, refused now: a staged row meets
+        // it only when merged, where one bad row would hold back every job
+        // staged with it (and the next open's merge too).
+        std::vector<int> key_at;
+        for (const auto& k : t.key)
+            for (std::size_t i = 0; i < t.columns.size(); ++i)
+                if (t.columns[i].name == k) key_at.push_back(static_cast<int>(i));
+        for (std::size_t a = 0; a < rows.size(); ++a) {
+            for (int i : key_at)
+                if (const auto* x = std::get_if<double>(&rows[a][static_cast<std::size_t>(i)]); x && std::isnan(*x))
+                    throw std::logic_error("job " + key + ": a row of " + t.name + " has no value (NaN) in '" + t.columns[static_cast<std::size_t>(i)].name +
+                                           "', a column of its key");
+            for (std::size_t b = 0; b < a; ++b)
+                if (std::all_of(key_at.begin(), key_at.end(), [&](int i) { return same_cell(rows[a][static_cast<std::size_t>(i)], rows[b][static_cast<std::size_t>(i)]); }))
+                    throw std::logic_error("job " + key + ": two rows of " + t.name + " have the same key");
+        }
+    }
     if (keyed_) {
         const int first = staging_ ? 3 : 2;
         for (const Row& row : rows) {

@@ -45,11 +45,12 @@ std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int6
            "(key TEXT NOT NULL, stage TEXT NOT NULL, version TEXT NOT NULL, params TEXT NOT NULL, inputs TEXT NOT NULL, status TEXT NOT NULL, "
            "reason TEXT NOT NULL, error TEXT, started_at REAL, seconds REAL, run_id INTEGER)");
     d.exec("CREATE TABLE IF NOT EXISTS main." + staged_table("artifacts") +
-           "(job_key TEXT NOT NULL, type TEXT NOT NULL, size INTEGER NOT NULL, checksum INTEGER NOT NULL, data BLOB NOT NULL)");
+           "(staged_job INTEGER NOT NULL, job_key TEXT NOT NULL, type TEXT NOT NULL, size INTEGER NOT NULL, checksum INTEGER NOT NULL, "
+           "data BLOB NOT NULL)");
     const std::string marks = "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
     Statement staged_row(d, "INSERT INTO main." + staged_table("jobs") + "(" + kJobColumns + ") " + marks);
     Statement direct_job(d, std::string("INSERT OR REPLACE INTO main.jobs(") + kJobColumns + ") " + marks);
-    Statement staged_art(d, "INSERT INTO main." + staged_table("artifacts") + "(" + kArtifactColumns + ") VALUES(?, ?, ?, ?, ?)");
+    Statement staged_art(d, "INSERT INTO main." + staged_table("artifacts") + "(" + kArtifactColumns + ", staged_job) VALUES(?, ?, ?, ?, ?, ?)");
     Statement direct_art(d, std::string("INSERT OR REPLACE INTO main.artifacts(") + kArtifactColumns + ") VALUES(?, ?, ?, ?, ?)");
     std::unordered_map<const ResultTableSpec*, RowWriter> staged_rows, direct_rows;
     std::int64_t staged = 0;
@@ -67,6 +68,7 @@ std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int6
             Statement& art = direct ? direct_art : staged_art;
             art.bind(1, f.key).bind(2, f.artifact_type).bind(3, static_cast<std::int64_t>(f.artifact.size()));
             art.bind(4, artifact_checksum(f.artifact)).bind_blob(5, f.artifact);
+            if (!direct) art.bind(6, staged_job);
             art.run();
         }
         if (!f.result_rows.empty()) {
@@ -109,7 +111,11 @@ Merged merge_staging(Database& d, bool drop) {
         d.exec("INSERT INTO temp.merge_keys(key) SELECT key FROM temp.merge_jobs ORDER BY rowid");
     }
     if (arts) {
-        d.exec("CREATE TEMP TABLE merge_artifacts AS SELECT " + std::string(kArtifactColumns) + " FROM main." + sa + " ORDER BY job_key, rowid");
+        // Only the last staging of a key's artifact, if that one had any (a
+        // job that failed the second time keeps none, as its row's REPLACE
+        // took the first one's away).
+        d.exec("CREATE TEMP TABLE merge_artifacts AS SELECT " + std::string(kArtifactColumns) + " FROM main." + sa +
+               " WHERE staged_job IN (SELECT staged_job FROM temp.merge_last) ORDER BY job_key");
         d.exec("DELETE FROM main." + sa);
     }
     std::vector<ResultTableSpec> specs;

@@ -297,7 +297,15 @@ Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& m
     db_.exec("PRAGMA cache_size=-65536");
     // A run killed before its last merge left its finished jobs staged: they
     // go to the tables before anything reads them (db/staging.hpp).
-    if (has_staging(db_)) merge_staging(db_, true);
+    if (has_staging(db_)) {
+        try {
+            merge_staging(db_, true);
+        } catch (const DbError& e) {
+            throw DbError(std::string(e.what()) + " (merging the jobs a run left staged, tables named *__staged; nothing was changed. " +
+                              "Dropping them discards those jobs, which then run again)",
+                          e.code());
+        }
+    }
 }
 
 int Store::schema_version() {

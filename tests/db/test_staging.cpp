@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "db/result_storage.hpp"
@@ -184,6 +185,46 @@ TEST_F(Staging, AJobStagedTwiceKeepsItsLastRowArtifactAndRowsOnly) {
     EXPECT_EQ(s.read_artifact(key), second.artifact);
     EXPECT_EQ(count(s.db(), "SELECT count(*) FROM d"), 2) << "the second run's two rows, not the first's five";
     EXPECT_EQ(count(s.db(), "SELECT count(*) FROM d WHERE space = 'sp9'"), 2);
+}
+
+TEST_F(Staging, AJobThatFailedTheSecondTimeKeepsNoArtifact) {
+    Store s(path("failed_twice.sqlite"));
+    s.ensure_result_table(d_);
+    const std::string key(32, 'e');
+    FinishedJob first = toy_job(key, {1, 2, 3}, d_), second = toy_job(key, {}, d_, false);
+    second.status = JobStatus::Failed;
+    second.error = "it failed";
+    s.stage_batch({first}, 1);
+    s.stage_batch({second}, 2);
+    s.merge_staged(true);
+    EXPECT_FALSE(s.read_artifact(key).has_value()) << "as writing it twice left it: the second row's REPLACE took the artifact";
+    EXPECT_EQ(count(s.db(), "SELECT count(*) FROM jobs WHERE status = 'failed'"), 1);
+    EXPECT_EQ(count(s.db(), "SELECT count(*) FROM d"), 0);
+}
+
+TEST_F(Staging, RowsTheTablesKeyWouldRefuseAreRefusedWhenStagedNotWhenMerged) {
+    const std::string p = path("bad_rows.sqlite");
+    {
+        Store s(p);
+        s.ensure_result_table(d_);
+        s.stage_batch({jobs_[1]}, 1);
+        FinishedJob twice = toy_job(std::string(32, 'f'), {4, 5, 6}, d_);
+        twice.result_rows[1] = twice.result_rows[0];  // two rows with label 0
+        FinishedJob nan = toy_job(std::string(32, 'a'), {4, 5, 6}, d_);
+        nan.result_rows[2][1] = std::nan("");  // no label
+        for (const FinishedJob& bad : {twice, nan}) {
+            try {
+                s.stage_batch({jobs_[3], bad}, 1);
+                ADD_FAILURE() << "staged " << bad.key;
+            } catch (const std::logic_error& e) {
+                EXPECT_NE(std::string(e.what()).find("job " + bad.key), std::string::npos) << e.what();
+            }
+        }
+        EXPECT_EQ(count(s.db(), "SELECT count(*) FROM jobs__staged"), 1) << "the refused batches staged nothing";
+    }
+    Store s(p);  // the next open merges what was staged
+    EXPECT_FALSE(has_staging(s.db()));
+    EXPECT_EQ(count(s.db(), "SELECT count(*) FROM jobs"), 1);
 }
 
 TEST_F(Staging, AKilledRunsStagedJobsAreMergedByTheNextReadWriteOpenAndReadersDoWithout) {
