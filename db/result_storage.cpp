@@ -356,6 +356,9 @@ RowWriter::RowWriter(Database& d, const ResultTableSpec& t, Into into)
       }()),
       before_(d, keyed_ ? "SELECT 1" : "SELECT job FROM main." + jobs_table(t.name) + " WHERE job_key < ? ORDER BY job_key DESC LIMIT 1") {
     for (std::size_t i = 0; i < t.columns.size(); ++i) (numbered(t) && is_per_job(t, t.columns[i].name) ? per_job_ : per_row_).push_back(static_cast<int>(i));
+    for (const auto& k : t.key)
+        for (std::size_t i = 0; i < t.columns.size(); ++i)
+            if (t.columns[i].name == k) key_.push_back(static_cast<int>(i));
 }
 
 void RowWriter::write(const std::string& key, const std::vector<Row>& rows, std::int64_t staged_job) {
@@ -375,17 +378,13 @@ void RowWriter::write(const std::string& key, const std::vector<Row>& rows, std:
         // What the storage's key would refuse, refused now: a staged row meets
         // it only when merged, where one bad row would hold back every job
         // staged with it (and the next open's merge too).
-        std::vector<int> key_at;
-        for (const auto& k : t.key)
-            for (std::size_t i = 0; i < t.columns.size(); ++i)
-                if (t.columns[i].name == k) key_at.push_back(static_cast<int>(i));
         for (std::size_t a = 0; a < rows.size(); ++a) {
-            for (int i : key_at)
+            for (int i : key_)
                 if (const auto* x = std::get_if<double>(&rows[a][static_cast<std::size_t>(i)]); x && std::isnan(*x))
                     throw std::logic_error("job " + key + ": a row of " + t.name + " has no value (NaN) in '" + t.columns[static_cast<std::size_t>(i)].name +
                                            "', a column of its key");
             for (std::size_t b = 0; b < a; ++b)
-                if (std::all_of(key_at.begin(), key_at.end(), [&](int i) { return same_cell(rows[a][static_cast<std::size_t>(i)], rows[b][static_cast<std::size_t>(i)]); }))
+                if (std::all_of(key_.begin(), key_.end(), [&](int i) { return same_cell(rows[a][static_cast<std::size_t>(i)], rows[b][static_cast<std::size_t>(i)]); }))
                     throw std::logic_error("job " + key + ": two rows of " + t.name + " have the same key");
         }
     }

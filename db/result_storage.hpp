@@ -91,7 +91,7 @@ private:
     const ResultTableSpec* t_;
     bool staging_;
     bool keyed_;  // rows written with their key: a keyed table, or staging
-    std::vector<int> per_job_, per_row_;  // positions in t.columns
+    std::vector<int> per_job_, per_row_, key_;  // positions in t.columns (key_: of t.key, for staging's checks)
     Statement jobs_, rows_, before_;  // before_: the number of the key before one
 };
 

@@ -2,7 +2,6 @@
 
 #include "db/result_storage.hpp"
 
-#include <set>
 #include <string>
 #include <unordered_map>
 
@@ -86,16 +85,16 @@ std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int6
     return staged;
 }
 
-Merged merge_staging(Database& d, bool drop) {
-    Merged out;
+void merge_staging(Database& d, bool drop) {
     Transaction tx(d);
     const std::string sj = staged_table("jobs"), sa = staged_table("artifacts");
     const bool jobs = table_exists(d, sj), arts = table_exists(d, sa);
     const std::vector<std::string> tables = staged_result_tables(d);
-    if (!jobs && !arts && tables.empty()) return out;
+    if (!jobs && !arts && tables.empty()) return;
     // Each staging table copied to temp in the order it goes in and emptied
-    // first, so the pages it held are the ones the tables take: a merge
-    // leaves no free pages behind (the database keeps its size).
+    // first, so the pages it held are the ones the tables take (a staged
+    // detection's row, keyed, is larger than its numbered one: the last
+    // merge leaves the difference free, 22 MB of the paper sweep's 1.48 GB).
     d.exec("DROP TABLE IF EXISTS temp.merge_jobs; DROP TABLE IF EXISTS temp.merge_artifacts; DROP TABLE IF EXISTS temp.merge_keys; "
            "DROP TABLE IF EXISTS temp.merge_last");
     d.exec("CREATE TEMP TABLE merge_keys(key TEXT PRIMARY KEY) WITHOUT ROWID; CREATE TEMP TABLE merge_last(staged_job INTEGER PRIMARY KEY)");
@@ -118,7 +117,11 @@ Merged merge_staging(Database& d, bool drop) {
                " WHERE staged_job IN (SELECT staged_job FROM temp.merge_last) ORDER BY job_key");
         d.exec("DELETE FROM main." + sa);
     }
-    std::vector<ResultTableSpec> specs;
+    struct Pending {
+        ResultTableSpec spec;
+        std::string from;  // its rows, copied to temp
+    };
+    std::vector<Pending> pending;
     for (std::size_t i = 0; i < tables.size(); ++i) {
         const std::string& name = tables[i];
         const Storage s = stored_as(d, "main", name);
@@ -133,11 +136,11 @@ Merged merge_staging(Database& d, bool drop) {
                           }() + ", discards that run's unmerged jobs, which then run again)",
                           0);
         }
-        specs.push_back(stored_spec(d, "main", name));
-        const std::string tmp = "temp.merge_rows_" + std::to_string(i);
+        pending.push_back({stored_spec(d, "main", name), "temp.merge_rows_" + std::to_string(i)});
+        const ResultTableSpec& t = pending.back().spec;
+        const std::string& tmp = pending.back().from;
         d.exec("DROP TABLE IF EXISTS " + tmp);
         // A numbered table's rows sorted here, in key order, for its writer (below).
-        const ResultTableSpec& t = specs.back();
         std::string cols, order = " ORDER BY job_key";
         for (const auto& c : t.columns) cols += ", " + c.name;
         for (const auto& k : t.key) order += ", " + k;
@@ -146,28 +149,22 @@ Merged merge_staging(Database& d, bool drop) {
         d.exec("DELETE FROM main." + staged_table(name));
         // A job's rows replace the ones it had (as when written directly: a
         // job runs again only when it failed or its artifact did, so there are none).
-        delete_rows(d, specs.back(), "temp.merge_keys");
+        delete_rows(d, t, "temp.merge_keys");
     }
-    if (jobs) {
+    if (jobs)
         d.exec("INSERT OR REPLACE INTO main.jobs(" + std::string(kJobColumns) + ") SELECT " + kJobColumns + " FROM temp.merge_jobs ORDER BY rowid");
-        out.jobs = d.changes();
-    }
-    if (arts) {
+    if (arts)
         d.exec("INSERT OR REPLACE INTO main.artifacts(" + std::string(kArtifactColumns) + ") SELECT " + kArtifactColumns +
                " FROM temp.merge_artifacts ORDER BY rowid");
-        out.artifacts = d.changes();
-    }
-    for (std::size_t i = 0, k = 0; i < tables.size(); ++i) {
-        if (k == specs.size() || specs[k].name != tables[i]) continue;  // nothing staged for a table no longer held
+    for (const Pending& p : pending) {
         // Numbered, through its writer in key order: a job's number is the
         // key before it's plus one at least, which the writer finds on the
         // page it just wrote (measured on the paper sweep, 262,144 jobs'
         // 2.1 M rows: 4.5 s where copy_rows' SQL, which checks the per-job
         // columns and finds the numbers taken, took 13 s). Keyed, by SQL.
-        const std::string from = "temp.merge_rows_" + std::to_string(i);
-        out.rows += numbered(specs[k]) ? write_in_key_order(d, specs[k], from).rows : copy_rows(d, specs[k], from, "temp.merge_keys").rows;
-        d.exec("DROP TABLE temp.merge_rows_" + std::to_string(i));
-        ++k;
+        if (numbered(p.spec)) write_in_key_order(d, p.spec, p.from);
+        else copy_rows(d, p.spec, p.from, "temp.merge_keys");
+        d.exec("DROP TABLE " + p.from);
     }
     d.exec("DROP TABLE IF EXISTS temp.merge_jobs; DROP TABLE IF EXISTS temp.merge_artifacts; DROP TABLE temp.merge_keys; DROP TABLE temp.merge_last");
     if (drop) {
@@ -176,7 +173,6 @@ Merged merge_staging(Database& d, bool drop) {
         if (arts) d.exec("DROP TABLE main." + sa);
     }
     tx.commit();
-    return out;
 }
 
 }  // namespace chromasweep::db

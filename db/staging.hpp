@@ -17,9 +17,11 @@
 // their place), which is written directly, with its rows. Staging tables,
 // in main, made when first written and dropped by the last merge of a run:
 //   jobs__staged       the columns of jobs, no key;
-//   artifacts__staged  the columns of artifacts, no key;
-//   <table>__staged    the keyed layout of a result table (job_key, then its
-//                      columns in order), no key (db/result_storage.hpp).
+//   artifacts__staged  staged_job (its job's rowid in jobs__staged), then the
+//                      columns of artifacts, no key;
+//   <table>__staged    staged_job, then the keyed layout of a result table
+//                      (job_key, then its columns in order), no key
+//                      (db/result_storage.hpp).
 // A merge is one transaction: what is staged goes to the tables as if each
 // job had been written there (a job's row replaces the one of its key, its
 // artifact likewise, its result rows replace its old ones), and the staging
@@ -47,12 +49,9 @@ bool has_staging(Database& d);
 // to the tables), in the caller's transaction. Returns how many it staged.
 std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int64_t run_id);
 
-struct Merged {
-    std::int64_t jobs = 0, artifacts = 0, rows = 0;
-};
 // Merges everything staged, in one transaction of its own; drop: the
 // staging tables are dropped after (a run's last merge). DbError, with
 // nothing changed, for staged rows of a result table main no longer holds.
-Merged merge_staging(Database& d, bool drop);
+void merge_staging(Database& d, bool drop);
 
 }  // namespace chromasweep::db

@@ -69,8 +69,6 @@ CREATE TABLE experiment_jobs(
 CREATE INDEX experiment_jobs_by_key ON experiment_jobs(job_key);
 )sql";
 
-std::int64_t checksum(const std::vector<std::uint8_t>& data) { return artifact_checksum(data); }
-
 std::string checked_name(const std::string& s, const char* what) {
     if (!is_identifier(s)) throw DbError(std::string("not a ") + what + " name: '" + s + "'", 0);
     return s;
@@ -538,7 +536,7 @@ std::optional<std::vector<std::uint8_t>> Store::read_artifact(const std::string&
     st.bind(1, key);
     if (!st.step()) return std::nullopt;
     std::vector<std::uint8_t> data = st.column_blob(2);
-    if (static_cast<std::int64_t>(data.size()) != st.column_int(0) || checksum(data) != st.column_int(1))
+    if (static_cast<std::int64_t>(data.size()) != st.column_int(0) || artifact_checksum(data) != st.column_int(1))
         throw CorruptArtifact("the stored artifact of job " + key + " (" + st.column_text(3) + ", " + std::to_string(data.size()) +
                               " bytes) does not match its checksum");
     return data;
@@ -660,7 +658,7 @@ TableSync Store::rebuild(const ResultTableSpec& t, const std::string& change, bo
                 continue;
             }
             const std::vector<std::uint8_t> data = st.column_blob(3);
-            if (static_cast<std::int64_t>(data.size()) != st.column_int(1) || checksum(data) != st.column_int(2)) {
+            if (static_cast<std::int64_t>(data.size()) != st.column_int(1) || artifact_checksum(data) != st.column_int(2)) {
                 unreadable.emplace_back(key, "its artifact does not match its checksum");
                 continue;
             }
