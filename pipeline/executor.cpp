@@ -5,6 +5,7 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
@@ -159,6 +160,7 @@ private:
     void execute(std::uint32_t j, tbb::task_group& tg);
     void finish_job(std::uint32_t j, bool ok, tbb::task_group& tg);
     void release_inputs(std::uint32_t j);
+    void group_ready(std::vector<std::uint32_t>& ready) const;
     Value obtain(std::uint32_t j);
     std::optional<std::vector<std::uint8_t>> read_input(std::uint32_t j);
     Value compute(std::uint32_t j);
@@ -352,6 +354,31 @@ void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
     }
 }
 
+// A node's ready jobs grouped by their stage's run_together parameters, in
+// plan order within a group, so that a worker going through them (each takes
+// from its own end of the spawned list) meets a group's jobs one after another.
+void Execution::group_ready(std::vector<std::uint32_t>& ready) const {
+    const bool any = std::any_of(ready.begin(), ready.end(), [&](std::uint32_t j) { return !plan_.stage_of(plan_.jobs[j]).run_together.empty(); });
+    if (!any) return;
+    std::vector<std::pair<std::string, std::uint32_t>> keyed;
+    keyed.reserve(ready.size());
+    for (std::uint32_t j : ready) {
+        const Job& job = plan_.jobs[j];
+        char node[16];
+        std::snprintf(node, sizeof node, "%010u\n", job.node);
+        std::string k = node;
+        const Json& params = plan_.variant_of(job).params;
+        for (const std::string& name : plan_.stage_of(job).run_together) {
+            const auto it = params.find(name);
+            k += it == params.end() ? std::string() : it->dump();
+            k += '\n';
+        }
+        keyed.emplace_back(std::move(k), j);
+    }
+    std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < ready.size(); ++i) ready[i] = keyed[i].second;
+}
+
 void Execution::run(RunSummary& summary) {
     const std::size_t n = plan_.jobs.size();
     // The views that will be rebuilt: those a running job reads, directly or
@@ -401,6 +428,7 @@ void Execution::run(RunSummary& summary) {
         std::vector<std::uint32_t> ready;
         for (std::uint32_t j = 0; j < n; ++j)
             if (dec_[j].run && slots_[j].deps_left.load() == 0) ready.push_back(j);
+        group_ready(ready);
         tbb::task_group tg;
         for (std::uint32_t j : ready) tg.run([this, j, &tg] { execute(j, tg); });
         tg.wait();

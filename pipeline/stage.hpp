@@ -152,6 +152,12 @@ struct StageDef {
         std::function<bool(const Json& params)> applies;
     };
     std::vector<Revision> revisions;
+    // Parameters whose values, when equal, let jobs share work the stage
+    // keeps between them (the render stage's shape and camera: its centre
+    // rays, stages/render/study_render.hpp): the executor starts a node's
+    // jobs that are ready at once grouped by them, so a group's jobs run one
+    // after another. Order only: no result depends on it. Empty: plan order.
+    std::vector<std::string> run_together;
 
     // The parameter of this name, or nullptr.
     const ParamSpec* param(std::string_view name) const;

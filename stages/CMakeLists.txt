@@ -37,6 +37,7 @@ add_library(chromasweep_stages STATIC
   search/search.cpp
   render/renderer.cpp
   render/study_scene.cpp
+  render/study_render.cpp
   colour/quantise.cpp
   colour/ranges.cpp
   colour/kernel.cpp

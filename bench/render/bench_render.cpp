@@ -4,6 +4,10 @@
 // For each study shape, best of N after a warm-up render:
 //   primary   1 thread, no shadow rays: the ray-casting rate alone;
 //   shaded    1 thread, shadows: ms a render, Mrays/s (primary + shadow rays);
+//   centre    1 thread, the centre rays alone (Renderer::centre_hits);
+//   reused    shaded, given those centre hits: what a render costs whose
+//             camera was traced for another light (Mrays/s counts the
+//             centre rays as if traced);
 //   split     one image on 2 threads (RenderOptions::threads = 2);
 //   pairs     two images at once, one a thread, as the pipeline runs them:
 //             wall time over two renders.
@@ -91,6 +95,12 @@ int main(int argc, char** argv) {
         };
         report("primary", best_of(reps, run(false, 1)), 1);
         report("shaded", best_of(reps, run(true, 1)), 1);
+        // The centre rays alone, and a shaded render given them (a render of
+        // a camera already traced under another light, as the study's
+        // lightings share theirs: stages/render/study_render.hpp).
+        report("centre", best_of(reps, [&] { return static_cast<std::uint64_t>(renderer.centre_hits(scene.camera).camera().width) * height; }), 1);
+        const CentreHits hits = renderer.centre_hits(scene.camera);
+        report("reused", best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits).rays; }), 1);
         report("split", best_of(reps, run(true, 2)), 1);
         report("pairs",
                best_of(reps,

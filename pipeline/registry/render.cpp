@@ -28,6 +28,8 @@ void declare_render(Catalogue& c) {
     d.param("height", nested(&P::scene, &render::StudySceneParams::height), 1024, {8, 8192}, "image height");
     d.param("supersample", nested(&P::options, &render::RenderOptions::supersample), 1, {1, 8}, "n x n colour samples a pixel");
     d.flag("shadows", nested(&P::options, &render::RenderOptions::shadows), true, "cast shadow rays");
+    // A shape and camera's renders share their centre rays (stages/render/study_render.hpp).
+    d.run_together({"shape", "camera", "width", "height"});
     // Its distinct colours counted once here, for the codec and for every conversion of it.
     d.run([](const P& p) {
         LabelledImage img = render::render_study(p);

@@ -39,10 +39,12 @@ struct Pinhole {
 
     // The unit ray through image point (px, py): (0, 0) the top-left corner
     // of the image, (w, h) the bottom-right.
-    Vec3 direction(double px, double py) const {
-        const double x = (2.0 * px / w - 1.0) * tx, y = (1.0 - 2.0 * py / h) * ty;
-        return normalize(add(fwd, add(mul(right, x), mul(up, y))));
-    }
+    Vec3 direction(double px, double py) const { return through(across(px), down(py)); }
+    // direction()'s parts, for a renderer that makes each column's and each
+    // row's once: the same operations in the same order, so the same bits.
+    Vec3 across(double px) const { return mul(right, (2.0 * px / w - 1.0) * tx); }
+    Vec3 down(double py) const { return mul(up, (1.0 - 2.0 * py / h) * ty); }
+    Vec3 through(const Vec3& across_px, const Vec3& down_py) const { return normalize(add(fwd, add(across_px, down_py))); }
     // Through the centre of pixel (x, y).
     Vec3 pixel_ray(int x, int y) const { return direction(x + 0.5, y + 0.5); }
     // Whether p is inside the view frustum (at any distance in front).

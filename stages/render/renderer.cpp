@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -142,9 +144,11 @@ struct Renderer::Impl {
     std::vector<std::size_t> primitive_of_geometry;
     std::vector<Vec3> albedo;  // linear, per primitive
 
-    Impl(const Scene& s, BuildQuality quality) : desc(s) {
+    BuildQuality quality;
+
+    Impl(const Scene& s, BuildQuality q) : desc(s), quality(q) {
         scene = rtcNewScene(device.d);
-        rtcSetSceneBuildQuality(scene, quality == BuildQuality::High ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
+        rtcSetSceneBuildQuality(scene, q == BuildQuality::High ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
         for (std::size_t i = 0; i < s.primitives.size(); ++i) {
             const Primitive& p = s.primitives[i];
             RTCGeometry g;
@@ -199,19 +203,18 @@ struct Renderer::Impl {
         Hit hit[kLanes];
     };
 
-    // The nearest hit of each valid lane's ray from `origin`.
-    void trace(const Vec3& origin, Packet& pk) const {
+    // Embree's nearest hit of each valid lane's ray from `origin`, into `rh`.
+    void intersect(const Vec3& origin, int (&valid)[kLanes], const Vec3 (&dir)[kLanes], RTCRayHit16& rh) const {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // primary rays of one tile
-        RTCRayHit16 rh;
         for (int i = 0; i < kLanes; ++i) {
             rh.ray.org_x[i] = static_cast<float>(origin[0]);
             rh.ray.org_y[i] = static_cast<float>(origin[1]);
             rh.ray.org_z[i] = static_cast<float>(origin[2]);
-            rh.ray.dir_x[i] = static_cast<float>(pk.dir[i][0]);
-            rh.ray.dir_y[i] = static_cast<float>(pk.dir[i][1]);
-            rh.ray.dir_z[i] = static_cast<float>(pk.dir[i][2]);
+            rh.ray.dir_x[i] = static_cast<float>(dir[i][0]);
+            rh.ray.dir_y[i] = static_cast<float>(dir[i][1]);
+            rh.ray.dir_z[i] = static_cast<float>(dir[i][2]);
             rh.ray.tnear[i] = 0.0f;
             rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
             rh.ray.time[i] = 0.0f;
@@ -221,22 +224,50 @@ struct Renderer::Impl {
             rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
         }
-        rtcIntersect16(pk.valid, scene, &ctx, &rh);
+        rtcIntersect16(valid, scene, &ctx, &rh);
+    }
+
+    // The last geometric normal normalised: a plane's pixels (most of an
+    // image) share theirs, so its square root and division are done once.
+    struct LastNormal {
+        std::array<float, 3> ng{0, 0, 0};
+        Vec3 unit{0, 0, 0};
+        bool set = false;
+    };
+
+    // A hit as shading reads it, from what Embree returned for a ray along `dir`.
+    Hit hit_of(const std::array<float, 4>& t_ng, unsigned geometry, const Vec3& dir, LastNormal& last) const {
+        Hit h;
+        h.hit = true;
+        h.t = t_ng[0];
+        h.primitive = primitive_of_geometry[geometry];
+        const std::array<float, 3> ng{t_ng[1], t_ng[2], t_ng[3]};
+        if (!last.set || std::memcmp(ng.data(), last.ng.data(), sizeof ng) != 0) {
+            last.ng = ng;
+            last.unit = normalize({ng[0], ng[1], ng[2]});
+            last.set = true;
+        }
+        h.normal = last.unit;
+        if (dot(h.normal, dir) > 0) h.normal = mul(h.normal, -1.0);  // face the viewer
+        return h;
+    }
+
+    // The nearest hit of each valid lane's ray from `origin`.
+    void trace(const Vec3& origin, Packet& pk, LastNormal& last) const {
+        RTCRayHit16 rh;
+        intersect(origin, pk.valid, pk.dir, rh);
         for (int i = 0; i < kLanes; ++i) {
             Hit& h = pk.hit[i];
             h = Hit{};
             if (!pk.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-            h.hit = true;
-            h.t = rh.ray.tfar[i];
-            h.primitive = primitive_of_geometry[rh.hit.geomID[i]];
-            h.normal = normalize({rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]});
-            if (dot(h.normal, pk.dir[i]) > 0) h.normal = mul(h.normal, -1.0);  // face the viewer
+            h = hit_of({rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]}, rh.hit.geomID[i], pk.dir[i], last);
         }
     }
 
     // Linear-light radiance towards the camera from each lane's hit (zero
     // where a lane is unused or hit nothing); shadow rays go as packets too.
-    void shade(const Vec3& origin, const Packet& pk, bool shadows, Vec3 (&radiance)[kLanes], std::uint64_t& rays) const {
+    void shade(const Vec3& origin, const Packet& pk, std::span<const Light> lights, bool shadows, Vec3 (&radiance)[kLanes],
+               std::uint64_t& rays) const {
         Vec3 point[kLanes], offset[kLanes];
         double diffuse[kLanes], spec[kLanes];
         for (int i = 0; i < kLanes; ++i) {
@@ -247,16 +278,17 @@ struct Renderer::Impl {
             point[i] = add(origin, mul(pk.dir[i], pk.hit[i].t));
             offset[i] = add(point[i], mul(pk.hit[i].normal, 1e-4));
         }
-        for (const Light& l : desc.lights) {
+        for (const Light& l : lights) {
             alignas(64) int lit[kLanes];
             Vec3 to_light[kLanes];
             double e[kLanes], dist[kLanes], cosine[kLanes];
             int any = 0;
+            const Vec3 towards = l.kind == LightKind::Directional ? normalize(mul(l.vector, -1.0)) : Vec3{};
             for (int i = 0; i < kLanes; ++i) {
                 lit[i] = 0;
                 if (!pk.hit[i].hit) continue;
                 if (l.kind == LightKind::Directional) {
-                    to_light[i] = normalize(mul(l.vector, -1.0));
+                    to_light[i] = towards;
                     e[i] = l.intensity;
                     dist[i] = std::numeric_limits<double>::infinity();
                 } else {
@@ -329,82 +361,179 @@ private:
     unsigned csr_;
 };
 
+namespace {
+
+constexpr int kSide = 4;  // 4 x 4 pixels = one packet of 16 rays
+
+// Whether two lists of primitives are the same objects in the same places
+// (their materials and labels aside): what decides every centre ray's hit.
+bool same_objects(const std::vector<Primitive>& a, const std::vector<Primitive>& b) {
+    return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const Primitive& x, const Primitive& y) {
+        return x.shape == y.shape && x.position == y.position && x.size == y.size && x.yaw_deg == y.yaw_deg;
+    });
+}
+
+// Runs tile(x0, y0) for every 4 x 4 tile of a w x h image on `threads`
+// threads, each taking bands of 4 pixel rows until none are left, with
+// denormals flushed; then, on each thread, done(). Every pixel depends only
+// on its own rays, so an image is the same for any number of threads (tested).
+template <class MakeWorker>
+void for_each_tile(int w, int h, int threads, MakeWorker&& make_worker) {
+    const int bands = (h + kSide - 1) / kSide;
+    std::atomic<int> next_band{0};
+    auto work = [&] {
+        const FlushDenormals flush;
+        auto worker = make_worker();
+        for (int band = next_band++; band < bands; band = next_band++)
+            for (int x0 = 0; x0 < w; x0 += kSide) worker.tile(x0, band * kSide);
+        worker.done();
+    };
+    std::vector<std::thread> helpers;
+    for (int t = 1; t < std::clamp(threads, 1, bands); ++t) helpers.emplace_back(work);
+    work();
+    for (auto& t : helpers) t.join();
+}
+
+}  // namespace
+
 Renderer::Renderer(const Scene& scene, BuildQuality quality) : impl_(std::make_unique<Impl>(scene, quality)) {}
 Renderer::~Renderer() = default;
 
 Rendered Renderer::render(const RenderOptions& opt) const { return render(impl_->desc.camera, opt); }
 
 Rendered Renderer::render(const Camera& cam, const RenderOptions& opt) const {
+    return render(cam, impl_->desc.lights, centre_hits(cam, opt.threads), opt);
+}
+
+CentreHits Renderer::centre_hits(const Camera& cam, int threads) const {
+    static_assert(kSide * kSide == Impl::kLanes);
+    const int w = cam.width, h = cam.height;
+    const Pinhole pinhole(cam);
+    CentreHits out;
+    out.objects_ = impl_->desc.primitives;
+    out.quality_ = impl_->quality;
+    out.camera_ = cam;
+    out.hit_.resize(static_cast<std::size_t>(w) * h);
+    out.geometry_.assign(static_cast<std::size_t>(w) * h, CentreHits::kNone);
+    struct Worker {
+        const Impl& impl;
+        const Pinhole& pinhole;
+        CentreHits& out;
+        int w, h;
+        alignas(64) int valid[Impl::kLanes]{};
+        Vec3 dir[Impl::kLanes]{};
+        RTCRayHit16 rh{};
+        void tile(int x0, int y0) {
+            for (int i = 0; i < Impl::kLanes; ++i) {
+                const int x = x0 + i % kSide, y = y0 + i / kSide;
+                valid[i] = x < w && y < h ? -1 : 0;
+                dir[i] = pinhole.direction(x + 0.5, y + 0.5);
+            }
+            impl.intersect(pinhole.origin, valid, dir, rh);
+            for (int i = 0; i < Impl::kLanes; ++i) {
+                if (!valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+                const std::size_t p = static_cast<std::size_t>(y0 + i / kSide) * w + x0 + i % kSide;
+                out.hit_[p] = {rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
+                out.geometry_[p] = static_cast<std::uint16_t>(rh.hit.geomID[i]);
+            }
+        }
+        void done() {}
+    };
+    if (impl_->primitive_of_geometry.size() >= CentreHits::kNone)
+        throw std::runtime_error("Embree: more geometries than centre hits can name (" + std::to_string(impl_->primitive_of_geometry.size()) + ")");
+    for_each_tile(w, h, threads, [&] { return Worker{*impl_, pinhole, out, w, h}; });
+    return out;
+}
+
+Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, const CentreHits& hits, const RenderOptions& opt) const {
+    if (!same_objects(hits.objects_, impl_->desc.primitives) || hits.quality_ != impl_->quality)
+        throw std::invalid_argument("render: the centre hits are of other objects, or of another build quality");
+    if (!(hits.camera_ == cam))
+        throw std::invalid_argument("render: the centre hits are of another camera (" + std::to_string(hits.camera_.width) + "x" +
+                                    std::to_string(hits.camera_.height) + ")");
     const int w = cam.width, h = cam.height, n = std::max(1, opt.supersample);
     const Pinhole pinhole(cam);
-    auto direction = [&](double px, double py) { return pinhole.direction(px, py); };
     Rendered out;
     out.image.rgb.create(h, w, CV_8UC3);
     out.image.labels.create(h, w, CV_8UC1);
     if (opt.depth) out.depth.create(h, w, CV_32FC1);
     const auto& bg = impl_->desc.background;
     const Vec3 background{srgb_to_linear(bg[0] / 255.0), srgb_to_linear(bg[1] / 255.0), srgb_to_linear(bg[2] / 255.0)};
-    const SrgbEncoder& encode = SrgbEncoder::instance();
-    constexpr int kSide = 4;  // 4 x 4 pixels = one packet of 16 rays
-    static_assert(kSide * kSide == Impl::kLanes);
-    const int bands = (h + kSide - 1) / kSide;
-    std::atomic<int> next_band{0};
     std::atomic<std::uint64_t> rays{0};
-    // One worker: takes bands of 4 pixel rows until none are left. Every
-    // pixel depends only on its own rays, so the image is the same for any
-    // number of threads (tested).
-    auto work = [&] {
-        const FlushDenormals flush;
-        Impl::Packet centre, sample;
-        Vec3 radiance[Impl::kLanes];
-        Vec3 sum[Impl::kLanes];
+    // One worker's tiles: the centre hits give each pixel's label, and its
+    // colour too at one sample a pixel; n x n samples are traced here.
+    struct Worker {
+        const Impl& impl;
+        const Pinhole& pinhole;
+        const CentreHits& hits;
+        std::span<const Light> lights;
+        const RenderOptions& opt;
+        const Vec3& background;
+        Rendered& out;
+        std::atomic<std::uint64_t>& rays;
+        int w, h, n;
+        const SrgbEncoder& encode = SrgbEncoder::instance();
+        Impl::Packet centre{}, sample{};
+        Vec3 radiance[Impl::kLanes]{};
+        Vec3 sum[Impl::kLanes]{};
         std::uint64_t traced = 0;
-        for (int band = next_band++; band < bands; band = next_band++) {
-            const int y0 = band * kSide;
-            for (int x0 = 0; x0 < w; x0 += kSide) {
-                // The label: the object hit by the ray through the pixel centre.
-                for (int i = 0; i < Impl::kLanes; ++i) {
-                    const int x = x0 + i % kSide, y = y0 + i / kSide;
-                    centre.valid[i] = x < w && y < h ? -1 : 0;
-                    centre.dir[i] = direction(x + 0.5, y + 0.5);
-                    sum[i] = {0, 0, 0};
-                    if (centre.valid[i]) ++traced;
-                }
-                impl_->trace(cam.position, centre);
-                for (int sy = 0; sy < n; ++sy)
-                    for (int sx = 0; sx < n; ++sx) {
-                        const Impl::Packet* pk = &centre;
-                        if (n > 1) {
-                            for (int i = 0; i < Impl::kLanes; ++i) {
-                                sample.valid[i] = centre.valid[i];
-                                sample.dir[i] = direction(x0 + i % kSide + (sx + 0.5) / n, y0 + i / kSide + (sy + 0.5) / n);
-                                if (sample.valid[i]) ++traced;
-                            }
-                            impl_->trace(cam.position, sample);
-                            pk = &sample;
+        Impl::LastNormal last{};
+        std::vector<Vec3> across{}, down{};  // Pinhole::direction's parts of every pixel centre's column and row
+        void prepare() {
+            across.resize(static_cast<std::size_t>(w) + kSide);  // the last tile's columns past the edge too
+            down.resize(static_cast<std::size_t>(h) + kSide);
+            for (std::size_t x = 0; x < across.size(); ++x) across[x] = pinhole.across(static_cast<double>(x) + 0.5);
+            for (std::size_t y = 0; y < down.size(); ++y) down[y] = pinhole.down(static_cast<double>(y) + 0.5);
+        }
+        void tile(int x0, int y0) {
+            // The label: the object hit by the ray through the pixel centre.
+            for (int i = 0; i < Impl::kLanes; ++i) {
+                const int x = x0 + i % kSide, y = y0 + i / kSide;
+                centre.valid[i] = x < w && y < h ? -1 : 0;
+                centre.dir[i] = pinhole.through(across[static_cast<std::size_t>(x)], down[static_cast<std::size_t>(y)]);
+                sum[i] = {0, 0, 0};
+                centre.hit[i] = Impl::Hit{};
+                if (!centre.valid[i]) continue;
+                ++traced;
+                const std::size_t p = static_cast<std::size_t>(y) * w + x;
+                if (hits.geometry_[p] != CentreHits::kNone) centre.hit[i] = impl.hit_of(hits.hit_[p], hits.geometry_[p], centre.dir[i], last);
+            }
+            for (int sy = 0; sy < n; ++sy)
+                for (int sx = 0; sx < n; ++sx) {
+                    const Impl::Packet* pk = &centre;
+                    if (n > 1) {
+                        for (int i = 0; i < Impl::kLanes; ++i) {
+                            sample.valid[i] = centre.valid[i];
+                            sample.dir[i] = pinhole.direction(x0 + i % kSide + (sx + 0.5) / n, y0 + i / kSide + (sy + 0.5) / n);
+                            if (sample.valid[i]) ++traced;
                         }
-                        impl_->shade(cam.position, *pk, opt.shadows, radiance, traced);
-                        for (int i = 0; i < Impl::kLanes; ++i)
-                            sum[i] = add(sum[i], pk->hit[i].hit ? mul(radiance[i], impl_->desc.exposure) : background);
+                        impl.trace(pinhole.origin, sample, last);
+                        pk = &sample;
                     }
-                for (int i = 0; i < Impl::kLanes; ++i) {
-                    if (!centre.valid[i]) continue;
-                    const int x = x0 + i % kSide, y = y0 + i / kSide;
-                    const Impl::Hit& c = centre.hit[i];
-                    out.image.labels.ptr<std::uint8_t>(y)[x] = c.hit ? impl_->desc.primitives[c.primitive].label : 0;
-                    if (opt.depth) out.depth.ptr<float>(y)[x] = c.hit ? static_cast<float>(c.t) : 0.0f;
-                    auto* px = out.image.rgb.ptr<std::uint8_t>(y) + 3 * x;
-                    for (int k = 0; k < 3; ++k) px[k] = encode(sum[i][k] / (n * n));
+                    impl.shade(pinhole.origin, *pk, lights, opt.shadows, radiance, traced);
+                    for (int i = 0; i < Impl::kLanes; ++i)
+                        sum[i] = add(sum[i], pk->hit[i].hit ? mul(radiance[i], impl.desc.exposure) : background);
                 }
+            for (int i = 0; i < Impl::kLanes; ++i) {
+                if (!centre.valid[i]) continue;
+                const int x = x0 + i % kSide, y = y0 + i / kSide;
+                const Impl::Hit& c = centre.hit[i];
+                out.image.labels.ptr<std::uint8_t>(y)[x] = c.hit ? impl.desc.primitives[c.primitive].label : 0;
+                if (opt.depth) out.depth.ptr<float>(y)[x] = c.hit ? static_cast<float>(c.t) : 0.0f;
+                auto* px = out.image.rgb.ptr<std::uint8_t>(y) + 3 * x;
+                if (n == 1)  // x / 1 is x: the division skipped, not its result
+                    for (int k = 0; k < 3; ++k) px[k] = encode(sum[i][k]);
+                else
+                    for (int k = 0; k < 3; ++k) px[k] = encode(sum[i][k] / (n * n));
             }
         }
-        rays += traced;
+        void done() { rays += traced; }
     };
-    const int threads = std::clamp(opt.threads, 1, bands);
-    std::vector<std::thread> helpers;
-    for (int t = 1; t < threads; ++t) helpers.emplace_back(work);
-    work();
-    for (auto& t : helpers) t.join();
+    for_each_tile(w, h, opt.threads, [&] {
+        Worker worker{*impl_, pinhole, hits, lights, opt, background, out, rays, w, h, n};
+        worker.prepare();  // on the worker's thread, its denormals flushed, as every pixel's arithmetic
+        return worker;
+    });
     out.rays = rays;
     return out;
 }

@@ -9,6 +9,8 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -30,6 +32,30 @@ struct Rendered {
 // rounding (tested).
 enum class BuildQuality { Medium, High };
 
+class Renderer;
+
+// The ray through every pixel centre of one camera's image, as Embree hit it:
+// what renders of the same objects from the same camera under other lights
+// share (the study's 132 lightings of each shape and camera). A render given
+// them traces no centre ray and makes the same bits as one that traces them
+// itself (it does exactly that: render() without hits makes them first).
+// Any Renderer of the same objects (shapes, positions, sizes, turns, in the
+// same order) and build quality can use them, whatever their materials.
+class CentreHits {
+public:
+    const Camera& camera() const { return camera_; }
+    std::size_t bytes() const { return hit_.size() * sizeof(hit_[0]) + geometry_.size() * sizeof(geometry_[0]); }
+
+private:
+    friend class Renderer;
+    static constexpr std::uint16_t kNone = 0xFFFF;
+    std::vector<Primitive> objects_;  // those they were traced on
+    BuildQuality quality_ = BuildQuality::High;  // and their BVH's
+    Camera camera_;
+    std::vector<std::array<float, 4>> hit_;  // a pixel's distance, then Embree's geometric normal (not of unit length)
+    std::vector<std::uint16_t> geometry_;    // Embree's geometry id, kNone where the ray hits nothing
+};
+
 class Renderer {
 public:
     // Builds the Embree scene; throws std::runtime_error.
@@ -42,6 +68,12 @@ public:
     // The same scene from another camera: one BVH serves many views (the
     // visual search renders every look of a trial from one Renderer).
     Rendered render(const Camera& camera, const RenderOptions& opt = {}) const;
+    // The same objects from `camera` under `lights` (the scene's own are not
+    // used), its centre rays taken from `hits`, which must be of this camera
+    // and of these objects (throws std::invalid_argument if not).
+    Rendered render(const Camera& camera, std::span<const Light> lights, const CentreHits& hits, const RenderOptions& opt = {}) const;
+    // Every centre ray of `camera`'s image traced, on `threads` threads.
+    CentreHits centre_hits(const Camera& camera, int threads = 1) const;
 
 private:
     struct Impl;

@@ -39,6 +39,7 @@ struct Camera {
     Vec3 up{0, 1, 0};
     double hfov_deg = 110.0;  // horizontal field of view
     int width = 1280, height = 1024;
+    bool operator==(const Camera&) const = default;
 };
 
 enum class LightKind { Directional, Point };

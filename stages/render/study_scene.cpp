@@ -31,8 +31,6 @@ std::optional<StudyMaterial> study_material_from_name(std::string_view name) {
     return std::nullopt;
 }
 
-LabelledImage render_study(const StudyRenderParams& p) { return render_scene(study_scene(p.scene), p.options).image; }
-
 Light study_lighting(int index) {
     if (index < 0 || index >= kStudyLightings) throw std::out_of_range("lighting index " + std::to_string(index) + " is outside 0..131");
     if (index < 12) {

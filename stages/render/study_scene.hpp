@@ -56,6 +56,7 @@ struct StudyRenderParams {
     StudySceneParams scene;
     RenderOptions options;
 };
+// Shares work with the study renders before it (study_render.hpp).
 LabelledImage render_study(const StudyRenderParams& p);
 
 }  // namespace chromasweep::render

@@ -151,6 +151,12 @@ TEST(Declaration, MisdeclarationsAreCaught) {
     view_only.run([](const Params&) { return Out{}; });
     view_only.view("v", "SELECT 1");
     EXPECT_THROW(view_only.build(), std::logic_error) << "views need a result table";
+    Declaration<Params, Out> grouped("test.grouped", "1", "");
+    grouped.param("count", &Params::count, 1, {0, 2}, "");
+    EXPECT_THROW(grouped.run_together({"count", "camera"}), std::logic_error) << "run_together names a parameter the stage lacks";
+    grouped.run_together({"count"});
+    grouped.run([](const Params&) { return Out{}; });
+    EXPECT_EQ(grouped.build().run_together, std::vector<std::string>{"count"});
 }
 
 TEST(Declaration, EachColumnLineGivesItsTypeAndItsCells) {

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
+#include <set>
 #include <filesystem>
 #include <sstream>
 #include <thread>
@@ -123,6 +125,38 @@ TEST_F(Executor, MergingWhatIsStagedEveryFewJobsStoresWhatOneMergeAtTheEndDoes) 
     for (int jobs : {1, 2}) {
         run(sweep, jobs);
         EXPECT_EQ(stored(), once) << jobs << " workers";
+        fs::remove(db_path());
+    }
+}
+
+// A stage's run_together parameters group its ready jobs. With the group the
+// sweep's fastest axis, plan order changes group at every job; the executor
+// starts them grouped, so each worker, taking jobs from its own end of the
+// list, meets every group in one run of jobs and never comes back to it.
+TEST_F(Executor, JobsOfAStagesRunTogetherGroupRunOneAfterAnother) {
+    const char* grouped = R"({"experiment": "g", "nodes": {
+        "a": {"stage": "toy.grouped", "sweep": {"group": [0, 1, 2, 3], "value": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]}}}})";
+    for (int jobs : {1, 2}) {
+        testing::toy_counters().reset();
+        const RunSummary s = run(grouped, jobs);
+        ASSERT_EQ(s.counts.executed, 48);
+        std::map<std::thread::id, std::vector<std::int64_t>> by_thread;
+        {
+            std::lock_guard<std::mutex> g(testing::toy_counters().m);
+            for (const auto& [thread, group] : testing::toy_counters().grouped_order) by_thread[thread].push_back(group);
+        }
+        std::size_t ran = 0;
+        for (const auto& [thread, groups] : by_thread) {
+            ran += groups.size();
+            std::set<std::int64_t> left;  // groups this worker has finished with
+            for (std::size_t i = 1; i < groups.size(); ++i)
+                if (groups[i] != groups[i - 1]) {
+                    left.insert(groups[i - 1]);
+                    EXPECT_EQ(left.count(groups[i]), 0u) << jobs << " workers: a worker came back to group " << groups[i];
+                }
+        }
+        EXPECT_EQ(ran, 48u);
+        if (jobs == 1) EXPECT_EQ(by_thread.size(), 1u);
         fs::remove(db_path());
     }
 }

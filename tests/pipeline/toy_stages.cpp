@@ -98,6 +98,22 @@ void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_ve
         reg.add(c.build());
     }
 
+    {
+        struct Grouped {
+            std::int64_t value = 0, group = 0;
+        };
+        pipeline::Declaration<Grouped, std::int64_t> g("toy.grouped", "1", "");
+        g.param("value", &Grouped::value, pipeline::required, {-1e15, 1e15}, "the value");
+        g.param("group", &Grouped::group, 0, {-1e15, 1e15}, "jobs of one group run one after another");
+        g.run_together({"group"});
+        g.run([](const Grouped& p) {
+            std::lock_guard<std::mutex> lock(toy_counters().m);
+            toy_counters().grouped_order.emplace_back(std::this_thread::get_id(), p.group);
+            return p.value;
+        });
+        reg.add(g.build());
+    }
+
     // Variadic inputs: declared by hand, as the engine sees every stage.
     StageDef s;
     s.name = "toy.sum";

@@ -6,11 +6,17 @@
 //   toy.hold     input Int                        -> Held, a view; toy.bump Held {add} -> Held, a view;
 //   toy.take     input Held {add}                 -> Int: Held values count themselves (ToyCounters::held_*),
 //                                                    so a test can see how many the engine keeps at once
+//   toy.grouped  {value, group}                   -> Int (value), run together by group (StageDef::run_together);
+//                                                    appends (its thread, group) to ToyCounters::grouped_order
 // `version_suffix` lets a test bump every toy stage's version.
 #pragma once
 
 #include <atomic>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "pipeline/declare.hpp"
 
@@ -22,7 +28,13 @@ const pipeline::DataType& int_type();
 struct ToyCounters {
     std::atomic<long> constant{0}, sum{0}, spin{0}, view{0};
     std::atomic<long> held_live{0}, held_peak{0};  // Held values alive now, and at most
-    void reset() { constant = sum = spin = view = held_peak = 0; }
+    std::mutex m;
+    std::vector<std::pair<std::thread::id, std::int64_t>> grouped_order;  // toy.grouped's threads and groups, in the order its jobs ran
+    void reset() {
+        constant = sum = spin = view = held_peak = 0;
+        std::lock_guard<std::mutex> g(m);
+        grouped_order.clear();
+    }
 };
 
 // A value that counts how many of it are alive.

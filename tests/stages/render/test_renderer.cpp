@@ -378,3 +378,109 @@ TEST(StudyScene, The132LightingsRepeatOnlyAtTheZenithAndOutOfRangeIsRejected) {
 
 }  // namespace
 }  // namespace chromasweep::render
+
+#include "stages/render/study_render.hpp"
+
+namespace chromasweep::render {
+namespace {
+
+// FNV-1a over an image's colour and label bytes: pins a render's exact bits.
+std::uint64_t image_hash(const Rendered& r) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (const cv::Mat* m : {&r.image.rgb, &r.image.labels})
+        for (int y = 0; y < m->rows; ++y)
+            for (int x = 0; x < m->cols * m->channels(); ++x) h = (h ^ m->ptr<std::uint8_t>(y)[x]) * 1099511628211ull;
+    return h;
+}
+
+StudySceneParams small_study(StudyShape shape, int camera, int lighting, StudyMaterial material = StudyMaterial::Mixed) {
+    StudySceneParams p;
+    p.shape = shape;
+    p.camera = camera;
+    p.lighting = lighting;
+    p.material = material;
+    p.width = 160;
+    p.height = 128;
+    return p;
+}
+
+// A camera's centre hits, traced on a scene of other materials under another
+// light, give a render the same bits as tracing them itself; and the bits are
+// those the renderer made before it kept centre hits at all (the hashes were
+// taken from the build before, whose PNGs of these renders are byte-identical
+// to this build's).
+TEST(Renderer, CentreHitsTracedUnderAnotherLightAndMaterialGiveTheSameBits) {
+    const std::pair<StudyShape, std::uint64_t> expected[] = {
+        {StudyShape::Sphere, 0x804865b17b2966d4ull}, {StudyShape::Cylinder, 0xeb06edaa0b87340bull}, {StudyShape::Cube, 0x12e61055e9e2c704ull}};
+    for (const auto& [shape, hash] : expected) {
+        const Scene scene = study_scene(small_study(shape, 4, 40));
+        const Scene other = study_scene(small_study(shape, 4, 3, StudyMaterial::Glossy));
+        const Renderer mine(scene), theirs(other);
+        const CentreHits hits = theirs.centre_hits(other.camera, 2);
+        for (int n : {1, 2}) {
+            RenderOptions o;
+            o.supersample = n;
+            o.depth = true;
+            const Rendered traced = render_scene(scene, o), given = mine.render(scene.camera, scene.lights, hits, o);
+            EXPECT_EQ(cv::norm(traced.image.rgb, given.image.rgb, cv::NORM_INF), 0.0) << static_cast<int>(shape) << " n=" << n;
+            EXPECT_EQ(cv::norm(traced.image.labels, given.image.labels, cv::NORM_INF), 0.0);
+            EXPECT_EQ(cv::norm(traced.depth, given.depth, cv::NORM_INF), 0.0);
+            EXPECT_EQ(traced.rays, given.rays);
+            if (n == 1) EXPECT_EQ(image_hash(traced), hash) << "shape " << static_cast<int>(shape) << ": 0x" << std::hex << image_hash(traced);
+        }
+    }
+}
+
+TEST(Renderer, CentreHitsOfOtherObjectsAnotherCameraOrBuildAreRefused) {
+    const Scene sphere = study_scene(small_study(StudyShape::Sphere, 0, 0));
+    const Scene cube = study_scene(small_study(StudyShape::Cube, 0, 0));
+    const Scene turned = study_scene(small_study(StudyShape::Sphere, 1, 0));
+    const Renderer r(sphere), medium(sphere, BuildQuality::Medium);
+    EXPECT_THROW((void)r.render(sphere.camera, sphere.lights, Renderer(cube).centre_hits(cube.camera)), std::invalid_argument);
+    EXPECT_THROW((void)r.render(sphere.camera, sphere.lights, r.centre_hits(turned.camera)), std::invalid_argument);
+    Camera larger = sphere.camera;
+    larger.width = 200;
+    EXPECT_THROW((void)r.render(sphere.camera, sphere.lights, r.centre_hits(larger)), std::invalid_argument);
+    EXPECT_THROW((void)r.render(sphere.camera, sphere.lights, medium.centre_hits(sphere.camera)), std::invalid_argument);
+    EXPECT_NO_THROW((void)r.render(sphere.camera, sphere.lights, r.centre_hits(sphere.camera)));
+}
+
+// The study's renders of one shape and camera trace its centre rays once and
+// make the bits a render of their own makes; the memo keeps within its bytes.
+TEST(StudyRender, LightingsOfOneCameraShareItsCentreRaysAndMakeTheSameBits) {
+    clear_study_memo();
+    const StudyMemoCounts before = study_memo_counts();
+    EXPECT_EQ(before.entries, 0u);
+    StudyRenderParams p;
+    p.scene = small_study(StudyShape::Cylinder, 7, 0);
+    for (int lighting : {0, 20, 131}) {
+        p.scene.lighting = lighting;
+        const LabelledImage memo = render_study(p);
+        const Rendered own = render_scene(study_scene(p.scene));
+        EXPECT_EQ(cv::norm(memo.rgb, own.image.rgb, cv::NORM_INF), 0.0) << "lighting " << lighting;
+        EXPECT_EQ(cv::norm(memo.labels, own.image.labels, cv::NORM_INF), 0.0);
+    }
+    p.scene.material = StudyMaterial::Matte;  // other materials, the same objects: shared too
+    (void)render_study(p);
+    StudyMemoCounts after = study_memo_counts();
+    EXPECT_EQ(after.traced - before.traced, 1u);
+    EXPECT_EQ(after.reused - before.reused, 3u);
+    EXPECT_EQ(after.entries, 1u);
+    EXPECT_EQ(after.bytes, 160u * 128u * 18u);
+    // At the study's size two cameras' hits are kept, the least recently used dropped.
+    p.scene.width = 1280, p.scene.height = 1024;
+    for (int camera : {0, 1, 2, 1}) {
+        p.scene.camera = camera;
+        (void)render_study(p);
+        after = study_memo_counts();
+        EXPECT_LE(after.bytes, kStudyMemoBytes);
+    }
+    EXPECT_EQ(after.entries, 2u);
+    EXPECT_EQ(after.traced - before.traced, 4u);  // cameras 0, 1, 2; the 160x128 entry dropped, 1 still kept
+    EXPECT_EQ(after.reused - before.reused, 4u);
+    clear_study_memo();
+    EXPECT_EQ(study_memo_counts().bytes, 0u);
+}
+
+}  // namespace
+}  // namespace chromasweep::render

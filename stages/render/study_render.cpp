@@ -1,0 +1,91 @@
+#include "stages/render/study_render.hpp"
+
+#include <list>
+#include <memory>
+#include <mutex>
+#include <tuple>
+
+#include "stages/render/renderer.hpp"
+#include "stages/render/study_scene.hpp"
+
+namespace chromasweep::render {
+namespace {
+
+// The centre hits of a shape, camera and size: any material's renderer of
+// that shape can use them (CentreHits).
+using HitsKey = std::tuple<StudyShape, int, int, int>;
+
+struct Memo {
+    std::mutex m;
+    struct Entry {
+        HitsKey key;
+        std::shared_ptr<const CentreHits> hits;
+    };
+    std::list<Entry> hits;  // most recently used first
+    std::size_t bytes = 0;
+    StudyMemoCounts counts;
+};
+
+Memo& memo() {
+    static Memo m;
+    return m;
+}
+
+std::shared_ptr<const CentreHits> hits_for(const StudySceneParams& p, const Renderer& r, const Camera& cam, int threads) {
+    Memo& mm = memo();
+    const HitsKey key{p.shape, p.camera, p.width, p.height};
+    {
+        std::lock_guard<std::mutex> g(mm.m);
+        for (auto it = mm.hits.begin(); it != mm.hits.end(); ++it)
+            if (it->key == key) {
+                mm.hits.splice(mm.hits.begin(), mm.hits, it);
+                ++mm.counts.reused;
+                return it->hits;
+            }
+    }
+    auto hits = std::make_shared<const CentreHits>(r.centre_hits(cam, threads));
+    std::lock_guard<std::mutex> g(mm.m);
+    ++mm.counts.traced;
+    const std::size_t b = hits->bytes();
+    if (b > kStudyMemoBytes) return hits;
+    for (const auto& e : mm.hits)
+        if (e.key == key) return hits;  // another thread traced it too
+    while (!mm.hits.empty() && mm.bytes + b > kStudyMemoBytes) {
+        mm.bytes -= mm.hits.back().hits->bytes();
+        mm.hits.pop_back();
+    }
+    mm.hits.push_front({key, hits});
+    mm.bytes += b;
+    return hits;
+}
+
+}  // namespace
+
+LabelledImage render_study(const StudyRenderParams& p) {
+    const Scene scene = study_scene(p.scene);
+    // A Renderer (its Embree device and BVH) a render, as before the memo:
+    // Embree's device limits the whole process's TBB threads to its own
+    // ("threads=1") while it lives, so one kept between jobs would leave the
+    // executor a single worker.
+    const Renderer renderer(scene);
+    const auto hits = hits_for(p.scene, renderer, scene.camera, p.options.threads);
+    return renderer.render(scene.camera, scene.lights, *hits, p.options).image;
+}
+
+StudyMemoCounts study_memo_counts() {
+    Memo& mm = memo();
+    std::lock_guard<std::mutex> g(mm.m);
+    StudyMemoCounts c = mm.counts;
+    c.bytes = mm.bytes;
+    c.entries = mm.hits.size();
+    return c;
+}
+
+void clear_study_memo() {
+    Memo& mm = memo();
+    std::lock_guard<std::mutex> g(mm.m);
+    mm.hits.clear();
+    mm.bytes = 0;
+}
+
+}  // namespace chromasweep::render
