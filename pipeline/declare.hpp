@@ -328,6 +328,12 @@ public:
         return *this;
     }
 
+    // Drops the stage's memo once a run has none of its jobs left (StageDef::release).
+    Declaration& release(std::function<void()> f) {
+        def_.release = std::move(f);
+        return *this;
+    }
+
     // A view: never stored, rebuilt from its inputs when a consumer needs it.
     Declaration& not_stored() {
         def_.persist = false;

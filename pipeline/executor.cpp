@@ -5,6 +5,7 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <map>
 #include <cstdio>
 #include <chrono>
 #include <condition_variable>
@@ -177,6 +178,10 @@ private:
     ProgressCounters& counters_;
     std::unique_ptr<Slot[]> slots_;
     std::vector<std::uint32_t> consumer_start_, consumers_;  // CSR: consumers that run
+    // Jobs still to finish of each stage with a release hook, one count for
+    // all of a stage's nodes; by node, nullptr for a stage without one.
+    std::vector<std::unique_ptr<std::atomic<std::int64_t>>> stage_left_;
+    std::vector<std::atomic<std::int64_t>*> stage_left_of_node_;
     tbb::enumerable_thread_specific<std::unique_ptr<db::Store>> readers_;
     tbb::enumerable_thread_specific<std::vector<std::unique_ptr<db::Store>>> input_readers_;
     std::atomic<bool> stop_all_{false};
@@ -347,6 +352,15 @@ void Execution::release_inputs(std::uint32_t j) {
 
 void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
     release_inputs(j);
+    if (std::atomic<std::int64_t>* left = stage_left_of_node_[plan_.jobs[j].node]; left && left->fetch_sub(1) == 1) {
+        const StageDef& st = plan_.stage_of(plan_.jobs[j]);
+        try {
+            st.release();
+        } catch (const std::exception& e) {  // a memo not dropped costs memory, not a result
+            std::lock_guard<std::mutex> g(log_m_);
+            log_ << "stage " << st.name << ": dropping what it keeps between jobs failed: " << e.what() << "\n";
+        }
+    }
     for (std::uint32_t k = consumer_start_[j]; k < consumer_start_[j + 1]; ++k) {
         const std::uint32_t c = consumers_[k];
         if (!ok) slots_[c].input_failed = true;
@@ -420,6 +434,20 @@ void Execution::run(RunSummary& summary) {
         if (dec_[c].run)
             for (std::uint32_t i : plan_.jobs[c].inputs)
                 if (dec_[i].run) consumers_[fill[i]++] = static_cast<std::uint32_t>(c);
+
+    {
+        std::map<const StageDef*, std::atomic<std::int64_t>*> by_stage;
+        stage_left_of_node_.assign(plan_.manifest->nodes.size(), nullptr);
+        for (std::size_t node = 0; node < plan_.manifest->nodes.size(); ++node) {
+            const StageDef* st = plan_.manifest->nodes[node].stage;
+            if (!st->release) continue;
+            auto& left = by_stage[st];
+            if (!left) left = stage_left_.emplace_back(std::make_unique<std::atomic<std::int64_t>>(0)).get();
+            stage_left_of_node_[node] = left;
+        }
+        for (std::size_t j = 0; j < n; ++j)
+            if (dec_[j].run && stage_left_of_node_[plan_.jobs[j].node]) stage_left_of_node_[plan_.jobs[j].node]->fetch_add(1);
+    }
 
     tbb::task_arena arena(std::max(1, opt_.jobs));
     arena.execute([&] {

@@ -158,6 +158,10 @@ struct StageDef {
     // jobs that are ready at once grouped by them, so a group's jobs run one
     // after another. Order only: no result depends on it. Empty: plan order.
     std::vector<std::string> run_together;
+    // Drops what the stage keeps between its jobs (its memo), once a run has
+    // finished every job of the stage it runs (of all its nodes); the next
+    // run's jobs start without it. Must not throw. Empty: nothing kept.
+    std::function<void()> release;
 
     // The parameter of this name, or nullptr.
     const ParamSpec* param(std::string_view name) const;

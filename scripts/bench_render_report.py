@@ -3,7 +3,9 @@
 
 Usage: bench_render_report.py BUILD_DIR [--reps N] [--sweep]
   1. build/bench_render: Mrays/s and ms a 1280x1024 render of the study's
-     scene, each shape, 1 thread, one image on 2 threads, two images at once;
+     scene, each shape, 1 thread, the centre rays alone and a render given
+     them (as a shape and camera's other lightings are), one image on 2
+     threads, two images at once;
   2. POV-Ray side by side (needs `povray`, make deps-optional): the same
      scene (scripts/scene_to_pov.py), same size, no anti-aliasing, shadows,
      whole command each (start, parse, render, write the PNG) and the
@@ -40,11 +42,11 @@ def renderer_table(build, reps):
     out = subprocess.run([os.path.join(build, "bench_render"), "--reps", str(reps)], check=True, capture_output=True, text=True).stdout
     rows = [json.loads(line) for line in out.splitlines()]
     by = {(r["shape"], r["mode"]): r for r in rows}
-    print("| study scene, 1280×1024, 1 point light | primary rays only, 1 thread | shaded + shadow rays, 1 thread | one image on 2 threads | two images at once on 2 threads |")
-    print("|---|---:|---:|---:|---:|")
+    print("| study scene, 1280×1024, 1 point light | primary rays only, 1 thread | shaded + shadow rays, 1 thread | the centre rays alone | shaded, given them | one image on 2 threads | two images at once on 2 threads |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for shape in ("sphere", "cylinder", "cube"):
         cells = []
-        for mode in ("primary", "shaded", "split", "pairs"):
+        for mode in ("primary", "shaded", "centre", "reused", "split", "pairs"):
             r = by[(shape, mode)]
             cells.append(f"{r['ms_per_render']:.0f} ms, {r['mrays_per_s']:.1f} Mrays/s")
         rays = by[(shape, "shaded")]["rays_per_render"]

@@ -4,6 +4,7 @@
 #include "pipeline/registry/registry.hpp"
 #include "pipeline/registry/types.hpp"
 #include "stages/distinct.hpp"
+#include "stages/render/study_render.hpp"
 #include "stages/render/study_scene.hpp"
 
 namespace chromasweep::registry {
@@ -30,6 +31,7 @@ void declare_render(Catalogue& c) {
     d.flag("shadows", nested(&P::options, &render::RenderOptions::shadows), true, "cast shadow rays");
     // A shape and camera's renders share their centre rays (stages/render/study_render.hpp).
     d.run_together({"shape", "camera", "width", "height"});
+    d.release(render::clear_study_memo);
     // Its distinct colours counted once here, for the codec and for every conversion of it.
     d.run([](const P& p) {
         LabelledImage img = render::render_study(p);

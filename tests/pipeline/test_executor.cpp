@@ -156,9 +156,28 @@ TEST_F(Executor, JobsOfAStagesRunTogetherGroupRunOneAfterAnother) {
                 }
         }
         EXPECT_EQ(ran, 48u);
-        if (jobs == 1) EXPECT_EQ(by_thread.size(), 1u);
+        if (jobs == 1) {
+            EXPECT_EQ(by_thread.size(), 1u);
+        }
+        // The stage's release hook: once, after its last job.
+        EXPECT_EQ(testing::toy_counters().grouped_released, std::vector<std::size_t>{48});
         fs::remove(db_path());
     }
+}
+
+// Two nodes of the stage share one count: its memo is dropped once both are
+// done; a rerun with nothing of the stage to run does not call it.
+TEST_F(Executor, AStagesReleaseHookRunsOnceAfterTheLastJobOfAllItsNodes) {
+    const char* two = R"({"experiment": "r", "nodes": {
+        "a": {"stage": "toy.grouped", "sweep": {"value": [1, 2, 3]}},
+        "b": {"stage": "toy.grouped", "sweep": {"value": [4, 5, 6, 7]}, "params": {"group": 1}},
+        "c": {"stage": "toy.sum", "inputs": ["a"]}}})";
+    testing::toy_counters().reset();
+    run(two);
+    EXPECT_EQ(testing::toy_counters().grouped_released, std::vector<std::size_t>{7});
+    testing::toy_counters().reset();
+    run(two);
+    EXPECT_TRUE(testing::toy_counters().grouped_released.empty());
 }
 
 TEST_F(Executor, ChangedParametersRerunThatStageAndDownstreamOnly) {

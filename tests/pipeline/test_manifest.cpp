@@ -90,7 +90,7 @@ const BadCase kBad[] = {
      "/experiment", "letters, digits"},
     {"no nodes", R"({"experiment": "e", "nodes": {}})", "/nodes", "non-empty object"},
     {"unknown stage", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.sun"}}})", "/nodes/a/stage",
-     "unknown stage 'toy.sun' (known: toy.bump, toy.constant, toy.hold, toy.spin, toy.sum, toy.take, toy.view); did you mean 'toy.sum'?"},
+     "unknown stage 'toy.sun' (known: toy.bump, toy.constant, toy.grouped, toy.hold, toy.spin, toy.sum, toy.take, toy.view); did you mean 'toy.sum'?"},
     {"misspelt parameter", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"valeu": 1}}}})",
      "/nodes/a/params/valeu", "unknown parameter 'valeu' of stage toy.constant"},
     {"suggestion", R"({"experiment": "e", "nodes": {"a": {"stage": "toy.constant", "params": {"valeu": 1}}}})",

@@ -106,6 +106,10 @@ void register_toy_stages(pipeline::StageRegistry& reg, const std::string& sum_ve
         g.param("value", &Grouped::value, pipeline::required, {-1e15, 1e15}, "the value");
         g.param("group", &Grouped::group, 0, {-1e15, 1e15}, "jobs of one group run one after another");
         g.run_together({"group"});
+        g.release([] {
+            std::lock_guard<std::mutex> lock(toy_counters().m);
+            toy_counters().grouped_released.push_back(toy_counters().grouped_order.size());
+        });
         g.run([](const Grouped& p) {
             std::lock_guard<std::mutex> lock(toy_counters().m);
             toy_counters().grouped_order.emplace_back(std::this_thread::get_id(), p.group);

@@ -7,7 +7,8 @@
 //   toy.take     input Held {add}                 -> Int: Held values count themselves (ToyCounters::held_*),
 //                                                    so a test can see how many the engine keeps at once
 //   toy.grouped  {value, group}                   -> Int (value), run together by group (StageDef::run_together);
-//                                                    appends (its thread, group) to ToyCounters::grouped_order
+//                                                    appends (its thread, group) to ToyCounters::grouped_order;
+//                                                    its release hook notes how many had run (grouped_released)
 // `version_suffix` lets a test bump every toy stage's version.
 #pragma once
 
@@ -30,10 +31,12 @@ struct ToyCounters {
     std::atomic<long> held_live{0}, held_peak{0};  // Held values alive now, and at most
     std::mutex m;
     std::vector<std::pair<std::thread::id, std::int64_t>> grouped_order;  // toy.grouped's threads and groups, in the order its jobs ran
+    std::vector<std::size_t> grouped_released;  // grouped_order's size at each call of toy.grouped's release
     void reset() {
         constant = sum = spin = view = held_peak = 0;
         std::lock_guard<std::mutex> g(m);
         grouped_order.clear();
+        grouped_released.clear();
     }
 };
 
