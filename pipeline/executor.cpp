@@ -461,6 +461,9 @@ void Execution::run(RunSummary& summary) {
         for (std::uint32_t j : ready) tg.run([this, j, &tg] { execute(j, tg); });
         tg.wait();
     });
+    // A stopped run leaves jobs of a stage unstarted: its memo is dropped all the same.
+    for (std::size_t node = 0; node < stage_left_of_node_.size(); ++node)
+        if (std::atomic<std::int64_t>* left = stage_left_of_node_[node]; left && left->exchange(0) > 0) plan_.manifest->nodes[node].stage->release();
     const std::string db_error = writer_.finish();
     readers_.clear();
 

@@ -452,7 +452,11 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         throw std::invalid_argument("render: the centre hits are of another camera (" + std::to_string(hits.camera_.width) + "x" +
                                     std::to_string(hits.camera_.height) + ")");
     const int w = cam.width, h = cam.height, n = std::max(1, opt.supersample);
+    if (hits.hit_.size() != static_cast<std::size_t>(w) * h || hits.geometry_.size() != hits.hit_.size())
+        throw std::invalid_argument("render: the centre hits hold " + std::to_string(hits.geometry_.size()) + " pixels, not " + std::to_string(w) + "x" +
+                                    std::to_string(h));
     const Pinhole pinhole(cam);
+    const SrgbEncoder& encode = SrgbEncoder::instance();  // built, the first time, in the caller's floating-point mode
     Rendered out;
     out.image.rgb.create(h, w, CV_8UC3);
     out.image.labels.create(h, w, CV_8UC1);
@@ -472,7 +476,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         Rendered& out;
         std::atomic<std::uint64_t>& rays;
         int w, h, n;
-        const SrgbEncoder& encode = SrgbEncoder::instance();
+        const SrgbEncoder& encode;
         Impl::Packet centre{}, sample{};
         Vec3 radiance[Impl::kLanes]{};
         Vec3 sum[Impl::kLanes]{};
@@ -530,7 +534,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         void done() { rays += traced; }
     };
     for_each_tile(w, h, opt.threads, [&] {
-        Worker worker{*impl_, pinhole, hits, lights, opt, background, out, rays, w, h, n};
+        Worker worker{*impl_, pinhole, hits, lights, opt, background, out, rays, w, h, n, encode};
         worker.prepare();  // on the worker's thread, its denormals flushed, as every pixel's arithmetic
         return worker;
     });

@@ -175,9 +175,17 @@ TEST_F(Executor, AStagesReleaseHookRunsOnceAfterTheLastJobOfAllItsNodes) {
     testing::toy_counters().reset();
     run(two);
     EXPECT_EQ(testing::toy_counters().grouped_released, std::vector<std::size_t>{7});
+    // A rerun of one node's jobs: released after those four.
     testing::toy_counters().reset();
-    run(two);
-    EXPECT_TRUE(testing::toy_counters().grouped_released.empty());
+    run(with(two, "\"group\": 1}", "\"group\": 2}"));
+    EXPECT_EQ(testing::toy_counters().grouped_released, std::vector<std::size_t>{4});
+    // A run stopped before any job starts: released once all the same.
+    testing::toy_counters().reset();
+    fs::remove(db_path());
+    const std::atomic<bool> stop{true};
+    const RunSummary stopped = run(two, 2, false, nullptr, &stop);
+    EXPECT_EQ(stopped.counts.executed, 0);
+    EXPECT_EQ(testing::toy_counters().grouped_released, std::vector<std::size_t>{0});
 }
 
 TEST_F(Executor, ChangedParametersRerunThatStageAndDownstreamOnly) {

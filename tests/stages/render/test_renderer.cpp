@@ -426,9 +426,36 @@ TEST(Renderer, CentreHitsTracedUnderAnotherLightAndMaterialGiveTheSameBits) {
             EXPECT_EQ(cv::norm(traced.image.labels, given.image.labels, cv::NORM_INF), 0.0);
             EXPECT_EQ(cv::norm(traced.depth, given.depth, cv::NORM_INF), 0.0);
             EXPECT_EQ(traced.rays, given.rays);
-            if (n == 1) EXPECT_EQ(image_hash(traced), hash) << "shape " << static_cast<int>(shape) << ": 0x" << std::hex << image_hash(traced);
+            if (n == 1) {
+                EXPECT_EQ(image_hash(traced), hash) << "shape " << static_cast<int>(shape) << ": 0x" << std::hex << image_hash(traced);
+            }
         }
     }
+}
+
+// The bytes of the build before centre hits, at a size whose edge tiles are
+// partial, under a directional light (its direction made once a tile) and a
+// point light, at 1 and 3 x 3 samples (sample packets share the normal cache),
+// on 2 threads, depth included: `render --study` of that build and of this
+// one wrote byte-identical PNGs and depth files for all twelve.
+TEST(Renderer, StudyRendersKeepTheBytesOfTheRendererBeforeCentreHits) {
+    const std::uint64_t expected[3][2][2] = {{{0x3d01163b600ff269ull, 0x3978bb0dae3a2e90ull}, {0xb389bec891cdb7e6ull, 0x6c23e1fc9b681ee4ull}}, {{0x440d7bbdefbfb1d8ull, 0x48895dd62ec31adcull}, {0xead20830964b9adull, 0x28904f7686c2a146ull}}, {{0xf4ae1b8704382d93ull, 0x4cdc58f282af16dcull}, {0x7065e3530471baa9ull, 0xeaff93598c9ea547ull}}};
+    const StudyShape shapes[3] = {StudyShape::Sphere, StudyShape::Cylinder, StudyShape::Cube};
+    for (int s = 0; s < 3; ++s)
+        for (int l = 0; l < 2; ++l)
+            for (int k = 0; k < 2; ++k) {
+                StudySceneParams p = small_study(shapes[s], 7, l == 0 ? 5 : 100);
+                p.width = 161, p.height = 127;
+                RenderOptions o;
+                o.supersample = k == 0 ? 1 : 3;
+                o.threads = 2;
+                o.depth = true;
+                const Rendered r = render_scene(study_scene(p), o);
+                std::uint64_t h = image_hash(r);
+                for (int y = 0; y < r.depth.rows; ++y)
+                    for (int x = 0; x < r.depth.cols * 4; ++x) h = (h ^ r.depth.ptr<std::uint8_t>(y)[x]) * 1099511628211ull;
+                EXPECT_EQ(h, expected[s][l][k]) << "shape " << s << ", lighting " << p.lighting << ", n=" << o.supersample << ": 0x" << std::hex << h;
+            }
 }
 
 TEST(Renderer, CentreHitsOfOtherObjectsAnotherCameraOrBuildAreRefused) {
@@ -442,6 +469,7 @@ TEST(Renderer, CentreHitsOfOtherObjectsAnotherCameraOrBuildAreRefused) {
     larger.width = 200;
     EXPECT_THROW((void)r.render(sphere.camera, sphere.lights, r.centre_hits(larger)), std::invalid_argument);
     EXPECT_THROW((void)r.render(sphere.camera, sphere.lights, medium.centre_hits(sphere.camera)), std::invalid_argument);
+    EXPECT_THROW((void)r.render(sphere.camera, sphere.lights, CentreHits{}), std::invalid_argument);
     EXPECT_NO_THROW((void)r.render(sphere.camera, sphere.lights, r.centre_hits(sphere.camera)));
 }
 
