@@ -24,8 +24,6 @@
 // declares its types (pipeline/registry/types.hpp).
 #pragma once
 
-#include <algorithm>
-
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -322,7 +320,7 @@ public:
     // Jobs equal in these parameters run one after another (StageDef::run_together).
     Declaration& run_together(std::vector<std::string> params) {
         for (const auto& name : params)
-            if (std::none_of(def_.params.begin(), def_.params.end(), [&](const ParamSpec& p) { return p.name == name; }))
+            if (!def_.param(name))
                 throw std::logic_error("stage " + def_.name + ": run_together names '" + name + "', which is not one of its parameters");
         def_.run_together = std::move(params);
         return *this;

@@ -5,15 +5,15 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
-#include <map>
-#include <cstdio>
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include <pthread.h>
 
@@ -162,6 +162,7 @@ private:
     void finish_job(std::uint32_t j, bool ok, tbb::task_group& tg);
     void release_inputs(std::uint32_t j);
     void group_ready(std::vector<std::uint32_t>& ready) const;
+    void release(const StageDef& st);
     Value obtain(std::uint32_t j);
     std::optional<std::vector<std::uint8_t>> read_input(std::uint32_t j);
     Value compute(std::uint32_t j);
@@ -352,19 +353,21 @@ void Execution::release_inputs(std::uint32_t j) {
 
 void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
     release_inputs(j);
-    if (std::atomic<std::int64_t>* left = stage_left_of_node_[plan_.jobs[j].node]; left && left->fetch_sub(1) == 1) {
-        const StageDef& st = plan_.stage_of(plan_.jobs[j]);
-        try {
-            st.release();
-        } catch (const std::exception& e) {  // a memo not dropped costs memory, not a result
-            std::lock_guard<std::mutex> g(log_m_);
-            log_ << "stage " << st.name << ": dropping what it keeps between jobs failed: " << e.what() << "\n";
-        }
-    }
+    if (std::atomic<std::int64_t>* left = stage_left_of_node_[plan_.jobs[j].node]; left && left->fetch_sub(1) == 1) release(plan_.stage_of(plan_.jobs[j]));
     for (std::uint32_t k = consumer_start_[j]; k < consumer_start_[j + 1]; ++k) {
         const std::uint32_t c = consumers_[k];
         if (!ok) slots_[c].input_failed = true;
         if (slots_[c].deps_left.fetch_sub(1) == 1) tg.run([this, c, &tg] { execute(c, tg); });
+    }
+}
+
+// A stage's memo dropped (StageDef::release).
+void Execution::release(const StageDef& st) {
+    try {
+        st.release();
+    } catch (const std::exception& e) {  // a memo not dropped costs memory, not a result
+        std::lock_guard<std::mutex> g(log_m_);
+        log_ << "stage " << st.name << ": dropping what it keeps between jobs failed: " << e.what() << "\n";
     }
 }
 
@@ -374,23 +377,26 @@ void Execution::finish_job(std::uint32_t j, bool ok, tbb::task_group& tg) {
 void Execution::group_ready(std::vector<std::uint32_t>& ready) const {
     const bool any = std::any_of(ready.begin(), ready.end(), [&](std::uint32_t j) { return !plan_.stage_of(plan_.jobs[j]).run_together.empty(); });
     if (!any) return;
-    std::vector<std::pair<std::string, std::uint32_t>> keyed;
+    struct Keyed {
+        std::uint32_t node;
+        std::string group;  // the run_together parameters' values
+        std::uint32_t job;
+    };
+    std::vector<Keyed> keyed;
     keyed.reserve(ready.size());
     for (std::uint32_t j : ready) {
         const Job& job = plan_.jobs[j];
-        char node[16];
-        std::snprintf(node, sizeof node, "%010u\n", job.node);
-        std::string k = node;
+        std::string group;
         const Json& params = plan_.variant_of(job).params;
         for (const std::string& name : plan_.stage_of(job).run_together) {
             const auto it = params.find(name);
-            k += it == params.end() ? std::string() : it->dump();
-            k += '\n';
+            group += it == params.end() ? std::string() : it->dump();
+            group += '\n';
         }
-        keyed.emplace_back(std::move(k), j);
+        keyed.push_back({job.node, std::move(group), j});
     }
-    std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (std::size_t i = 0; i < ready.size(); ++i) ready[i] = keyed[i].second;
+    std::stable_sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) { return std::tie(a.node, a.group) < std::tie(b.node, b.group); });
+    for (std::size_t i = 0; i < ready.size(); ++i) ready[i] = keyed[i].job;
 }
 
 void Execution::run(RunSummary& summary) {
@@ -463,7 +469,7 @@ void Execution::run(RunSummary& summary) {
     });
     // A stopped run leaves jobs of a stage unstarted: its memo is dropped all the same.
     for (std::size_t node = 0; node < stage_left_of_node_.size(); ++node)
-        if (std::atomic<std::int64_t>* left = stage_left_of_node_[node]; left && left->exchange(0) > 0) plan_.manifest->nodes[node].stage->release();
+        if (std::atomic<std::int64_t>* left = stage_left_of_node_[node]; left && left->exchange(0) > 0) release(*plan_.manifest->nodes[node].stage);
     const std::string db_error = writer_.finish();
     readers_.clear();
 

@@ -373,6 +373,20 @@ bool same_objects(const std::vector<Primitive>& a, const std::vector<Primitive>&
     });
 }
 
+// Pinhole::direction's parts of every pixel centre's column and row, made
+// once a worker, on its thread with its denormals flushed as every pixel's
+// arithmetic: at(x, y) is direction(x + 0.5, y + 0.5), the same operations,
+// so the same bits, without its two divisions a pixel.
+struct CentreRays {
+    const Pinhole& pinhole;
+    std::vector<Vec3> across, down;  // a tile's past the image's edge too
+    CentreRays(const Pinhole& p, int w, int h) : pinhole(p), across(static_cast<std::size_t>(w) + kSide), down(static_cast<std::size_t>(h) + kSide) {
+        for (std::size_t x = 0; x < across.size(); ++x) across[x] = pinhole.across(static_cast<double>(x) + 0.5);
+        for (std::size_t y = 0; y < down.size(); ++y) down[y] = pinhole.down(static_cast<double>(y) + 0.5);
+    }
+    Vec3 at(int x, int y) const { return pinhole.through(across[static_cast<std::size_t>(x)], down[static_cast<std::size_t>(y)]); }
+};
+
 // Runs tile(x0, y0) for every 4 x 4 tile of a w x h image on `threads`
 // threads, each taking bands of 4 pixel rows until none are left, with
 // denormals flushed; then, on each thread, done(). Every pixel depends only
@@ -420,6 +434,7 @@ CentreHits Renderer::centre_hits(const Camera& cam, int threads) const {
         const Pinhole& pinhole;
         CentreHits& out;
         int w, h;
+        CentreRays centre;
         alignas(64) int valid[Impl::kLanes]{};
         Vec3 dir[Impl::kLanes]{};
         RTCRayHit16 rh{};
@@ -427,7 +442,7 @@ CentreHits Renderer::centre_hits(const Camera& cam, int threads) const {
             for (int i = 0; i < Impl::kLanes; ++i) {
                 const int x = x0 + i % kSide, y = y0 + i / kSide;
                 valid[i] = x < w && y < h ? -1 : 0;
-                dir[i] = pinhole.direction(x + 0.5, y + 0.5);
+                dir[i] = centre.at(x, y);
             }
             impl.intersect(pinhole.origin, valid, dir, rh);
             for (int i = 0; i < Impl::kLanes; ++i) {
@@ -441,7 +456,7 @@ CentreHits Renderer::centre_hits(const Camera& cam, int threads) const {
     };
     if (impl_->primitive_of_geometry.size() >= CentreHits::kNone)
         throw std::runtime_error("Embree: more geometries than centre hits can name (" + std::to_string(impl_->primitive_of_geometry.size()) + ")");
-    for_each_tile(w, h, threads, [&] { return Worker{*impl_, pinhole, out, w, h}; });
+    for_each_tile(w, h, threads, [&] { return Worker{*impl_, pinhole, out, w, h, CentreRays(pinhole, w, h)}; });
     return out;
 }
 
@@ -477,24 +492,18 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         std::atomic<std::uint64_t>& rays;
         int w, h, n;
         const SrgbEncoder& encode;
+        CentreRays rays_of_centres;
         Impl::Packet centre{}, sample{};
         Vec3 radiance[Impl::kLanes]{};
         Vec3 sum[Impl::kLanes]{};
         std::uint64_t traced = 0;
         Impl::LastNormal last{};
-        std::vector<Vec3> across{}, down{};  // Pinhole::direction's parts of every pixel centre's column and row
-        void prepare() {
-            across.resize(static_cast<std::size_t>(w) + kSide);  // the last tile's columns past the edge too
-            down.resize(static_cast<std::size_t>(h) + kSide);
-            for (std::size_t x = 0; x < across.size(); ++x) across[x] = pinhole.across(static_cast<double>(x) + 0.5);
-            for (std::size_t y = 0; y < down.size(); ++y) down[y] = pinhole.down(static_cast<double>(y) + 0.5);
-        }
         void tile(int x0, int y0) {
             // The label: the object hit by the ray through the pixel centre.
             for (int i = 0; i < Impl::kLanes; ++i) {
                 const int x = x0 + i % kSide, y = y0 + i / kSide;
                 centre.valid[i] = x < w && y < h ? -1 : 0;
-                centre.dir[i] = pinhole.through(across[static_cast<std::size_t>(x)], down[static_cast<std::size_t>(y)]);
+                centre.dir[i] = rays_of_centres.at(x, y);
                 sum[i] = {0, 0, 0};
                 centre.hit[i] = Impl::Hit{};
                 if (!centre.valid[i]) continue;
@@ -533,11 +542,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         }
         void done() { rays += traced; }
     };
-    for_each_tile(w, h, opt.threads, [&] {
-        Worker worker{*impl_, pinhole, hits, lights, opt, background, out, rays, w, h, n, encode};
-        worker.prepare();  // on the worker's thread, its denormals flushed, as every pixel's arithmetic
-        return worker;
-    });
+    for_each_tile(w, h, opt.threads, [&] { return Worker{*impl_, pinhole, hits, lights, opt, background, out, rays, w, h, n, encode, CentreRays(pinhole, w, h)}; });
     out.rays = rays;
     return out;
 }
