@@ -5,7 +5,9 @@ Usage: bench_render_report.py BUILD_DIR [--reps N] [--sweep]
   1. build/bench_render: Mrays/s and ms a 1280x1024 render of the study's
      scene, each shape, 1 thread, the centre rays alone and a render given
      them (as a shape and camera's other lightings are), one image on 2
-     threads, two images at once;
+     threads, two images at once; and the render stage's job in its parts
+     (the scene's BVH, which a kept Renderer builds once a shape, the
+     shading, the distinct colours, the artifact);
   2. POV-Ray side by side (needs `povray`, make deps-optional): the same
      scene (scripts/scene_to_pov.py), same size, no anti-aliasing, shadows,
      whole command each (start, parse, render, write the PNG) and the
@@ -51,6 +53,14 @@ def renderer_table(build, reps):
             cells.append(f"{r['ms_per_render']:.0f} ms, {r['mrays_per_s']:.1f} Mrays/s")
         rays = by[(shape, "shaded")]["rays_per_render"]
         print(f"| {shape}s ({rays / 1e6:.2f} M rays a render) | " + " | ".join(cells) + " |")
+    print()
+    # The render stage's job, its camera already traced, and its parts.
+    print("| the render stage's job, 1 thread, camera traced | whole job | scene and BVH built | shaded, given the centre hits | distinct colours | artifact encoded |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for shape in ("sphere", "cylinder", "cube"):
+        r = by[(shape, "job")]
+        print(f"| {shape}s | {r['ms_per_render']:.1f} ms | {r['ms_build']:.1f} ms | {r['ms_shade']:.1f} ms | {r['ms_distinct']:.1f} ms | "
+              f"{r['ms_encode']:.1f} ms ({r['artifact_bytes'] / 1e3:.0f} kB) |")
     print()
 
 

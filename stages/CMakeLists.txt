@@ -1,5 +1,7 @@
 # stages/: the pure functions of the pipeline. No TBB, SQLite or JSON here
-# (stages/annotations/, the boundary that reads annotation files, parses JSON).
+# (stages/annotations/, the boundary that reads annotation files, parses JSON;
+# the one TBB arena is the renderer's, which keeps Embree's own TBB build of a
+# scene on one thread: render/renderer.cpp).
 
 # The colour formulas on their own, so the range generator can be built
 # before the constants it writes exist.
@@ -45,7 +47,7 @@ add_library(chromasweep_stages STATIC
   colour/detail/kernel_avx2.cpp)
 target_link_libraries(chromasweep_stages
   PUBLIC chromasweep_colour_formulas OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
-  PRIVATE embree PkgConfig::ZSTD chromasweep_warnings)
+  PRIVATE embree TBB::tbb PkgConfig::ZSTD chromasweep_warnings)
 # The kernel is compiled twice, chosen at run time (kernel.cpp): no -march=native.
 # -fno-trapping-math lets GCC turn the formulas' selects into blends (it will
 # not otherwise speculate a division); it changes no result, only the promise
@@ -65,4 +67,9 @@ set_source_files_properties(colour/detail/kernel_avx2.cpp
 # clones): no fused multiply-add in any of them, so a sum is the same bits on
 # every machine (docs/confidence.md).
 set_source_files_properties(stats/bootstrap.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# The renderer's shading runs over a packet's 16 lanes in target clones too:
+# no multiply-add fused, so every clone makes the scalar formulas' bits (the
+# pinned renders); -fno-math-errno and -fno-trapping-math let sqrt, division
+# and the selects vectorise.
+set_source_files_properties(render/renderer.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 add_subdirectory(annotations)

@@ -37,7 +37,7 @@ chromasweep_test(test_colour
     stages/test_stats.cpp
   LIBS chromasweep_stages TBB::tbb PkgConfig::ZSTD)  # TBB: the whole-cube walks of test_exact_bins.cpp; zstd: forged images
 
-chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages)
+chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages TBB::tbb)
 chromasweep_test(test_annotations SOURCES stages/annotations/test_annotations.cpp LIBS chromasweep_annotations)
 # LabelMe shapes against Pillow itself (labelme draws with it): a thin rasteriser for the script.
 add_executable(annotations_rasterise stages/annotations/rasterise_main.cpp)

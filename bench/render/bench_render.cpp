@@ -1,6 +1,7 @@
 // Renderer throughput on the study's scene (docs/benchmarks.md, "Renderer").
 //
-// Usage: bench_render [--reps N] [--width W] [--height H] [--camera K] [--lighting L]
+// Usage: bench_render [--reps N] [--width W] [--height H] [--camera K] [--lighting L] [--mode M]
+// (--mode: that mode alone, e.g. to profile it)
 // For each study shape, best of N after a warm-up render:
 //   primary   1 thread, no shadow rays: the ray-casting rate alone;
 //   shaded    1 thread, shadows: ms a render, Mrays/s (primary + shadow rays);
@@ -10,7 +11,11 @@
 //             centre rays as if traced);
 //   split     one image on 2 threads (RenderOptions::threads = 2);
 //   pairs     two images at once, one a thread, as the pipeline runs them:
-//             wall time over two renders.
+//             wall time over two renders;
+//   job       the render stage's job as the pipeline runs it, one thread, a
+//             camera already traced: its parts' best-of-N times (scene and
+//             Embree BVH built, shaded given the kept centre hits, distinct
+//             colours counted, artifact encoded) and the whole.
 // Prints one JSON object a line; scripts/bench_render_report.py makes the table.
 #include <chrono>
 #include <cstdlib>
@@ -21,7 +26,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stages/distinct.hpp"
+#include "stages/image.hpp"
 #include "stages/render/renderer.hpp"
+#include "stages/render/study_render.hpp"
 #include "stages/render/study_scene.hpp"
 
 namespace {
@@ -53,10 +61,12 @@ Timing best_of(int reps, F&& f) {
 
 int main(int argc, char** argv) {
     int reps = 5, width = 1280, height = 1024, camera = 0, lighting = 20;
+    std::string only;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
         const int v = std::atoi(argv[i + 1]);
-        if (a == "--reps") reps = v;
+        if (a == "--mode") only = argv[i + 1];
+        else if (a == "--reps") reps = v;
         else if (a == "--width") width = v;
         else if (a == "--height") height = v;
         else if (a == "--camera") camera = v;
@@ -93,16 +103,18 @@ int main(int argc, char** argv) {
                                 {"rays_per_render", t.rays / images}};
             std::cout << j.dump() << std::endl;
         };
-        report("primary", best_of(reps, run(false, 1)), 1);
-        report("shaded", best_of(reps, run(true, 1)), 1);
+        auto wanted = [&](const char* mode) { return only.empty() || only == mode; };
+        if (wanted("primary")) report("primary", best_of(reps, run(false, 1)), 1);
+        if (wanted("shaded")) report("shaded", best_of(reps, run(true, 1)), 1);
         // The centre rays alone, and a shaded render given them (a render of
         // a camera already traced under another light, as the study's
         // lightings share theirs: stages/render/study_render.hpp).
-        report("centre", best_of(reps, [&] { return static_cast<std::uint64_t>(renderer.centre_hits(scene.camera).camera().width) * height; }), 1);
+        if (wanted("centre")) report("centre", best_of(reps, [&] { return static_cast<std::uint64_t>(renderer.centre_hits(scene.camera).camera().width) * height; }), 1);
         const CentreHits hits = renderer.centre_hits(scene.camera);
-        report("reused", best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits).rays; }), 1);
-        report("split", best_of(reps, run(true, 2)), 1);
-        report("pairs",
+        if (wanted("reused")) report("reused", best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits).rays; }), 1);
+        if (wanted("split")) report("split", best_of(reps, run(true, 2)), 1);
+        if (wanted("pairs"))
+            report("pairs",
                best_of(reps,
                        [&] {
                            std::uint64_t other = 0;
@@ -112,6 +124,39 @@ int main(int argc, char** argv) {
                            return mine + other;
                        }),
                2);
+        if (!wanted("job")) continue;
+        // The stage's job: what render_study and the registry's run do.
+        StudyRenderParams job;
+        job.scene = p;
+        clear_study_memo();
+        (void)render_study(job);  // traces this camera's centre hits
+        const Timing build = best_of(reps, [&] {
+            const Renderer r(study_scene(p));
+            return std::uint64_t{0};
+        });
+        const Timing whole = best_of(reps, [&] {
+            chromasweep::LabelledImage img = render_study(job);
+            img.distinct = std::make_shared<const chromasweep::DistinctColours>(chromasweep::distinct_colours(img));
+            return static_cast<std::uint64_t>(chromasweep::encode_labelled_image(img).size());
+        });
+        chromasweep::LabelledImage img = render_study(job);
+        const Timing distinct = best_of(reps, [&] { return static_cast<std::uint64_t>(chromasweep::distinct_colours(img).keys.size()); });
+        img.distinct = std::make_shared<const chromasweep::DistinctColours>(chromasweep::distinct_colours(img));
+        const Timing encode = best_of(reps, [&] { return static_cast<std::uint64_t>(chromasweep::encode_labelled_image(img).size()); });
+        const Timing shaded = best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits).rays; });
+        clear_study_memo();
+        std::cout << nlohmann::json{{"shape", name},
+                                    {"mode", "job"},
+                                    {"width", width},
+                                    {"height", height},
+                                    {"ms_per_render", 1e3 * whole.seconds},
+                                    {"ms_build", 1e3 * build.seconds},
+                                    {"ms_shade", 1e3 * shaded.seconds},
+                                    {"ms_distinct", 1e3 * distinct.seconds},
+                                    {"ms_encode", 1e3 * encode.seconds},
+                                    {"artifact_bytes", whole.rays}}
+                         .dump()
+                  << std::endl;
     }
     return 0;
 }

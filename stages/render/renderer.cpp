@@ -1,13 +1,13 @@
 #include "stages/render/renderer.hpp"
 
 #include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <span>
 #include <stdexcept>
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "stages/colour/reference.hpp"
+#include "stages/detail/clones.hpp"
 #include "stages/render/geometry.hpp"
 
 namespace chromasweep::render {
@@ -66,9 +67,13 @@ const SrgbEncoder& SrgbEncoder::instance() {
 
 namespace {
 
-// RAII over the Embree handles.
+// RAII over the Embree handles. The device is Embree's default: one made
+// with "threads=1" sets TBB's global_control to one thread for the whole
+// process while it lives, so a Renderer kept between jobs would leave the
+// executor one worker; the build is kept on one thread by its arena instead
+// (Impl), so the BVH, and the hits on ties, are what they were.
 struct Device {
-    RTCDevice d = rtcNewDevice("threads=1");
+    RTCDevice d = rtcNewDevice(nullptr);
     Device() {
         if (!d) throw std::runtime_error("Embree: cannot create a device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
     }
@@ -137,6 +142,177 @@ Mesh plane_mesh(const Primitive& p) {
 
 }  // namespace
 
+namespace {
+
+// Rays go to Embree 16 at a time (a 4 x 4 pixel tile, or one sub-sample of
+// each of its pixels): packets are 2-4x faster than single rays here
+// (../shared/SEARCH_AND_SCENES.md, docs/benchmarks.md).
+constexpr int kLanes = 16;
+
+// A packet's rays and their nearest hits, one array a quantity, so that the
+// loops over its lanes vectorise (CHROMASWEEP_CLONES: AVX-512, AVX2 or the
+// baseline). Each lane's arithmetic is geometry.hpp's scalar formula, the
+// same operations in the same order, and none is fused into a multiply-add
+// (-ffp-contract=off, stages/CMakeLists.txt): a lane's bits are those of the
+// one-lane-at-a-time shading before (the pinned renders, tests/test_render.cpp).
+struct Lanes {
+    alignas(64) int valid[kLanes];  // Embree's mask: -1 in use, 0 not
+    alignas(64) int hit[kLanes];    // -1 where the ray hit something, 0 not
+    alignas(64) double dx[kLanes], dy[kLanes], dz[kLanes];  // unit directions
+    alignas(64) double t[kLanes];                           // distance to the hit
+    alignas(64) double nx[kLanes], ny[kLanes], nz[kLanes];  // its unit normal, facing the viewer
+    std::uint32_t primitive[kLanes];                        // what it hit
+};
+
+// What shading reads of a scene.
+struct Surfaces {
+    RTCScene scene;
+    const Primitive* primitives;
+    const Vec3* albedo;  // linear, per primitive
+    double ambient;
+};
+
+// Each lane's direction: (vx, vy, vz) to unit length, as normalize().
+CHROMASWEEP_CLONES void unit_directions(const double* vx, const double* vy, const double* vz, Lanes& pk) {
+    for (int i = 0; i < kLanes; ++i) {
+        const double n = std::sqrt(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+        const double inv = 1.0 / n;
+        const bool positive = n > 0;
+        pk.dx[i] = positive ? vx[i] * inv : vx[i];
+        pk.dy[i] = positive ? vy[i] * inv : vy[i];
+        pk.dz[i] = positive ? vz[i] * inv : vz[i];
+    }
+}
+
+// Each lane's distance and unit normal, turned to face the viewer, from
+// Embree's distance and geometric normal (zero in a lane without a hit).
+CHROMASWEEP_CLONES void hit_normals(const float* t, const float* gx, const float* gy, const float* gz, Lanes& pk) {
+    for (int i = 0; i < kLanes; ++i) {
+        const double ax = gx[i], ay = gy[i], az = gz[i];
+        const double n = std::sqrt(ax * ax + ay * ay + az * az);
+        const double inv = 1.0 / n;
+        const bool positive = n > 0;
+        const double ux = positive ? ax * inv : ax, uy = positive ? ay * inv : ay, uz = positive ? az * inv : az;
+        const bool away = ux * pk.dx[i] + uy * pk.dy[i] + uz * pk.dz[i] > 0;
+        pk.nx[i] = away ? ux * -1.0 : ux;
+        pk.ny[i] = away ? uy * -1.0 : uy;
+        pk.nz[i] = away ? uz * -1.0 : uz;
+        pk.t[i] = t[i];
+    }
+}
+
+// Linear-light radiance towards the camera from each lane's hit (zero where
+// a lane hit nothing), ambient + Lambert + Blinn-Phong a light, shadow rays
+// as one packet a light.
+CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes& pk, std::span<const Light> lights, bool shadows,
+                              double (&radiance)[3][kLanes], std::uint64_t& rays) {
+    alignas(64) double px[kLanes], py[kLanes], pz[kLanes], ox[kLanes], oy[kLanes], oz[kLanes];
+    alignas(64) double diffuse[kLanes], spec[kLanes], specular[kLanes], shininess[kLanes];
+    alignas(64) double tx[kLanes], ty[kLanes], tz[kLanes], e[kLanes], dist[kLanes], cosine[kLanes], base[kLanes];
+    alignas(64) int lit[kLanes];
+    bool glossy = false;
+    for (int i = 0; i < kLanes; ++i) {
+        const Material* m = pk.hit[i] ? &s.primitives[pk.primitive[i]].material : nullptr;
+        specular[i] = m ? m->specular : 0.0;
+        shininess[i] = m ? m->shininess : 0.0;
+        glossy |= specular[i] > 0;
+    }
+    const double o0 = origin[0], o1 = origin[1], o2 = origin[2];
+    for (int i = 0; i < kLanes; ++i) {
+        diffuse[i] = s.ambient;
+        spec[i] = 0;
+        px[i] = o0 + pk.dx[i] * pk.t[i];
+        py[i] = o1 + pk.dy[i] * pk.t[i];
+        pz[i] = o2 + pk.dz[i] * pk.t[i];
+        ox[i] = px[i] + pk.nx[i] * 1e-4;
+        oy[i] = py[i] + pk.ny[i] * 1e-4;
+        oz[i] = pz[i] + pk.nz[i] * 1e-4;
+    }
+    for (const Light& l : lights) {
+        int any = 0;
+        const double intensity = l.intensity;
+        if (l.kind == LightKind::Directional) {
+            const Vec3 towards = normalize(mul(l.vector, -1.0));
+            for (int i = 0; i < kLanes; ++i) {
+                tx[i] = towards[0], ty[i] = towards[1], tz[i] = towards[2];
+                e[i] = intensity;
+                dist[i] = std::numeric_limits<double>::infinity();
+                cosine[i] = pk.nx[i] * tx[i] + pk.ny[i] * ty[i] + pk.nz[i] * tz[i];
+                const bool on = pk.hit[i] && cosine[i] > 0;
+                lit[i] = on ? -1 : 0;
+                any += on;
+            }
+        } else {
+            const double lx = l.vector[0], ly = l.vector[1], lz = l.vector[2];
+            for (int i = 0; i < kLanes; ++i) {
+                const double ddx = lx - px[i], ddy = ly - py[i], ddz = lz - pz[i];
+                const double d = std::sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
+                const double inv = 1.0 / d;
+                dist[i] = d;
+                tx[i] = ddx * inv, ty[i] = ddy * inv, tz[i] = ddz * inv;
+                e[i] = intensity / (d * d);
+                cosine[i] = pk.nx[i] * tx[i] + pk.ny[i] * ty[i] + pk.nz[i] * tz[i];
+                const bool on = pk.hit[i] && cosine[i] > 0;
+                lit[i] = on ? -1 : 0;
+                any += on;
+            }
+        }
+        if (any == 0) continue;
+        if (shadows) {
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            RTCRay16 r;
+            constexpr float inf = std::numeric_limits<float>::infinity();
+            for (int i = 0; i < kLanes; ++i) {
+                const bool on = lit[i] != 0;
+                r.org_x[i] = static_cast<float>(on ? ox[i] : o0);
+                r.org_y[i] = static_cast<float>(on ? oy[i] : o1);
+                r.org_z[i] = static_cast<float>(on ? oz[i] : o2);
+                r.dir_x[i] = static_cast<float>(on ? tx[i] : pk.dx[i]);
+                r.dir_y[i] = static_cast<float>(on ? ty[i] : pk.dy[i]);
+                r.dir_z[i] = static_cast<float>(on ? tz[i] : pk.dz[i]);
+                r.tnear[i] = 0.0f;
+                r.tfar[i] = !on || std::isinf(dist[i]) ? inf : static_cast<float>(dist[i] - 2e-4);
+                r.time[i] = 0.0f;
+                r.mask[i] = 0xFFFFFFFFu;
+                r.id[i] = static_cast<unsigned>(i);
+                r.flags[i] = 0;
+            }
+            rtcOccluded16(lit, s.scene, &ctx, &r);
+            rays += static_cast<std::uint64_t>(any);
+            for (int i = 0; i < kLanes; ++i) lit[i] = lit[i] && !(r.tfar[i] < 0) ? -1 : 0;  // Embree sets tfar to -inf when occluded
+        }
+        for (int i = 0; i < kLanes; ++i) diffuse[i] = lit[i] ? diffuse[i] + e[i] * cosine[i] : diffuse[i];
+        if (!glossy) continue;
+        for (int i = 0; i < kLanes; ++i) {
+            // The half vector, normalize(to_light - dir), and max(0, n . half).
+            const double hx = tx[i] - pk.dx[i], hy = ty[i] - pk.dy[i], hz = tz[i] - pk.dz[i];
+            const double n = std::sqrt(hx * hx + hy * hy + hz * hz);
+            const double inv = 1.0 / n;
+            const bool positive = n > 0;
+            const double ux = positive ? hx * inv : hx, uy = positive ? hy * inv : hy, uz = positive ? hz * inv : hz;
+            const double c = pk.nx[i] * ux + pk.ny[i] * uy + pk.nz[i] * uz;
+            base[i] = 0.0 < c ? c : 0.0;
+        }
+        for (int i = 0; i < kLanes; ++i)
+            if (lit[i] && specular[i] > 0) spec[i] += e[i] * std::pow(base[i], shininess[i]);
+    }
+    alignas(64) double a0[kLanes], a1[kLanes], a2[kLanes];
+    for (int i = 0; i < kLanes; ++i) {
+        const Vec3& a = pk.hit[i] ? s.albedo[pk.primitive[i]] : Vec3{0, 0, 0};
+        a0[i] = a[0], a1[i] = a[1], a2[i] = a[2];
+    }
+    for (int i = 0; i < kLanes; ++i) {
+        const double ks = specular[i] * spec[i];
+        const bool hit = pk.hit[i] != 0;
+        radiance[0][i] = hit ? a0[i] * diffuse[i] + ks : 0.0;
+        radiance[1][i] = hit ? a1[i] * diffuse[i] + ks : 0.0;
+        radiance[2][i] = hit ? a2[i] * diffuse[i] + ks : 0.0;
+    }
+}
+
+}  // namespace
+
 struct Renderer::Impl {
     Device device;
     RTCScene scene = nullptr;
@@ -177,7 +353,10 @@ struct Renderer::Impl {
             albedo.push_back({srgb_to_linear(p.material.srgb[0] / 255.0), srgb_to_linear(p.material.srgb[1] / 255.0),
                               srgb_to_linear(p.material.srgb[2] / 255.0)});
         }
-        rtcCommitScene(scene);
+        // Embree builds on TBB's tasks: in an arena of one thread, serially,
+        // as on a "threads=1" device (the pinned renders, tests/stages/render).
+        tbb::task_arena one(1);
+        one.execute([this] { rtcCommitScene(scene); });
         if (rtcGetDeviceError(device.d) != RTC_ERROR_NONE)
             throw std::runtime_error("Embree: building the scene failed (error " + std::to_string(rtcGetDeviceError(device.d)) + ")");
     }
@@ -185,26 +364,8 @@ struct Renderer::Impl {
         if (scene) rtcReleaseScene(scene);
     }
 
-    // Rays go to Embree 16 at a time (a 4 x 4 pixel tile, or one sub-sample
-    // of each of its pixels): packets are 2-4x faster than single rays here
-    // (../shared/SEARCH_AND_SCENES.md, docs/benchmarks.md).
-    static constexpr int kLanes = 16;
-
-    struct Hit {
-        bool hit = false;
-        double t = 0;
-        std::size_t primitive = 0;
-        Vec3 normal{0, 1, 0};
-    };
-
-    struct Packet {
-        alignas(64) int valid[kLanes];  // -1: lane in use, 0: not
-        Vec3 dir[kLanes];
-        Hit hit[kLanes];
-    };
-
-    // Embree's nearest hit of each valid lane's ray from `origin`, into `rh`.
-    void intersect(const Vec3& origin, int (&valid)[kLanes], const Vec3 (&dir)[kLanes], RTCRayHit16& rh) const {
+    // The nearest hit of each valid lane's ray from `origin`, into `rh`.
+    void intersect(const Vec3& origin, Lanes& pk, RTCRayHit16& rh) const {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // primary rays of one tile
@@ -212,9 +373,9 @@ struct Renderer::Impl {
             rh.ray.org_x[i] = static_cast<float>(origin[0]);
             rh.ray.org_y[i] = static_cast<float>(origin[1]);
             rh.ray.org_z[i] = static_cast<float>(origin[2]);
-            rh.ray.dir_x[i] = static_cast<float>(dir[i][0]);
-            rh.ray.dir_y[i] = static_cast<float>(dir[i][1]);
-            rh.ray.dir_z[i] = static_cast<float>(dir[i][2]);
+            rh.ray.dir_x[i] = static_cast<float>(pk.dx[i]);
+            rh.ray.dir_y[i] = static_cast<float>(pk.dy[i]);
+            rh.ray.dir_z[i] = static_cast<float>(pk.dz[i]);
             rh.ray.tnear[i] = 0.0f;
             rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
             rh.ray.time[i] = 0.0f;
@@ -224,121 +385,27 @@ struct Renderer::Impl {
             rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
         }
-        rtcIntersect16(valid, scene, &ctx, &rh);
-    }
-
-    // The last geometric normal normalised: a plane's pixels (most of an
-    // image) share theirs, so its square root and division are done once.
-    struct LastNormal {
-        std::array<float, 3> ng{0, 0, 0};
-        Vec3 unit{0, 0, 0};
-        bool set = false;
-    };
-
-    // A hit as shading reads it, from what Embree returned for a ray along `dir`.
-    Hit hit_of(const std::array<float, 4>& t_ng, unsigned geometry, const Vec3& dir, LastNormal& last) const {
-        Hit h;
-        h.hit = true;
-        h.t = t_ng[0];
-        h.primitive = primitive_of_geometry[geometry];
-        const std::array<float, 3> ng{t_ng[1], t_ng[2], t_ng[3]};
-        if (!last.set || std::memcmp(ng.data(), last.ng.data(), sizeof ng) != 0) {
-            last.ng = ng;
-            last.unit = normalize({ng[0], ng[1], ng[2]});
-            last.set = true;
-        }
-        h.normal = last.unit;
-        if (dot(h.normal, dir) > 0) h.normal = mul(h.normal, -1.0);  // face the viewer
-        return h;
+        rtcIntersect16(pk.valid, scene, &ctx, &rh);
     }
 
     // The nearest hit of each valid lane's ray from `origin`.
-    void trace(const Vec3& origin, Packet& pk, LastNormal& last) const {
+    void trace(const Vec3& origin, Lanes& pk) const {
         RTCRayHit16 rh;
-        intersect(origin, pk.valid, pk.dir, rh);
+        intersect(origin, pk, rh);
+        alignas(64) float t[kLanes], gx[kLanes], gy[kLanes], gz[kLanes];
         for (int i = 0; i < kLanes; ++i) {
-            Hit& h = pk.hit[i];
-            h = Hit{};
-            if (!pk.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-            h = hit_of({rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]}, rh.hit.geomID[i], pk.dir[i], last);
+            const bool hit = pk.valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+            pk.hit[i] = hit ? -1 : 0;
+            pk.primitive[i] = hit ? static_cast<std::uint32_t>(primitive_of_geometry[rh.hit.geomID[i]]) : 0;
+            t[i] = hit ? rh.ray.tfar[i] : 0.0f;
+            gx[i] = hit ? rh.hit.Ng_x[i] : 0.0f;
+            gy[i] = hit ? rh.hit.Ng_y[i] : 0.0f;
+            gz[i] = hit ? rh.hit.Ng_z[i] : 0.0f;
         }
+        hit_normals(t, gx, gy, gz, pk);
     }
 
-    // Linear-light radiance towards the camera from each lane's hit (zero
-    // where a lane is unused or hit nothing); shadow rays go as packets too.
-    void shade(const Vec3& origin, const Packet& pk, std::span<const Light> lights, bool shadows, Vec3 (&radiance)[kLanes],
-               std::uint64_t& rays) const {
-        Vec3 point[kLanes], offset[kLanes];
-        double diffuse[kLanes], spec[kLanes];
-        for (int i = 0; i < kLanes; ++i) {
-            radiance[i] = {0, 0, 0};
-            diffuse[i] = desc.ambient;
-            spec[i] = 0;
-            if (!pk.hit[i].hit) continue;
-            point[i] = add(origin, mul(pk.dir[i], pk.hit[i].t));
-            offset[i] = add(point[i], mul(pk.hit[i].normal, 1e-4));
-        }
-        for (const Light& l : lights) {
-            alignas(64) int lit[kLanes];
-            Vec3 to_light[kLanes];
-            double e[kLanes], dist[kLanes], cosine[kLanes];
-            int any = 0;
-            const Vec3 towards = l.kind == LightKind::Directional ? normalize(mul(l.vector, -1.0)) : Vec3{};
-            for (int i = 0; i < kLanes; ++i) {
-                lit[i] = 0;
-                if (!pk.hit[i].hit) continue;
-                if (l.kind == LightKind::Directional) {
-                    to_light[i] = towards;
-                    e[i] = l.intensity;
-                    dist[i] = std::numeric_limits<double>::infinity();
-                } else {
-                    const Vec3 d = sub(l.vector, point[i]);
-                    dist[i] = std::sqrt(dot(d, d));
-                    to_light[i] = mul(d, 1.0 / dist[i]);
-                    e[i] = l.intensity / (dist[i] * dist[i]);
-                }
-                cosine[i] = dot(pk.hit[i].normal, to_light[i]);
-                if (cosine[i] > 0) lit[i] = -1, ++any;
-            }
-            if (any == 0) continue;
-            if (shadows) {
-                RTCIntersectContext ctx;
-                rtcInitIntersectContext(&ctx);
-                RTCRay16 r;
-                for (int i = 0; i < kLanes; ++i) {
-                    const Vec3& o = lit[i] ? offset[i] : origin;
-                    const Vec3& d = lit[i] ? to_light[i] : pk.dir[i];
-                    r.org_x[i] = static_cast<float>(o[0]), r.org_y[i] = static_cast<float>(o[1]), r.org_z[i] = static_cast<float>(o[2]);
-                    r.dir_x[i] = static_cast<float>(d[0]), r.dir_y[i] = static_cast<float>(d[1]), r.dir_z[i] = static_cast<float>(d[2]);
-                    r.tnear[i] = 0.0f;
-                    r.tfar[i] = !lit[i] || std::isinf(dist[i]) ? std::numeric_limits<float>::infinity() : static_cast<float>(dist[i] - 2e-4);
-                    r.time[i] = 0.0f;
-                    r.mask[i] = 0xFFFFFFFFu;
-                    r.id[i] = static_cast<unsigned>(i);
-                    r.flags[i] = 0;
-                }
-                rtcOccluded16(lit, scene, &ctx, &r);
-                rays += static_cast<std::uint64_t>(any);
-                for (int i = 0; i < kLanes; ++i)
-                    if (lit[i] && r.tfar[i] < 0) lit[i] = 0;  // Embree sets tfar to -inf when occluded
-            }
-            for (int i = 0; i < kLanes; ++i) {
-                if (!lit[i]) continue;
-                diffuse[i] += e[i] * cosine[i];
-                const Material& m = desc.primitives[pk.hit[i].primitive].material;
-                if (m.specular > 0) {
-                    const Vec3 half = normalize(sub(to_light[i], pk.dir[i]));
-                    spec[i] += e[i] * std::pow(std::max(0.0, dot(pk.hit[i].normal, half)), m.shininess);
-                }
-            }
-        }
-        for (int i = 0; i < kLanes; ++i) {
-            if (!pk.hit[i].hit) continue;
-            const Vec3& a = albedo[pk.hit[i].primitive];
-            const double ks = desc.primitives[pk.hit[i].primitive].material.specular * spec[i];
-            radiance[i] = {a[0] * diffuse[i] + ks, a[1] * diffuse[i] + ks, a[2] * diffuse[i] + ks};
-        }
-    }
+    Surfaces surfaces() const { return {scene, desc.primitives.data(), albedo.data(), desc.ambient}; }
 };
 
 // Denormals flushed to zero while a thread traces (Embree's advice for its
@@ -384,7 +451,19 @@ struct CentreRays {
         for (std::size_t x = 0; x < across.size(); ++x) across[x] = pinhole.across(static_cast<double>(x) + 0.5);
         for (std::size_t y = 0; y < down.size(); ++y) down[y] = pinhole.down(static_cast<double>(y) + 0.5);
     }
-    Vec3 at(int x, int y) const { return pinhole.through(across[static_cast<std::size_t>(x)], down[static_cast<std::size_t>(y)]); }
+    // A tile's centre directions, as pinhole.through(across[x], down[y]):
+    // the sums here, their normalisation in unit_directions.
+    void tile(int x0, int y0, Lanes& pk) const {
+        alignas(64) double vx[kLanes], vy[kLanes], vz[kLanes];
+        for (int i = 0; i < kLanes; ++i) {
+            const Vec3& a = across[static_cast<std::size_t>(x0 + i % kSide)];
+            const Vec3& d = down[static_cast<std::size_t>(y0 + i / kSide)];
+            vx[i] = pinhole.fwd[0] + (a[0] + d[0]);
+            vy[i] = pinhole.fwd[1] + (a[1] + d[1]);
+            vz[i] = pinhole.fwd[2] + (a[2] + d[2]);
+        }
+        unit_directions(vx, vy, vz, pk);
+    }
 };
 
 // Runs tile(x0, y0) for every 4 x 4 tile of a w x h image on `threads`
@@ -420,7 +499,7 @@ Rendered Renderer::render(const Camera& cam, const RenderOptions& opt) const {
 }
 
 CentreHits Renderer::centre_hits(const Camera& cam, int threads) const {
-    static_assert(kSide * kSide == Impl::kLanes);
+    static_assert(kSide * kSide == kLanes);
     const int w = cam.width, h = cam.height;
     const Pinhole pinhole(cam);
     CentreHits out;
@@ -435,18 +514,14 @@ CentreHits Renderer::centre_hits(const Camera& cam, int threads) const {
         CentreHits& out;
         int w, h;
         CentreRays centre;
-        alignas(64) int valid[Impl::kLanes]{};
-        Vec3 dir[Impl::kLanes]{};
+        Lanes pk{};
         RTCRayHit16 rh{};
         void tile(int x0, int y0) {
-            for (int i = 0; i < Impl::kLanes; ++i) {
-                const int x = x0 + i % kSide, y = y0 + i / kSide;
-                valid[i] = x < w && y < h ? -1 : 0;
-                dir[i] = centre.at(x, y);
-            }
-            impl.intersect(pinhole.origin, valid, dir, rh);
-            for (int i = 0; i < Impl::kLanes; ++i) {
-                if (!valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+            for (int i = 0; i < kLanes; ++i) pk.valid[i] = x0 + i % kSide < w && y0 + i / kSide < h ? -1 : 0;
+            centre.tile(x0, y0, pk);
+            impl.intersect(pinhole.origin, pk, rh);
+            for (int i = 0; i < kLanes; ++i) {
+                if (!pk.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
                 const std::size_t p = static_cast<std::size_t>(y0 + i / kSide) * w + x0 + i % kSide;
                 out.hit_[p] = {rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
                 out.geometry_[p] = static_cast<std::uint16_t>(rh.hit.geomID[i]);
@@ -493,51 +568,64 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         int w, h, n;
         const SrgbEncoder& encode;
         CentreRays rays_of_centres;
-        Impl::Packet centre{}, sample{};
-        Vec3 radiance[Impl::kLanes]{};
-        Vec3 sum[Impl::kLanes]{};
+        Surfaces surfaces = impl.surfaces();
+        Lanes centre{}, sample{};
+        alignas(64) double radiance[3][kLanes]{};
+        alignas(64) double sum[3][kLanes]{};
         std::uint64_t traced = 0;
-        Impl::LastNormal last{};
         void tile(int x0, int y0) {
             // The label: the object hit by the ray through the pixel centre.
-            for (int i = 0; i < Impl::kLanes; ++i) {
+            alignas(64) float t[kLanes], gx[kLanes], gy[kLanes], gz[kLanes];
+            for (int i = 0; i < kLanes; ++i) {
                 const int x = x0 + i % kSide, y = y0 + i / kSide;
-                centre.valid[i] = x < w && y < h ? -1 : 0;
-                centre.dir[i] = rays_of_centres.at(x, y);
-                sum[i] = {0, 0, 0};
-                centre.hit[i] = Impl::Hit{};
-                if (!centre.valid[i]) continue;
-                ++traced;
-                const std::size_t p = static_cast<std::size_t>(y) * w + x;
-                if (hits.geometry_[p] != CentreHits::kNone) centre.hit[i] = impl.hit_of(hits.hit_[p], hits.geometry_[p], centre.dir[i], last);
+                const bool valid = x < w && y < h;
+                centre.valid[i] = valid ? -1 : 0;
+                traced += valid;
+                const std::size_t p = valid ? static_cast<std::size_t>(y) * w + x : 0;
+                const bool hit = valid && hits.geometry_[p] != CentreHits::kNone;
+                centre.hit[i] = hit ? -1 : 0;
+                centre.primitive[i] = hit ? static_cast<std::uint32_t>(impl.primitive_of_geometry[hits.geometry_[p]]) : 0;
+                const std::array<float, 4> h4 = hit ? hits.hit_[p] : std::array<float, 4>{0, 0, 0, 0};
+                t[i] = h4[0], gx[i] = h4[1], gy[i] = h4[2], gz[i] = h4[3];
             }
+            rays_of_centres.tile(x0, y0, centre);
+            hit_normals(t, gx, gy, gz, centre);
+            for (int k = 0; k < 3; ++k)
+                for (int i = 0; i < kLanes; ++i) sum[k][i] = 0;
             for (int sy = 0; sy < n; ++sy)
                 for (int sx = 0; sx < n; ++sx) {
-                    const Impl::Packet* pk = &centre;
+                    const Lanes* pk = &centre;
                     if (n > 1) {
-                        for (int i = 0; i < Impl::kLanes; ++i) {
+                        alignas(64) double vx[kLanes], vy[kLanes], vz[kLanes];
+                        for (int i = 0; i < kLanes; ++i) {
                             sample.valid[i] = centre.valid[i];
-                            sample.dir[i] = pinhole.direction(x0 + i % kSide + (sx + 0.5) / n, y0 + i / kSide + (sy + 0.5) / n);
+                            const Vec3 d = pinhole.direction(x0 + i % kSide + (sx + 0.5) / n, y0 + i / kSide + (sy + 0.5) / n);
+                            vx[i] = d[0], vy[i] = d[1], vz[i] = d[2];
                             if (sample.valid[i]) ++traced;
                         }
-                        impl.trace(pinhole.origin, sample, last);
+                        // Already of unit length: copied, not normalised again.
+                        std::copy(vx, vx + kLanes, sample.dx);
+                        std::copy(vy, vy + kLanes, sample.dy);
+                        std::copy(vz, vz + kLanes, sample.dz);
+                        impl.trace(pinhole.origin, sample);
                         pk = &sample;
                     }
-                    impl.shade(pinhole.origin, *pk, lights, opt.shadows, radiance, traced);
-                    for (int i = 0; i < Impl::kLanes; ++i)
-                        sum[i] = add(sum[i], pk->hit[i].hit ? mul(radiance[i], impl.desc.exposure) : background);
+                    shade(surfaces, pinhole.origin, *pk, lights, opt.shadows, radiance, traced);
+                    const double exposure = impl.desc.exposure;
+                    for (int k = 0; k < 3; ++k)
+                        for (int i = 0; i < kLanes; ++i) sum[k][i] = sum[k][i] + (pk->hit[i] ? radiance[k][i] * exposure : background[k]);
                 }
-            for (int i = 0; i < Impl::kLanes; ++i) {
+            if (n > 1)  // at n = 1, x / 1 is x: the division skipped, not its result
+                for (int k = 0; k < 3; ++k)
+                    for (int i = 0; i < kLanes; ++i) sum[k][i] = sum[k][i] / (n * n);
+            for (int i = 0; i < kLanes; ++i) {
                 if (!centre.valid[i]) continue;
                 const int x = x0 + i % kSide, y = y0 + i / kSide;
-                const Impl::Hit& c = centre.hit[i];
-                out.image.labels.ptr<std::uint8_t>(y)[x] = c.hit ? impl.desc.primitives[c.primitive].label : 0;
-                if (opt.depth) out.depth.ptr<float>(y)[x] = c.hit ? static_cast<float>(c.t) : 0.0f;
+                const bool hit = centre.hit[i] != 0;
+                out.image.labels.ptr<std::uint8_t>(y)[x] = hit ? impl.desc.primitives[centre.primitive[i]].label : 0;
+                if (opt.depth) out.depth.ptr<float>(y)[x] = hit ? static_cast<float>(centre.t[i]) : 0.0f;
                 auto* px = out.image.rgb.ptr<std::uint8_t>(y) + 3 * x;
-                if (n == 1)  // x / 1 is x: the division skipped, not its result
-                    for (int k = 0; k < 3; ++k) px[k] = encode(sum[i][k]);
-                else
-                    for (int k = 0; k < 3; ++k) px[k] = encode(sum[i][k] / (n * n));
+                for (int k = 0; k < 3; ++k) px[k] = encode(sum[k][i]);
             }
         }
         void done() { rays += traced; }

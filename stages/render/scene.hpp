@@ -18,6 +18,7 @@ struct Material {
     std::array<std::uint8_t, 3> srgb{200, 200, 200};  // albedo as 8-bit sRGB
     double specular = 0.0;    // 0: matte (Lambert); > 0: glossy (Lambert + Blinn-Phong highlight)
     double shininess = 40.0;  // Blinn-Phong exponent
+    bool operator==(const Material&) const = default;
 };
 
 // A sphere of radius size[0] centred at `position`; a box of half-extents
@@ -31,6 +32,7 @@ struct Primitive {
     double yaw_deg = 0.0;
     Material material;
     std::uint8_t label = 0;  // ground truth written for its pixels (0: background)
+    bool operator==(const Primitive&) const = default;
 };
 
 struct Camera {

@@ -15,6 +15,13 @@ namespace {
 // that shape can use them (CentreHits).
 using HitsKey = std::tuple<StudyShape, int, int, int>;
 
+// What a Renderer is built from, but for the camera and the lights, which
+// render() takes from each job: every camera and lighting of a shape and
+// material renders the same objects.
+bool same_objects(const Scene& a, const Scene& b) {
+    return a.primitives == b.primitives && a.ambient == b.ambient && a.exposure == b.exposure && a.background == b.background;
+}
+
 struct Memo {
     std::mutex m;
     struct Entry {
@@ -23,6 +30,11 @@ struct Memo {
     };
     std::list<Entry> hits;  // most recently used first
     std::size_t bytes = 0;
+    struct Built {
+        Scene scene;
+        std::shared_ptr<const Renderer> renderer;
+    };
+    std::list<Built> renderers;  // most recently used first
     StudyMemoCounts counts;
 };
 
@@ -59,17 +71,34 @@ std::shared_ptr<const CentreHits> hits_for(const StudySceneParams& p, const Rend
     return hits;
 }
 
+std::shared_ptr<const Renderer> renderer_for(const Scene& scene) {
+    Memo& mm = memo();
+    {
+        std::lock_guard<std::mutex> g(mm.m);
+        for (auto it = mm.renderers.begin(); it != mm.renderers.end(); ++it)
+            if (same_objects(it->scene, scene)) {
+                mm.renderers.splice(mm.renderers.begin(), mm.renderers, it);
+                ++mm.counts.renderers_reused;
+                return it->renderer;
+            }
+    }
+    auto r = std::make_shared<const Renderer>(scene);
+    std::lock_guard<std::mutex> g(mm.m);
+    ++mm.counts.renderers_built;
+    for (const auto& e : mm.renderers)
+        if (same_objects(e.scene, scene)) return r;  // another thread built it too
+    if (mm.renderers.size() >= kStudyMemoRenderers) mm.renderers.pop_back();
+    mm.renderers.push_front({scene, r});
+    return r;
+}
+
 }  // namespace
 
 LabelledImage render_study(const StudyRenderParams& p) {
     const Scene scene = study_scene(p.scene);
-    // A Renderer (its Embree device and BVH) a render, as before the memo:
-    // Embree's device limits the whole process's TBB threads to its own
-    // ("threads=1") while it lives, so one kept between jobs would leave the
-    // executor a single worker.
-    const Renderer renderer(scene);
-    const auto hits = hits_for(p.scene, renderer, scene.camera, p.options.threads);
-    return renderer.render(scene.camera, scene.lights, *hits, p.options).image;
+    const auto renderer = renderer_for(scene);
+    const auto hits = hits_for(p.scene, *renderer, scene.camera, p.options.threads);
+    return renderer->render(scene.camera, scene.lights, *hits, p.options).image;
 }
 
 StudyMemoCounts study_memo_counts() {
@@ -78,6 +107,7 @@ StudyMemoCounts study_memo_counts() {
     StudyMemoCounts c = mm.counts;
     c.bytes = mm.bytes;
     c.entries = mm.hits.size();
+    c.renderers = mm.renderers.size();
     return c;
 }
 
@@ -86,6 +116,7 @@ void clear_study_memo() {
     std::lock_guard<std::mutex> g(mm.m);
     mm.hits.clear();
     mm.bytes = 0;
+    mm.renderers.clear();
 }
 
 }  // namespace chromasweep::render

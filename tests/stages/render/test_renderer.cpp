@@ -2,6 +2,7 @@
 // intersections in double precision for spheres, boxes, cylinders and the
 // ground, and analytic shadows.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
@@ -508,6 +509,36 @@ TEST(StudyRender, LightingsOfOneCameraShareItsCentreRaysAndMakeTheSameBits) {
     EXPECT_EQ(after.reused - before.reused, 4u);
     clear_study_memo();
     EXPECT_EQ(study_memo_counts().bytes, 0u);
+}
+
+// Every camera and lighting of a shape and material renders with one
+// Renderer (its Embree BVH built once), the bits a Renderer of its own makes;
+// and the Renderers it keeps leave the process all its threads (a kept Embree
+// device made with "threads=1" limited TBB to one thread while it lived, so
+// the executor ran one job at a time).
+TEST(StudyRender, ShapesAndMaterialsKeepTheirRendererAndTheProcessItsThreads) {
+    clear_study_memo();
+    const std::size_t threads = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+    const StudyMemoCounts before = study_memo_counts();
+    StudyRenderParams p;
+    const std::tuple<StudyShape, StudyMaterial, int, int> renders[] = {
+        {StudyShape::Cylinder, StudyMaterial::Mixed, 7, 0},  {StudyShape::Cylinder, StudyMaterial::Mixed, 3, 100},
+        {StudyShape::Cylinder, StudyMaterial::Matte, 3, 100}, {StudyShape::Cube, StudyMaterial::Mixed, 0, 11},
+        {StudyShape::Cylinder, StudyMaterial::Mixed, 11, 57}};
+    for (const auto& [shape, material, camera, lighting] : renders) {
+        p.scene = small_study(shape, camera, lighting, material);
+        const LabelledImage memo = render_study(p);
+        const Rendered own = render_scene(study_scene(p.scene));
+        EXPECT_EQ(cv::norm(memo.rgb, own.image.rgb, cv::NORM_INF), 0.0) << "camera " << camera << ", lighting " << lighting;
+        EXPECT_EQ(cv::norm(memo.labels, own.image.labels, cv::NORM_INF), 0.0);
+        EXPECT_EQ(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism), threads);
+    }
+    const StudyMemoCounts after = study_memo_counts();
+    EXPECT_EQ(after.renderers_built - before.renderers_built, 3u);  // cylinder mixed, cylinder matte, cube mixed
+    EXPECT_EQ(after.renderers_reused - before.renderers_reused, 2u);
+    EXPECT_EQ(after.renderers, 3u);
+    clear_study_memo();
+    EXPECT_EQ(study_memo_counts().renderers, 0u);
 }
 
 }  // namespace
