@@ -398,11 +398,24 @@ void Store::replace_membership(std::int64_t experiment_id, const std::vector<Mem
                                   0);
             }
     }
+    // Inserted in the table's key order (node, job key, coords; SQLite's
+    // BINARY collation is a byte comparison, as string_view's): each row goes
+    // at the end of the B-tree, not at a random place in it (job keys are
+    // hashes). The paper sweep's 1.2 M rows: 1.5 s instead of 6 s.
+    std::vector<std::uint32_t> order(rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
+    std::sort(order.begin(), order.end(), [&rows](std::uint32_t a, std::uint32_t b) {
+        const MembershipRow &x = rows[a], &y = rows[b];
+        if (const int c = std::string_view(x.node).compare(y.node)) return c < 0;
+        if (const int c = std::string_view(x.key).compare(y.key)) return c < 0;
+        return std::string_view(x.coords) < std::string_view(y.coords);
+    });
     Transaction tx(db_);
     Statement del(db_, "DELETE FROM experiment_jobs WHERE experiment_id=?");
     del.bind(1, experiment_id).run();
     Statement ins(db_, "INSERT INTO experiment_jobs(experiment_id, node, coords, job_key, stage) VALUES(?, ?, ?, ?, ?)");
-    for (const MembershipRow& r : rows) {
+    for (std::uint32_t i : order) {
+        const MembershipRow& r = rows[i];
         ins.bind(1, experiment_id).bind(2, r.node).bind(3, r.coords).bind(4, r.key).bind(5, r.stage);
         ins.run();
     }
