@@ -71,7 +71,9 @@ namespace {
 // with "threads=1" sets TBB's global_control to one thread for the whole
 // process while it lives, so a Renderer kept between jobs would leave the
 // executor one worker; the build is kept on one thread by its arena instead
-// (Impl), so the BVH, and the hits on ties, are what they were.
+// (Impl), so the BVH, and the hits on ties, are what they were. (Embree's
+// own config files, .embree3 in $HOME or beside the executable, apply to it
+// as they did to the device before, now for as long as a kept Renderer lives.)
 struct Device {
     RTCDevice d = rtcNewDevice(nullptr);
     Device() {
@@ -353,8 +355,13 @@ struct Renderer::Impl {
             albedo.push_back({srgb_to_linear(p.material.srgb[0] / 255.0), srgb_to_linear(p.material.srgb[1] / 255.0),
                               srgb_to_linear(p.material.srgb[2] / 255.0)});
         }
-        // Embree builds on TBB's tasks: in an arena of one thread, serially,
-        // as on a "threads=1" device (the pinned renders, tests/stages/render).
+        // Embree builds on TBB's tasks, in the caller's arena: here one of
+        // one thread, so serially. (A "threads=1" device also built serially,
+        // though Embree split the work by the caller's arena, the executor's
+        // jobs; its binning is order-free and it sorts each leaf by primitive,
+        // so the BVH does not depend on the split: the pinned renders, built
+        // both ways, are the same bytes on each of the AVX-512, AVX2 and
+        // baseline clones.)
         tbb::task_arena one(1);
         one.execute([this] { rtcCommitScene(scene); });
         if (rtcGetDeviceError(device.d) != RTC_ERROR_NONE)
