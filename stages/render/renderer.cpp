@@ -174,15 +174,23 @@ struct Surfaces {
     double ambient;
 };
 
-// Each lane's direction: (vx, vy, vz) to unit length, as normalize().
+// normalize() of one lane's (x, y, z), in place: the same operations, so
+// the same bits; inlined into the loops below, it vectorises with them.
+inline void unit_length(double& x, double& y, double& z) {
+    const double n = std::sqrt(x * x + y * y + z * z);
+    const double inv = 1.0 / n;
+    const bool positive = n > 0;
+    x = positive ? x * inv : x;
+    y = positive ? y * inv : y;
+    z = positive ? z * inv : z;
+}
+
+// Each lane's direction: (vx, vy, vz) to unit length.
 CHROMASWEEP_CLONES void unit_directions(const double* vx, const double* vy, const double* vz, Lanes& pk) {
     for (int i = 0; i < kLanes; ++i) {
-        const double n = std::sqrt(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
-        const double inv = 1.0 / n;
-        const bool positive = n > 0;
-        pk.dx[i] = positive ? vx[i] * inv : vx[i];
-        pk.dy[i] = positive ? vy[i] * inv : vy[i];
-        pk.dz[i] = positive ? vz[i] * inv : vz[i];
+        double x = vx[i], y = vy[i], z = vz[i];
+        unit_length(x, y, z);
+        pk.dx[i] = x, pk.dy[i] = y, pk.dz[i] = z;
     }
 }
 
@@ -190,11 +198,8 @@ CHROMASWEEP_CLONES void unit_directions(const double* vx, const double* vy, cons
 // Embree's distance and geometric normal (zero in a lane without a hit).
 CHROMASWEEP_CLONES void hit_normals(const float* t, const float* gx, const float* gy, const float* gz, Lanes& pk) {
     for (int i = 0; i < kLanes; ++i) {
-        const double ax = gx[i], ay = gy[i], az = gz[i];
-        const double n = std::sqrt(ax * ax + ay * ay + az * az);
-        const double inv = 1.0 / n;
-        const bool positive = n > 0;
-        const double ux = positive ? ax * inv : ax, uy = positive ? ay * inv : ay, uz = positive ? az * inv : az;
+        double ux = gx[i], uy = gy[i], uz = gz[i];
+        unit_length(ux, uy, uz);
         const bool away = ux * pk.dx[i] + uy * pk.dy[i] + uz * pk.dz[i] > 0;
         pk.nx[i] = away ? ux * -1.0 : ux;
         pk.ny[i] = away ? uy * -1.0 : uy;
@@ -231,7 +236,6 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
         oz[i] = pz[i] + pk.nz[i] * 1e-4;
     }
     for (const Light& l : lights) {
-        int any = 0;
         const double intensity = l.intensity;
         if (l.kind == LightKind::Directional) {
             const Vec3 towards = normalize(mul(l.vector, -1.0));
@@ -239,10 +243,6 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
                 tx[i] = towards[0], ty[i] = towards[1], tz[i] = towards[2];
                 e[i] = intensity;
                 dist[i] = std::numeric_limits<double>::infinity();
-                cosine[i] = pk.nx[i] * tx[i] + pk.ny[i] * ty[i] + pk.nz[i] * tz[i];
-                const bool on = pk.hit[i] && cosine[i] > 0;
-                lit[i] = on ? -1 : 0;
-                any += on;
             }
         } else {
             const double lx = l.vector[0], ly = l.vector[1], lz = l.vector[2];
@@ -253,11 +253,14 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
                 dist[i] = d;
                 tx[i] = ddx * inv, ty[i] = ddy * inv, tz[i] = ddz * inv;
                 e[i] = intensity / (d * d);
-                cosine[i] = pk.nx[i] * tx[i] + pk.ny[i] * ty[i] + pk.nz[i] * tz[i];
-                const bool on = pk.hit[i] && cosine[i] > 0;
-                lit[i] = on ? -1 : 0;
-                any += on;
             }
+        }
+        int any = 0;
+        for (int i = 0; i < kLanes; ++i) {
+            cosine[i] = pk.nx[i] * tx[i] + pk.ny[i] * ty[i] + pk.nz[i] * tz[i];
+            const bool on = pk.hit[i] && cosine[i] > 0;
+            lit[i] = on ? -1 : 0;
+            any += on;
         }
         if (any == 0) continue;
         if (shadows) {
@@ -288,11 +291,8 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
         if (!glossy) continue;
         for (int i = 0; i < kLanes; ++i) {
             // The half vector, normalize(to_light - dir), and max(0, n . half).
-            const double hx = tx[i] - pk.dx[i], hy = ty[i] - pk.dy[i], hz = tz[i] - pk.dz[i];
-            const double n = std::sqrt(hx * hx + hy * hy + hz * hz);
-            const double inv = 1.0 / n;
-            const bool positive = n > 0;
-            const double ux = positive ? hx * inv : hx, uy = positive ? hy * inv : hy, uz = positive ? hz * inv : hz;
+            double ux = tx[i] - pk.dx[i], uy = ty[i] - pk.dy[i], uz = tz[i] - pk.dz[i];
+            unit_length(ux, uy, uz);
             const double c = pk.nx[i] * ux + pk.ny[i] * uy + pk.nz[i] * uz;
             base[i] = 0.0 < c ? c : 0.0;
         }
@@ -603,17 +603,12 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
                 for (int sx = 0; sx < n; ++sx) {
                     const Lanes* pk = &centre;
                     if (n > 1) {
-                        alignas(64) double vx[kLanes], vy[kLanes], vz[kLanes];
                         for (int i = 0; i < kLanes; ++i) {
                             sample.valid[i] = centre.valid[i];
                             const Vec3 d = pinhole.direction(x0 + i % kSide + (sx + 0.5) / n, y0 + i / kSide + (sy + 0.5) / n);
-                            vx[i] = d[0], vy[i] = d[1], vz[i] = d[2];
+                            sample.dx[i] = d[0], sample.dy[i] = d[1], sample.dz[i] = d[2];
                             if (sample.valid[i]) ++traced;
                         }
-                        // Already of unit length: copied, not normalised again.
-                        std::copy(vx, vx + kLanes, sample.dx);
-                        std::copy(vy, vy + kLanes, sample.dy);
-                        std::copy(vz, vz + kLanes, sample.dz);
                         impl.trace(pinhole.origin, sample);
                         pk = &sample;
                     }

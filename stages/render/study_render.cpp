@@ -1,5 +1,6 @@
 #include "stages/render/study_render.hpp"
 
+#include <algorithm>
 #include <list>
 #include <memory>
 #include <mutex>
@@ -18,8 +19,18 @@ using HitsKey = std::tuple<StudyShape, int, int, int>;
 // What a Renderer is built from, but for the camera and the lights, which
 // render() takes from each job: every camera and lighting of a shape and
 // material renders the same objects.
-bool same_objects(const Scene& a, const Scene& b) {
+bool same_but_view(const Scene& a, const Scene& b) {
     return a.primitives == b.primitives && a.ambient == b.ambient && a.exposure == b.exposure && a.background == b.background;
+}
+
+// The entry of `list` that `match` picks, moved to the front (the most
+// recently used), or nullptr. The memo's mutex held.
+template <class Entry, class Match>
+Entry* most_recent(std::list<Entry>& list, Match match) {
+    const auto it = std::find_if(list.begin(), list.end(), match);
+    if (it == list.end()) return nullptr;
+    list.splice(list.begin(), list, it);
+    return &list.front();
 }
 
 struct Memo {
@@ -46,22 +57,20 @@ Memo& memo() {
 std::shared_ptr<const CentreHits> hits_for(const StudySceneParams& p, const Renderer& r, const Camera& cam, int threads) {
     Memo& mm = memo();
     const HitsKey key{p.shape, p.camera, p.width, p.height};
+    const auto ours = [&key](const Memo::Entry& e) { return e.key == key; };
     {
         std::lock_guard<std::mutex> g(mm.m);
-        for (auto it = mm.hits.begin(); it != mm.hits.end(); ++it)
-            if (it->key == key) {
-                mm.hits.splice(mm.hits.begin(), mm.hits, it);
-                ++mm.counts.reused;
-                return it->hits;
-            }
+        if (const Memo::Entry* e = most_recent(mm.hits, ours)) {
+            ++mm.counts.reused;
+            return e->hits;
+        }
     }
     auto hits = std::make_shared<const CentreHits>(r.centre_hits(cam, threads));
     std::lock_guard<std::mutex> g(mm.m);
     ++mm.counts.traced;
     const std::size_t b = hits->bytes();
     if (b > kStudyMemoBytes) return hits;
-    for (const auto& e : mm.hits)
-        if (e.key == key) return hits;  // another thread traced it too
+    if (std::any_of(mm.hits.begin(), mm.hits.end(), ours)) return hits;  // another thread traced it too
     while (!mm.hits.empty() && mm.bytes + b > kStudyMemoBytes) {
         mm.bytes -= mm.hits.back().hits->bytes();
         mm.hits.pop_back();
@@ -73,20 +82,18 @@ std::shared_ptr<const CentreHits> hits_for(const StudySceneParams& p, const Rend
 
 std::shared_ptr<const Renderer> renderer_for(const Scene& scene) {
     Memo& mm = memo();
+    const auto ours = [&scene](const Memo::Built& b) { return same_but_view(b.scene, scene); };
     {
         std::lock_guard<std::mutex> g(mm.m);
-        for (auto it = mm.renderers.begin(); it != mm.renderers.end(); ++it)
-            if (same_objects(it->scene, scene)) {
-                mm.renderers.splice(mm.renderers.begin(), mm.renderers, it);
-                ++mm.counts.renderers_reused;
-                return it->renderer;
-            }
+        if (const Memo::Built* b = most_recent(mm.renderers, ours)) {
+            ++mm.counts.renderers_reused;
+            return b->renderer;
+        }
     }
     auto r = std::make_shared<const Renderer>(scene);
     std::lock_guard<std::mutex> g(mm.m);
     ++mm.counts.renderers_built;
-    for (const auto& e : mm.renderers)
-        if (same_objects(e.scene, scene)) return r;  // another thread built it too
+    if (std::any_of(mm.renderers.begin(), mm.renderers.end(), ours)) return r;  // another thread built it too
     if (mm.renderers.size() >= kStudyMemoRenderers) mm.renderers.pop_back();
     mm.renderers.push_front({scene, r});
     return r;
