@@ -361,7 +361,7 @@ RowWriter::RowWriter(Database& d, const ResultTableSpec& t, Into into)
             if (t.columns[i].name == k) key_.push_back(static_cast<int>(i));
 }
 
-void RowWriter::write(const std::string& key, const std::vector<Row>& rows, std::int64_t staged_job) {
+void RowWriter::write(const std::string& key, std::span<const Row> rows, std::int64_t staged_job) {
     const ResultTableSpec& t = *t_;
     for (const Row& row : rows)
         if (row.size() != t.columns.size())
@@ -378,15 +378,28 @@ void RowWriter::write(const std::string& key, const std::vector<Row>& rows, std:
         // What the storage's key would refuse, refused now: a staged row meets
         // it only when merged, where one bad row would hold back every job
         // staged with it (and the next open's merge too).
-        for (std::size_t a = 0; a < rows.size(); ++a) {
+        for (const Row& row : rows)
             for (int i : key_)
-                if (const auto* x = std::get_if<double>(&rows[a][static_cast<std::size_t>(i)]); x && std::isnan(*x))
+                if (const auto* x = std::get_if<double>(&row[static_cast<std::size_t>(i)]); x && std::isnan(*x))
                     throw std::logic_error("job " + key + ": a row of " + t.name + " has no value (NaN) in '" + t.columns[static_cast<std::size_t>(i)].name +
                                            "', a column of its key");
-            for (std::size_t b = 0; b < a; ++b)
-                if (std::all_of(key_.begin(), key_.end(), [&](int i) { return same_cell(rows[a][static_cast<std::size_t>(i)], rows[b][static_cast<std::size_t>(i)]); }))
-                    throw std::logic_error("job " + key + ": two rows of " + t.name + " have the same key");
-        }
+        // Sorted by key, equal keys side by side: n log n comparisons, not
+        // every pair (a stage may give thousands of rows a job). With no
+        // NaN, the cells' order (type, then value) holds two cells
+        // equivalent exactly when they are equal.
+        order_.resize(rows.size());
+        for (std::size_t a = 0; a < rows.size(); ++a) order_[a] = static_cast<std::uint32_t>(a);
+        auto less = [&](std::uint32_t a, std::uint32_t b) {
+            for (int i : key_) {
+                const Cell &x = rows[a][static_cast<std::size_t>(i)], &y = rows[b][static_cast<std::size_t>(i)];
+                if (x < y) return true;
+                if (y < x) return false;
+            }
+            return false;
+        };
+        std::sort(order_.begin(), order_.end(), less);
+        for (std::size_t k = 1; k < order_.size(); ++k)
+            if (!less(order_[k - 1], order_[k])) throw std::logic_error("job " + key + ": two rows of " + t.name + " have the same key");
     }
     if (keyed_) {
         const int first = staging_ ? 3 : 2;
@@ -474,22 +487,25 @@ Copied write_in_key_order(Database& d, const ResultTableSpec& t, const std::stri
     Statement st(d, "SELECT job_key" + all_columns(t) + " FROM " + from + " ORDER BY rowid");
     Copied out;
     std::string key;
+    // A job's rows, in Rows kept from job to job (a merge of the paper
+    // sweep reads 2 M rows: no allocation a row).
     std::vector<Row> rows;
+    std::size_t used = 0;
     auto flush = [&] {
-        if (rows.empty()) return;
-        w.write(key, rows);
+        if (used == 0) return;
+        w.write(key, std::span<const Row>(rows.data(), used));
         ++out.jobs;
-        rows.clear();
+        used = 0;
     };
+    const int columns = st.column_count();
     while (st.step()) {
         if (st.column_view(0) != key) {
             flush();
             key = st.column_text(0);
         }
-        Row r;
-        r.reserve(t.columns.size());
-        for (int i = 1; i < st.column_count(); ++i) r.push_back(read_cell(st, i));
-        rows.push_back(std::move(r));
+        if (used == rows.size()) rows.emplace_back(static_cast<std::size_t>(columns - 1));
+        Row& r = rows[used++];
+        for (int i = 1; i < columns; ++i) r[static_cast<std::size_t>(i - 1)] = read_cell(st, i);
         ++out.rows;
     }
     flush();

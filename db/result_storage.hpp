@@ -30,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -84,7 +85,7 @@ public:
     // A numbered table's rows must agree in the per-job columns
     // (std::logic_error naming the table, job and column otherwise).
     // staged_job: the job's row in jobs__staged (Into::Staging only).
-    void write(const std::string& key, const std::vector<Row>& rows, std::int64_t staged_job = 0);
+    void write(const std::string& key, std::span<const Row> rows, std::int64_t staged_job = 0);
 
 private:
     Database* d_;
@@ -92,6 +93,7 @@ private:
     bool staging_;
     bool keyed_;  // rows written with their key: a keyed table, or staging
     std::vector<int> per_job_, per_row_, key_;  // positions in t.columns (key_: of t.key, for staging's checks)
+    std::vector<std::uint32_t> order_;          // a job's rows sorted by key (staging's check)
     Statement jobs_, rows_, before_;  // before_: the number of the key before one
 };
 

@@ -212,12 +212,21 @@ TEST_F(Staging, RowsTheTablesKeyWouldRefuseAreRefusedWhenStagedNotWhenMerged) {
         twice.result_rows[1] = twice.result_rows[0];  // two rows with label 0
         FinishedJob nan = toy_job(std::string(32, 'a'), {4, 5, 6}, d_);
         nan.result_rows[2][1] = std::nan("");  // no label
-        for (const FinishedJob& bad : {twice, nan}) {
+        // The first and the last of twelve rows with one label, the others
+        // in descending order (the check sorts them: not only neighbours).
+        FinishedJob far = toy_job(std::string(32, 'b'), {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12}, d_);
+        for (std::size_t i = 0; i < far.result_rows.size(); ++i) far.result_rows[i][1] = static_cast<std::int64_t>(20 - i);
+        far.result_rows.back()[1] = far.result_rows.front()[1];
+        for (const FinishedJob* b : {&twice, &nan, &far}) {
+            const FinishedJob& bad = *b;
             try {
                 s.stage_batch({jobs_[3], bad}, 1);
                 ADD_FAILURE() << "staged " << bad.key;
             } catch (const std::logic_error& e) {
                 EXPECT_NE(std::string(e.what()).find("job " + bad.key), std::string::npos) << e.what();
+                if (b != &nan) {
+                    EXPECT_NE(std::string(e.what()).find("have the same key"), std::string::npos) << e.what();
+                }
             }
         }
         EXPECT_EQ(count(s.db(), "SELECT count(*) FROM jobs__staged"), 1) << "the refused batches staged nothing";

@@ -379,6 +379,39 @@ TEST_F(Executor, StopRequestKeepsFinishedWorkAndTheNextRunFinishesTheRest) {
     EXPECT_GT(std::stoi(one("SELECT count(*) FROM jobs WHERE reason='earlier attempt interrupted'")), 0);
 }
 
+// The membership is written before any job runs: a run stopped before its
+// first job has it all the same, and one whose membership cannot be written
+// fails before any job, keeping the membership it had.
+TEST_F(Executor, TheMembershipIsWrittenEvenIfNoJobRuns) {
+    std::atomic<bool> stop{true};
+    const RunSummary s = run(kChain, 2, false, nullptr, &stop);
+    EXPECT_EQ(s.status, db::RunStatus::Interrupted);
+    EXPECT_EQ(s.counts.executed, 0);
+    EXPECT_EQ(one("SELECT count(*) FROM experiment_jobs"), "12");
+    EXPECT_EQ(one("SELECT count(*) FROM jobs"), "0");
+}
+
+TEST_F(Executor, AMembershipThatCannotBeWrittenFailsTheRunBeforeAnyJobAndKeepsTheOldOne) {
+    run(kChain);
+    const std::string members = one("SELECT group_concat(node || coords || job_key, ' ') FROM (SELECT * FROM experiment_jobs ORDER BY 1, 2, 3, 4)");
+    ASSERT_EQ(one("SELECT count(*) FROM experiment_jobs"), "12");
+    {
+        db::Store store(db_path());
+        store.db().exec("CREATE TRIGGER no_members BEFORE INSERT ON experiment_jobs BEGIN SELECT RAISE(ABORT, 'no new members'); END");
+    }
+    testing::toy_counters().reset();
+    try {
+        run(with(kChain, "1, 2, 3, 4", "1, 2, 3, 4, 5, 6"));
+        ADD_FAILURE() << "the run went on without its membership";
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("no new members"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(testing::toy_counters().constant + testing::toy_counters().sum + testing::toy_counters().spin, 0) << "no job ran";
+    EXPECT_EQ(one("SELECT group_concat(node || coords || job_key, ' ') FROM (SELECT * FROM experiment_jobs ORDER BY 1, 2, 3, 4)"), members);
+    EXPECT_EQ(one("SELECT count(*) FROM jobs"), "12");
+    EXPECT_EQ(one("SELECT count(*) FROM sqlite_master WHERE name LIKE '%staged%'"), "0");
+}
+
 TEST_F(Executor, RunsAreRecordedWithTheirCounts) {
     run(kChain);
     run(kChain);
