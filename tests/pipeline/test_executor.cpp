@@ -393,7 +393,8 @@ TEST_F(Executor, TheMembershipIsWrittenEvenIfNoJobRuns) {
 
 TEST_F(Executor, AMembershipThatCannotBeWrittenFailsTheRunBeforeAnyJobAndKeepsTheOldOne) {
     run(kChain);
-    const std::string members = one("SELECT group_concat(node || coords || job_key, ' ') FROM (SELECT * FROM experiment_jobs ORDER BY 1, 2, 3, 4)");
+    const auto membership = [this] { return one("SELECT group_concat(node || coords || job_key, ' ') FROM (SELECT * FROM experiment_jobs ORDER BY 1, 2, 3, 4)"); };
+    const std::string members = membership();
     ASSERT_EQ(one("SELECT count(*) FROM experiment_jobs"), "12");
     {
         db::Store store(db_path());
@@ -407,7 +408,7 @@ TEST_F(Executor, AMembershipThatCannotBeWrittenFailsTheRunBeforeAnyJobAndKeepsTh
         EXPECT_NE(std::string(e.what()).find("no new members"), std::string::npos) << e.what();
     }
     EXPECT_EQ(testing::toy_counters().constant + testing::toy_counters().sum + testing::toy_counters().spin, 0) << "no job ran";
-    EXPECT_EQ(one("SELECT group_concat(node || coords || job_key, ' ') FROM (SELECT * FROM experiment_jobs ORDER BY 1, 2, 3, 4)"), members);
+    EXPECT_EQ(membership(), members);
     EXPECT_EQ(one("SELECT count(*) FROM jobs"), "12");
     EXPECT_EQ(one("SELECT count(*) FROM sqlite_master WHERE name LIKE '%staged%'"), "0");
 }
