@@ -22,8 +22,6 @@ JSON
 "$bin" submit "$d/m.json" --db "$d/two.sqlite" --jobs 2 --quiet > /dev/null 2>&1
 total=$("$bin" query --db "$d/one.sqlite" "SELECT count(*) FROM jobs WHERE status = 'done'" | tail -1)
 
-"$bin" submit "$d/m.json" --db "$d/killed.sqlite" --jobs 2 --quiet > /dev/null 2>&1 &
-pid=$!
 # Finished jobs are staged as they finish and merged into jobs every few
 # seconds (db/staging.hpp): counted in both, and the kill lands before the
 # run's last merge, so the resume below first merges what the kill left staged.
@@ -33,16 +31,27 @@ finished() {
     staged=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs__staged WHERE status = 'done'" 2>/dev/null | tail -1)
     echo $(( ${in_jobs:-0} + ${staged:-0} ))
 }
-for _ in $(seq 1 400); do
-    n=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs__staged" 2>/dev/null | tail -1)
-    [ -n "$n" ] && [ "$n" -gt $((total / 4)) ] && break
-    sleep 0.02
+staged_now() { "$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs__staged" 2>/dev/null | tail -1; }
+# A merge can commit between the poll that saw rows staged and the kill (a
+# slow build, ASan's exit, makes that window wide): then the kill left
+# nothing staged and the run is killed again from an empty database, at most
+# five times, so the resume below always has staged rows to merge.
+for attempt in 1 2 3 4 5; do
+    rm -f "$d/killed.sqlite" "$d/killed.sqlite-wal" "$d/killed.sqlite-shm"
+    "$bin" submit "$d/m.json" --db "$d/killed.sqlite" --jobs 2 --quiet > /dev/null 2>&1 &
+    pid=$!
+    for _ in $(seq 1 400); do
+        n=$(staged_now)
+        [ -n "$n" ] && [ "$n" -gt $((total / 4)) ] && break
+        sleep 0.02
+    done
+    kill -9 $pid 2> /dev/null
+    wait $pid 2> /dev/null
+    staged_at_kill=$(staged_now)
+    [ "${staged_at_kill:-0}" -gt 0 ] && break
 done
-kill -9 $pid 2> /dev/null
-wait $pid 2> /dev/null
 done_at_kill=$(finished)
-staged_at_kill=$("$bin" query --db "$d/killed.sqlite" "SELECT count(*) FROM jobs__staged" 2>/dev/null | tail -1)
-check "the kill landed half-way ($done_at_kill of $total jobs done, ${staged_at_kill:-0} of them staged)" "[ \"$done_at_kill\" -gt 0 ] && [ \"$done_at_kill\" -lt \"$total\" ] && [ \"${staged_at_kill:-0}\" -gt 0 ]"
+check "the kill landed half-way ($done_at_kill of $total jobs done, ${staged_at_kill:-0} of them staged, attempt $attempt)" "[ \"$done_at_kill\" -gt 0 ] && [ \"$done_at_kill\" -lt \"$total\" ] && [ \"${staged_at_kill:-0}\" -gt 0 ]"
 current="SELECT count(*) FROM meta WHERE key = 'rankings_run:1' AND value = (SELECT CAST(max(id) AS TEXT) FROM runs)"
 check "a killed run leaves no current rankings (a report computes them from what is there)" "[ \"\$(\"$bin\" query --db \"$d/killed.sqlite\" \"$current\" | tail -1)\" = 0 ]"
 out=$("$bin" resume --db "$d/killed.sqlite" --quiet 2>&1); st=$?
