@@ -229,50 +229,97 @@ private:
         return changed;
     }
 
+    // pots[t] = sum over the points, in their order, of w_i min(closest_i,
+    // |x_i - x_candidate_t|^2): four candidates a pass, each its own chain
+    // of additions (the latency of one chain is what a pass waits on).
+    void trial_potentials(const std::vector<std::size_t>& candidates, const std::vector<double>& closest, std::vector<double>& pots) const {
+        for (std::size_t t0 = 0; t0 < candidates.size(); t0 += 4) {
+            const std::size_t n = std::min<std::size_t>(4, candidates.size() - t0);
+            double ctr[4][D];
+            for (std::size_t t = 0; t < 4; ++t)
+                for (int c = 0; c < D; ++c) ctr[t][c] = col(c)[candidates[t0 + std::min(t, n - 1)]];
+            double p0 = 0, p1 = 0, p2 = 0, p3 = 0;
+            for (std::size_t i = 0; i < m_; ++i) {
+                const double w = w_[i], near = closest[i];
+                p0 += w * std::min(near, sq_dist(i, ctr[0]));
+                p1 += w * std::min(near, sq_dist(i, ctr[1]));
+                p2 += w * std::min(near, sq_dist(i, ctr[2]));
+                p3 += w * std::min(near, sq_dist(i, ctr[3]));
+            }
+            const double p[] = {p0, p1, p2, p3};
+            for (std::size_t t = 0; t < n; ++t) pots[t0 + t] = p[t];
+        }
+    }
+
+    // Each cluster's mass and weighted sum of features (labels_), a cluster
+    // at a time over its points in point order, as one pass over the points
+    // adds them (the same bits), but with the sums in registers, not a chain
+    // of stores and loads through the same few addresses.
+    void cluster_sums(std::vector<double>& mass_k, std::vector<double>& sum) {
+        members_start_.assign(k_ + 1, 0);
+        for (std::size_t i = 0; i < m_; ++i) ++members_start_[labels_[i] + 1];
+        for (std::size_t k = 0; k < k_; ++k) members_start_[k + 1] += members_start_[k];
+        members_.resize(m_);
+        std::vector<std::size_t> next(members_start_.begin(), members_start_.end() - 1);
+        for (std::size_t i = 0; i < m_; ++i) members_[next[labels_[i]]++] = static_cast<std::uint32_t>(i);
+        for (std::size_t k = 0; k < k_; ++k) {
+            double n = 0, s[D] = {};
+            for (std::size_t at = members_start_[k]; at < members_start_[k + 1]; ++at) {
+                const std::size_t i = members_[at];
+                n += w_[i];
+                for (int c = 0; c < D; ++c) s[c] += w_[i] * col(c)[i];
+            }
+            mass_k[k] = n;
+            for (int c = 0; c < D; ++c) sum[k * D + static_cast<std::size_t>(c)] = s[c];
+        }
+    }
+
     // Greedy k-means++ seeding, then Lloyd iterations; labels_ holds the
     // final assignment. Returns the Lloyd iterations run.
     int kmeans() {
         detail::SplitMix64 rng{p_.seed};
         std::vector<double> centres(k_ * D);
         std::vector<double> cumulative(m_);
-        auto pick = [&](const std::vector<double>& mass, double r) {
+        // The running sums of mass, once for all the draws made from it.
+        auto accumulate = [&](const std::vector<double>& mass) {
             double s = 0;
             for (std::size_t i = 0; i < m_; ++i) cumulative[i] = (s += mass[i]);
+        };
+        auto pick = [&](double r) {
             const auto at = std::lower_bound(cumulative.begin(), cumulative.end(), r);
             return std::min<std::size_t>(static_cast<std::size_t>(at - cumulative.begin()), m_ - 1);
         };
-        const std::size_t first = pick(w_, rng.uniform() * total_);
+        accumulate(w_);
+        const std::size_t first = pick(rng.uniform() * total_);
         for (int c = 0; c < D; ++c) centres[static_cast<std::size_t>(c)] = col(c)[first];
-        std::vector<double> closest(m_), mass(m_), trial(m_), best_trial(m_);
+        std::vector<double> closest(m_), mass(m_);
         double potential = 0;
         for (std::size_t i = 0; i < m_; ++i) {
             closest[i] = sq_dist(i, centres.data());
             potential += w_[i] * closest[i];
         }
         const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k_)));
+        std::vector<std::size_t> candidates(static_cast<std::size_t>(trials));
+        std::vector<double> pots(static_cast<std::size_t>(trials));
         for (std::size_t k = 1; k < k_; ++k) {
             for (std::size_t i = 0; i < m_; ++i) mass[i] = w_[i] * closest[i];
-            std::vector<double> draws(static_cast<std::size_t>(trials));
-            for (double& d : draws) d = rng.uniform() * potential;
+            accumulate(mass);
+            // Every candidate is drawn from the same mass, so all are known
+            // before any potential: the potentials are summed in one pass,
+            // each in point order as one at a time would (the same bits),
+            // and the chosen candidate's distances are recomputed after.
+            for (std::size_t& c : candidates) c = pick(rng.uniform() * potential);
+            trial_potentials(candidates, closest, pots);
             std::size_t chosen = 0;
             double chosen_potential = std::numeric_limits<double>::infinity();
-            for (const double d : draws) {
-                const std::size_t candidate = pick(mass, d);
-                double centre[D];
-                for (int c = 0; c < D; ++c) centre[c] = col(c)[candidate];
-                double pot = 0;
-                for (std::size_t i = 0; i < m_; ++i) {
-                    trial[i] = std::min(closest[i], sq_dist(i, centre));
-                    pot += w_[i] * trial[i];
+            for (std::size_t t = 0; t < candidates.size(); ++t)
+                if (pots[t] < chosen_potential) {
+                    chosen_potential = pots[t];
+                    chosen = candidates[t];
                 }
-                if (pot < chosen_potential) {
-                    chosen_potential = pot;
-                    chosen = candidate;
-                    best_trial.swap(trial);
-                }
-            }
             for (int c = 0; c < D; ++c) centres[k * D + static_cast<std::size_t>(c)] = col(c)[chosen];
-            closest.swap(best_trial);
+            const double* centre = centres.data() + k * D;
+            for (std::size_t i = 0; i < m_; ++i) closest[i] = std::min(closest[i], sq_dist(i, centre));
             potential = chosen_potential;
         }
 
@@ -292,11 +339,7 @@ private:
         while (it < p_.kmeans_max_iter) {
             ++it;
             std::vector<double> sum(k_ * D, 0.0), mass_k(k_, 0.0);
-            for (std::size_t i = 0; i < m_; ++i) {
-                const std::size_t k = labels_[i];
-                mass_k[k] += w_[i];
-                for (int c = 0; c < D; ++c) sum[k * D + static_cast<std::size_t>(c)] += w_[i] * col(c)[i];
-            }
+            cluster_sums(mass_k, sum);
             std::vector<double> moved(centres);
             relocate_empty(mass_k, sum, moved);
             double shift = 0;
@@ -424,6 +467,8 @@ private:
     std::vector<std::uint32_t> labels_;
     std::vector<double> scale_;  // per point: w / (sum of its exponentials), or w after k-means
     std::vector<double> best_, top_;
+    std::vector<std::size_t> members_start_;  // cluster_sums' buckets of points by label
+    std::vector<std::uint32_t> members_;
     std::vector<double> mu_, cov_, chol_, pi_, log_det_;
 };
 

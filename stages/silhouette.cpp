@@ -90,6 +90,12 @@ CHROMASWEEP_CLONES void rows4_3d(const T* const* soa, const double* w, const std
     rows[0] += r0, rows[1] += r1, rows[2] += r2, rows[3] += r3;
 }
 
+// into[k] += row[k]: additions only, so every build adds alike.
+CHROMASWEEP_CLONES void add_row(double* into, const double* row, std::size_t m) {
+#pragma omp simd
+    for (std::size_t k = 0; k < m; ++k) into[k] += row[k];
+}
+
 double score_of(double a, double b) {
     const double m = std::max(a, b);
     return m > 0 ? (b - a) / m : 0.0;
@@ -206,18 +212,20 @@ double score_labelling(const SegmentSums& s, std::span<const std::uint32_t> labe
     }
     for (double v : cluster_weight) total += v;
     if (m == 0 || clusters < 2 || static_cast<double>(clusters) > total - 1) return std::numeric_limits<double>::quiet_NaN();
-    std::vector<double> mean(clusters);
+    // to[c * m + k]: the sum of point k's distances to cluster c, its
+    // segments' sums added in segment order, each a pass along the points
+    // (the order a point at a time would add them in: the same bits).
+    std::vector<double> to(clusters * m, 0.0);
+    for (std::size_t h = 0; h < segments; ++h) add_row(to.data() + cluster_of[h] * m, s.sums.data() + h * m, m);
     double acc = 0;
     for (std::size_t g = 0; g < segments; ++g) {
         const std::size_t own = cluster_of[g];
         if (cluster_weight[own] <= 1.0) continue;  // a cluster of one sample scores 0
         for (std::size_t k = s.start[g]; k < s.start[g + 1]; ++k) {
-            std::fill(mean.begin(), mean.end(), 0.0);
-            for (std::size_t h = 0; h < segments; ++h) mean[cluster_of[h]] += s.sums[h * m + k];
-            const double a = mean[own] / (cluster_weight[own] - 1.0);
+            const double a = to[own * m + k] / (cluster_weight[own] - 1.0);
             double b = std::numeric_limits<double>::infinity();
             for (std::size_t c = 0; c < clusters; ++c)
-                if (c != own) b = std::min(b, mean[c] / cluster_weight[c]);
+                if (c != own) b = std::min(b, to[c * m + k] / cluster_weight[c]);
             acc += s.w[k] * score_of(a, b);
         }
     }
