@@ -53,6 +53,7 @@ std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int6
     Statement direct_art(d, std::string("INSERT OR REPLACE INTO main.artifacts(") + kArtifactColumns + ") VALUES(?, ?, ?, ?, ?)");
     std::unordered_map<const ResultTableSpec*, RowWriter> staged_rows, direct_rows;
     std::int64_t staged = 0;
+    std::vector<Row> unpacked;  // a packed job's rows, the cells reused job to job
     for (const FinishedJob& f : batch) {
         const bool direct = staged_directly(f);
         Statement& job = direct ? direct_job : staged_row;
@@ -70,7 +71,13 @@ std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int6
             if (!direct) art.bind(6, staged_job);
             art.run();
         }
-        if (!f.result_rows.empty()) {
+        const std::vector<Row>* rows = &f.result_rows;
+        if (!f.packed_rows.empty()) {
+            if (!f.result_rows.empty()) throw std::logic_error("job " + f.key + " has result rows both packed and not");
+            f.packed_rows.unpack(unpacked);
+            rows = &unpacked;
+        }
+        if (!rows->empty()) {
             if (!f.result_table) throw std::logic_error("job " + f.key + " has result rows and no table");
             auto& writers = direct ? direct_rows : staged_rows;
             auto it = writers.find(f.result_table);
@@ -78,7 +85,7 @@ std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int6
                 if (!direct) create_staging(d, *f.result_table);
                 it = writers.emplace(f.result_table, RowWriter(d, *f.result_table, direct ? Into::Storage : Into::Staging)).first;
             }
-            it->second.write(f.key, f.result_rows, staged_job);
+            it->second.write(f.key, *rows, staged_job);
         }
         staged += direct ? 0 : 1;
     }

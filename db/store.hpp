@@ -19,13 +19,11 @@
 #include <variant>
 #include <vector>
 
+#include "db/cell.hpp"
+#include "db/packed_rows.hpp"
 #include "db/sqlite.hpp"
 
 namespace chromasweep::db {
-
-// A cell of a result row; a NaN double is stored as SQL NULL.
-using Cell = std::variant<std::int64_t, double, std::string>;
-using Row = std::vector<Cell>;
 
 // Where an experiment or a run stands; stored as the words text() gives.
 // Runs are never Queued.
@@ -132,8 +130,11 @@ struct FinishedJob {
     std::vector<std::uint8_t> artifact;  // empty: none (a view, a failure)
     std::string artifact_type;
     bool store_artifact = false;
-    const ResultTableSpec* result_table = nullptr;  // where result_rows go (its columns, in order)
+    const ResultTableSpec* result_table = nullptr;  // where the result rows go (its columns, in order)
     std::vector<Row> result_rows;
+    // Or the same rows packed (the executor's queue holds them so); a job
+    // has one or the other.
+    PackedRows packed_rows;
 };
 
 // The checksum stored with an artifact (XXH3, 64 bits, as SQLite's signed integer).

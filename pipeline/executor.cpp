@@ -235,7 +235,8 @@ db::FinishedJob Execution::record_done(std::uint32_t j, const Value& v, Reason r
     }
     if (st.results) {
         f.result_table = &st.results->spec;
-        f.result_rows = st.results->rows(v);
+        // Packed while it waits for the writer (db/packed_rows.hpp).
+        f.packed_rows = db::PackedRows::pack(st.results->rows(v));
     }
     return f;
 }

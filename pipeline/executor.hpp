@@ -43,8 +43,9 @@ struct RunOptions {
     double merge_seconds = 2;
     double merge_seconds_most = 60;
     // Finished jobs that may wait while the writer merges (a paper-sweep
-    // merge takes seconds: the workers go on; a detection's job is about 5 kB).
-    std::size_t max_queued_merging = 32768;
+    // merge takes up to 25 s, in which the workers finish about 100k jobs:
+    // they go on; a detection's job waits with its rows packed, about 1.3 kB).
+    std::size_t max_queued_merging = 131072;
     // A shard's run (pipeline/scaleout/): only the jobs `only` marks run and
     // are the experiment's members here; every other stored job is read from
     // input_databases[input_source[j]] (opened as immutable files) and is

@@ -45,7 +45,7 @@ target_link_libraries(annotations_rasterise PRIVATE chromasweep_annotations chro
 add_test(NAME optional.pil_labelme COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_labelme_pil.py" "$<TARGET_FILE:annotations_rasterise>")
 set_tests_properties(optional.pil_labelme PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
-chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp db/test_result_tables.cpp db/test_result_storage.cpp db/test_staging.cpp LIBS chromasweep_db)
+chromasweep_test(test_db SOURCES db/test_sqlite.cpp db/test_store.cpp db/test_result_tables.cpp db/test_result_storage.cpp db/test_staging.cpp db/test_packed_rows.cpp LIBS chromasweep_db)
 
 # The engine, with toy stages; and the real command line with them, for the
 # process-level tests.

@@ -101,6 +101,49 @@ protected:
     std::vector<FinishedJob> jobs_ = jobs(600, d_, k_);
 };
 
+TEST_F(Staging, RowsPackedForTheQueueAreStoredAsTheRowsThemselves) {
+    const std::string want = reference();
+    Store s(path("packed.sqlite"));
+    s.ensure_result_table(d_);
+    s.ensure_result_table(k_);
+    std::vector<FinishedJob> batch;
+    std::size_t packed = 0;
+    for (std::size_t i = 0; i < jobs_.size(); ++i) {
+        FinishedJob f = jobs_[i];
+        if (i % 3 != 0 && !f.result_rows.empty()) {  // most packed, some not, in the same batches
+            f.packed_rows = PackedRows::pack(f.result_rows);
+            f.result_rows.clear();
+            ++packed;
+        }
+        batch.push_back(std::move(f));
+        if (batch.size() == 50) {
+            s.stage_batch(batch, 1);
+            batch.clear();
+        }
+    }
+    s.stage_batch(batch, 1);
+    s.merge_staged(true);
+    EXPECT_GT(packed, 300u);
+    EXPECT_EQ(dump(s.db()), want);
+}
+
+TEST_F(Staging, AJobWithItsRowsBothPackedAndNotIsRefusedAndNothingIsStaged) {
+    Store s(path("both.sqlite"));
+    s.ensure_result_table(d_);
+    FinishedJob f = jobs_[1];
+    ASSERT_FALSE(f.result_rows.empty());
+    f.packed_rows = PackedRows::pack(f.result_rows);
+    try {
+        s.stage_batch({jobs_[3], f}, 1);
+        FAIL() << "staged";
+    } catch (const std::logic_error& e) {
+        EXPECT_NE(std::string(e.what()).find("both packed and not"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(s.staged_jobs(), 0);
+    EXPECT_EQ(count(s.db(), "SELECT count(*) FROM sqlite_master WHERE name LIKE '%\\_\\_staged' ESCAPE '\\'"), 0)
+        << "the batch's transaction rolled back, the staging tables with it";
+}
+
 TEST_F(Staging, InAnyOrderAndAnyRunsOfMergesTheTablesHoldWhatWritingEachJobHeld) {
     const std::string want = reference();
     ASSERT_NE(want.find("|failed|"), std::string::npos);

@@ -1,0 +1,91 @@
+// Result rows packed for the executor's queue (db/packed_rows.hpp): every
+// cell comes back with its type and its bits, into rows reused job to job.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "db/packed_rows.hpp"
+
+namespace chromasweep::db {
+namespace {
+
+std::uint64_t bits(double d) {
+    std::uint64_t u;
+    std::memcpy(&u, &d, sizeof u);
+    return u;
+}
+
+// Equal as packing promises: the same type in every cell, integers and text
+// equal, doubles bit for bit (so NaN payloads and -0.0 count).
+void expect_same(const std::vector<Row>& want, const std::vector<Row>& got) {
+    ASSERT_EQ(want.size(), got.size());
+    for (std::size_t r = 0; r < want.size(); ++r) {
+        ASSERT_EQ(want[r].size(), got[r].size()) << "row " << r;
+        for (std::size_t c = 0; c < want[r].size(); ++c) {
+            ASSERT_EQ(want[r][c].index(), got[r][c].index()) << "row " << r << " cell " << c;
+            if (const auto* d = std::get_if<double>(&want[r][c])) EXPECT_EQ(bits(*d), bits(std::get<double>(got[r][c]))) << "row " << r << " cell " << c;
+            else EXPECT_EQ(want[r][c], got[r][c]) << "row " << r << " cell " << c;
+        }
+    }
+}
+
+TEST(PackedRows, EveryCellComesBackWithItsTypeAndBits) {
+    double payload;
+    const std::uint64_t nan_bits = 0x7ff8000000abcdefULL;
+    std::memcpy(&payload, &nan_bits, sizeof payload);
+    const std::vector<Row> rows = {
+        {std::int64_t{0}, std::int64_t{-1}, std::int64_t{1}, std::int64_t{63}, std::int64_t{-64}, std::int64_t{64},
+         std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max()},
+        {0.0, -0.0, 0.1, -1e308, std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::infinity(),
+         -std::numeric_limits<double>::infinity(), std::nan(""), payload},
+        {std::string(), std::string("RGB"), std::string(1000, 'x'), std::string("a\0b", 3)},
+        {},
+        {std::string("mixed"), std::int64_t{300}, 2.5},
+    };
+    const PackedRows p = PackedRows::pack(rows);
+    EXPECT_EQ(p.rows(), rows.size());
+    EXPECT_FALSE(p.empty());
+    std::vector<Row> got;
+    p.unpack(got);
+    expect_same(rows, got);
+}
+
+TEST(PackedRows, UnpacksIntoRowsAlreadyHoldingOtherCells) {
+    const std::vector<Row> a = {{std::string("long text beyond the small-string buffer"), std::int64_t{5}, 1.5}, {std::int64_t{7}}};
+    const std::vector<Row> b = {{std::int64_t{9}, std::string("t"), std::string("u")}, {2.0, 3.0}, {std::string("third")}};
+    std::vector<Row> reused;
+    PackedRows::pack(a).unpack(reused);
+    expect_same(a, reused);
+    PackedRows::pack(b).unpack(reused);  // more rows, other types in each cell
+    expect_same(b, reused);
+    PackedRows::pack(a).unpack(reused);  // fewer again
+    expect_same(a, reused);
+}
+
+TEST(PackedRows, ADetectionJobsRowsTakeAFractionOfTheirSizeAsRows) {
+    // Twelve rows shaped like backproject_counts' (space, normalised, bins,
+    // theta, colour, label, pixels, positives, tp, fp, fn, ap).
+    std::vector<Row> rows;
+    for (std::int64_t label = 1; label <= 12; ++label)
+        rows.push_back({std::string("YCrCb"), std::int64_t{1}, std::int64_t{64}, 0.1, std::string("YO"), label, std::int64_t{1310720},
+                        std::int64_t{9000 + label}, std::int64_t{8000}, std::int64_t{120}, std::int64_t{1000}, 0.875});
+    const PackedRows p = PackedRows::pack(rows);
+    const std::size_t as_rows = rows.size() * (sizeof(Row) + rows[0].size() * sizeof(Cell));
+    EXPECT_LT(p.bytes() * 5, as_rows) << p.bytes() << " bytes packed, " << as_rows << " as rows";
+    std::vector<Row> got;
+    p.unpack(got);
+    expect_same(rows, got);
+}
+
+TEST(PackedRows, NoRowsIsEmpty) {
+    const PackedRows p = PackedRows::pack({});
+    EXPECT_TRUE(p.empty());
+    std::vector<Row> got = {{std::int64_t{1}}};
+    p.unpack(got);
+    EXPECT_TRUE(got.empty());
+}
+
+}  // namespace
+}  // namespace chromasweep::db
