@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "db/cell.hpp"
@@ -18,10 +19,22 @@ namespace chromasweep::db {
 class PackedRows {
 public:
     PackedRows() = default;
+    // A moved-from PackedRows is empty (no rows), not a count without bytes.
+    PackedRows(PackedRows&& o) noexcept : data_(std::move(o.data_)), rows_(std::exchange(o.rows_, 0)) { o.data_.clear(); }
+    PackedRows& operator=(PackedRows&& o) noexcept {
+        data_ = std::move(o.data_);
+        o.data_.clear();
+        rows_ = std::exchange(o.rows_, 0);
+        return *this;
+    }
+    PackedRows(const PackedRows&) = default;
+    PackedRows& operator=(const PackedRows&) = default;
+
     static PackedRows pack(std::span<const Row> rows);
 
-    // The rows, into `into` (resized to the row count; rows and cells already
-    // there are reused, so a writer unpacking job after job allocates once).
+    // The rows, into `into` (resized to the row count; the rows, cells and
+    // texts already there are reused where they fit, so a writer unpacking
+    // job after job of one stage allocates little).
     void unpack(std::vector<Row>& into) const;
 
     bool empty() const { return rows_ == 0; }

@@ -305,8 +305,8 @@ private:
             for (std::size_t i = 0; i < m_; ++i) mass[i] = w_[i] * closest[i];
             accumulate(mass);
             // Every candidate is drawn from the same mass, so all are known
-            // before any potential: the potentials are summed in one pass,
-            // each in point order as one at a time would (the same bits),
+            // before any potential: the potentials are summed four to a
+            // pass, each in point order as one at a time would (the same bits),
             // and the chosen candidate's distances are recomputed after.
             for (std::size_t& c : candidates) c = pick(rng.uniform() * potential);
             trial_potentials(candidates, closest, pots);

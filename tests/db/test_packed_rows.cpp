@@ -79,6 +79,23 @@ TEST(PackedRows, ADetectionJobsRowsTakeAFractionOfTheirSizeAsRows) {
     expect_same(rows, got);
 }
 
+TEST(PackedRows, TextIntoCellsAlreadyHoldingTextAndAMovedFromPackIsEmpty) {
+    std::vector<Row> reused = {{std::string(200, 'a'), std::string("b")}};
+    const std::vector<Row> want = {{std::string("short"), std::string(300, 'z')}};
+    PackedRows p = PackedRows::pack(want);
+    p.unpack(reused);
+    expect_same(want, reused);
+    PackedRows moved = std::move(p);
+    EXPECT_TRUE(p.empty());  // NOLINT(bugprone-use-after-move): what a moved-from pack promises
+    EXPECT_EQ(p.rows(), 0u);
+    std::vector<Row> none = {{std::int64_t{1}}};
+    p.unpack(none);
+    EXPECT_TRUE(none.empty());
+    EXPECT_EQ(moved.rows(), 1u);
+    moved.unpack(reused);
+    expect_same(want, reused);
+}
+
 TEST(PackedRows, NoRowsIsEmpty) {
     const PackedRows p = PackedRows::pack({});
     EXPECT_TRUE(p.empty());
