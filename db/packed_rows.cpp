@@ -34,7 +34,8 @@ std::uint64_t get_varint(const std::vector<std::uint8_t>& in, std::size_t& at) {
 
 PackedRows PackedRows::pack(std::span<const Row> rows) {
     PackedRows p;
-    p.rows_ = rows.size();
+    if (rows.empty()) return p;
+    put_varint(p.data_, rows.size());
     for (const Row& row : rows) {
         put_varint(p.data_, row.size());
         for (const Cell& c : row) {
@@ -59,9 +60,14 @@ PackedRows PackedRows::pack(std::span<const Row> rows) {
     return p;
 }
 
-void PackedRows::unpack(std::vector<Row>& into) const {
-    into.resize(rows_);
+std::size_t PackedRows::rows() const {
     std::size_t at = 0;
+    return empty() ? 0 : get_varint(data_, at);
+}
+
+void PackedRows::unpack(std::vector<Row>& into) const {
+    std::size_t at = 0;
+    into.resize(empty() ? 0 : get_varint(data_, at));
     for (Row& row : into) {
         row.resize(get_varint(data_, at));
         for (Cell& c : row) {

@@ -9,7 +9,6 @@
 
 #include <cstdint>
 #include <span>
-#include <utility>
 #include <vector>
 
 #include "db/cell.hpp"
@@ -18,18 +17,6 @@ namespace chromasweep::db {
 
 class PackedRows {
 public:
-    PackedRows() = default;
-    // A moved-from PackedRows is empty (no rows), not a count without bytes.
-    PackedRows(PackedRows&& o) noexcept : data_(std::move(o.data_)), rows_(std::exchange(o.rows_, 0)) { o.data_.clear(); }
-    PackedRows& operator=(PackedRows&& o) noexcept {
-        data_ = std::move(o.data_);
-        o.data_.clear();
-        rows_ = std::exchange(o.rows_, 0);
-        return *this;
-    }
-    PackedRows(const PackedRows&) = default;
-    PackedRows& operator=(const PackedRows&) = default;
-
     static PackedRows pack(std::span<const Row> rows);
 
     // The rows, into `into` (resized to the row count; the rows, cells and
@@ -37,13 +24,13 @@ public:
     // job after job of one stage allocates little).
     void unpack(std::vector<Row>& into) const;
 
-    bool empty() const { return rows_ == 0; }
-    std::size_t rows() const { return rows_; }
+    // No rows: no bytes (a moved-from PackedRows too).
+    bool empty() const { return data_.empty(); }
+    std::size_t rows() const;
     std::size_t bytes() const { return data_.size(); }
 
 private:
-    std::vector<std::uint8_t> data_;
-    std::size_t rows_ = 0;
+    std::vector<std::uint8_t> data_;  // the row count, then each row; nothing for no rows
 };
 
 }  // namespace chromasweep::db
