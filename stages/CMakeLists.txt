@@ -70,6 +70,7 @@ set_source_files_properties(stats/bootstrap.cpp PROPERTIES COMPILE_OPTIONS "-ffp
 # The renderer's shading runs over a packet's 16 lanes in target clones too:
 # no multiply-add fused, so every clone makes the scalar formulas' bits (the
 # pinned renders); -fno-math-errno and -fno-trapping-math let sqrt, division
-# and the selects vectorise.
-set_source_files_properties(render/renderer.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
+# and the selects vectorise; -fopenmp-simd (no OpenMP runtime) the shadow
+# rays' bounds' min/max over a packet.
+set_source_files_properties(render/renderer.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd;-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 add_subdirectory(annotations)

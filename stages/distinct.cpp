@@ -153,9 +153,20 @@ DistinctColours distinct_colours(const LabelledImage& img) {
 std::optional<Palette> palette_of(const LabelledImage& img) {
     check_image(img);
     PairTable table(kPalettePairs);
-    if (!count_pairs(img, table)) return std::nullopt;
     Palette out;
-    table.sorted(out.keys, out.counts);
+    const DistinctColours* known = img.distinct.get();
+    if (known && known->pixels == img.rgb.total()) {
+        // The image's own pairs, counted already (a render's): every pixel is
+        // in them (none ignored, none dropped), so they are the palette's
+        // keys and counts as counting would make them; the table only finds
+        // a pixel's rank, each pair added once.
+        if (known->keys.size() > kPalettePairs) return std::nullopt;
+        out.keys = known->keys, out.counts = known->counts;
+        for (std::uint32_t k : out.keys) table.add(k);
+    } else {
+        if (!count_pairs(img, table)) return std::nullopt;
+        table.sorted(out.keys, out.counts);
+    }
     const std::vector<std::uint16_t> rank = table.ranks(out.keys);
     out.index.resize(img.rgb.total());
     std::uint16_t* at = out.index.data();

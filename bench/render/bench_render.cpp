@@ -4,11 +4,15 @@
 // (--mode: that mode alone, e.g. to profile it)
 // For each study shape, best of N after a warm-up render:
 //   primary   1 thread, no shadow rays: the ray-casting rate alone;
-//   shaded    1 thread, shadows: ms a render, Mrays/s (primary + shadow rays);
+//   shaded    1 thread, shadows: ms a render, Mrays/s (primary + shadow rays
+//             cast, those the scene's bounds clear counted as if traced);
 //   centre    1 thread, the centre rays alone (Renderer::centre_hits);
 //   reused    shaded, given those centre hits: what a render costs whose
 //             camera was traced for another light (Mrays/s counts the
 //             centre rays as if traced);
+//   bounds    reused, with every shadow ray traced and then with only those
+//             the scene's bounds cannot clear (RenderOptions::
+//             bound_shadow_rays): ms a render each, and the share traced;
 //   split     one image on 2 threads (RenderOptions::threads = 2);
 //   pairs     two images at once, one a thread, as the pipeline runs them:
 //             wall time over two renders;
@@ -112,6 +116,24 @@ int main(int argc, char** argv) {
         if (wanted("centre")) report("centre", best_of(reps, [&] { return static_cast<std::uint64_t>(renderer.centre_hits(scene.camera).camera().width) * height; }), 1);
         const CentreHits hits = renderer.centre_hits(scene.camera);
         if (wanted("reused")) report("reused", best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits).rays; }), 1);
+        if (wanted("bounds")) {
+            RenderOptions every, bounded;
+            every.bound_shadow_rays = false;
+            const Timing all = best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits, every).rays; });
+            const Timing some = best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits, bounded).rays; });
+            const Rendered r = renderer.render(scene.camera, scene.lights, hits, bounded);
+            const double shadow_rays = static_cast<double>(r.rays) - static_cast<double>(width) * height;
+            std::cout << nlohmann::json{{"shape", name},
+                                        {"mode", "bounds"},
+                                        {"width", width},
+                                        {"height", height},
+                                        {"lighting", lighting},
+                                        {"ms_every_shadow_ray", 1e3 * all.seconds},
+                                        {"ms_bounded", 1e3 * some.seconds},
+                                        {"shadow_rays_traced_share", shadow_rays > 0 ? static_cast<double>(r.shadow_rays_traced) / shadow_rays : 0.0}}
+                             .dump()
+                      << std::endl;
+        }
         if (wanted("split")) report("split", best_of(reps, run(true, 2)), 1);
         if (wanted("pairs"))
             report("pairs",

@@ -166,12 +166,110 @@ struct Lanes {
     std::uint32_t primitive[kLanes];                        // what it hit
 };
 
+// Where a scene's primitives can be, for its shadow rays: a packet whose
+// rays all pass farther from every primitive than these bounds is not traced,
+// as Embree would find nothing to hit (the bounds are the true shapes' with a
+// margin far above Embree's single-precision error: shadow_rays_may_hit).
+struct ShadowBounds {
+    std::vector<double> x, y, z, reach;  // spheres holding the spheres, boxes and cylinders
+    // The planes (each a horizontal square): heights, and spheres holding them.
+    std::vector<double> plane_y, plane_x, plane_z, plane_reach;
+
+    explicit ShadowBounds(std::span<const Primitive> primitives) {
+        for (const Primitive& p : primitives) {
+            const double a = p.size[0], b = p.size[1], c = p.size[2];
+            const double r = p.shape == Shape::Sphere ? a
+                             : p.shape == Shape::Cylinder ? std::sqrt(a * a + b * b)  // radius a, half height b
+                             : p.shape == Shape::Box    ? std::sqrt(a * a + b * b + c * c)  // half sizes
+                                                        : std::sqrt(2.0) * a;  // a plane: half its side
+            const double bound = r + kMargin + kRelativeMargin * (std::abs(p.position[0]) + std::abs(p.position[1]) + std::abs(p.position[2]) + r);
+            if (p.shape == Shape::Plane) {
+                plane_y.push_back(p.position[1]), plane_x.push_back(p.position[0]), plane_z.push_back(p.position[2]), plane_reach.push_back(bound);
+                continue;
+            }
+            x.push_back(p.position[0]), y.push_back(p.position[1]), z.push_back(p.position[2]);
+            reach.push_back(bound);
+        }
+        // Padded to whole blocks of kBlock with bounds nothing comes near.
+        while (reach.size() % kBlock != 0) x.push_back(kFar), y.push_back(kFar), z.push_back(kFar), reach.push_back(0.0);
+    }
+    static constexpr std::size_t kBlock = 8;  // a vector of doubles (AVX-512)
+    static constexpr double kFar = 1e30;
+    // A millimetre beyond each shape, and 1e-5 of its distance from the
+    // origin: Embree's rays and shapes are in single precision (relative
+    // error about 6e-8), so a ray it finds a hit for comes nowhere near these.
+    static constexpr double kMargin = 1e-3, kRelativeMargin = 1e-5;
+    // A shadow ray leaves a surface 1e-4 along its normal (shade): a ray
+    // from the ground starts that far above it, and this far (with 1e-6 of
+    // the plane's height, above its single-precision rounding) is enough to
+    // know it cannot come back down to a plane it is going up from.
+    static constexpr double kPlaneMargin = 2e-5, kPlaneRelativeMargin = 1e-6;
+};
+
+// Whether any of a packet's shadow rays (the lanes lit != 0, from origin o
+// towards the light: to the point `light` when `point`, else along the unit
+// `towards` without end) can pass within a primitive's bounds. The rays lie
+// within delta of the one from the centre of their origins' bounding box
+// (segments to one point, or parallel half-lines, whose origins are that
+// close), so one distance a primitive decides for all of them.
+[[gnu::always_inline]] inline bool shadow_rays_may_hit(const ShadowBounds& b, const double* ox, const double* oy, const double* oz, const int* lit, bool point,
+                                            const Vec3& light, const Vec3& towards) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    double lo0 = inf, lo1 = inf, lo2 = inf, hi0 = -inf, hi1 = -inf, hi2 = -inf;
+#pragma omp simd reduction(min : lo0, lo1, lo2) reduction(max : hi0, hi1, hi2)
+    for (int i = 0; i < kLanes; ++i) {
+        const bool on = lit[i] != 0;
+        lo0 = std::min(lo0, on ? ox[i] : inf), hi0 = std::max(hi0, on ? ox[i] : -inf);
+        lo1 = std::min(lo1, on ? oy[i] : inf), hi1 = std::max(hi1, on ? oy[i] : -inf);
+        lo2 = std::min(lo2, on ? oz[i] : inf), hi2 = std::max(hi2, on ? oz[i] : -inf);
+    }
+    const double c0 = (lo0 + hi0) / 2, c1 = (lo1 + hi1) / 2, c2 = (lo2 + hi2) / 2;
+    const double e0 = hi0 - lo0, e1 = hi1 - lo1, e2 = hi2 - lo2;
+    // Every origin is within delta of c; and Embree's rays, in single
+    // precision, stray from these by about 6e-8 of their origins' distance
+    // from (0, 0, 0) besides the shapes' own (ShadowBounds::reach).
+    const double delta = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2) / 2 + ShadowBounds::kRelativeMargin * (std::abs(c0) + std::abs(c1) + std::abs(c2));
+    // The reference ray: from c to the light's point (d its whole length,
+    // its parameter clamped to [0, 1]), or along the direction (d of unit
+    // length, [0, infinity)).
+    const double d0 = point ? light[0] - c0 : towards[0], d1 = point ? light[1] - c1 : towards[1], d2 = point ? light[2] - c2 : towards[2];
+    const double dd = d0 * d0 + d1 * d1 + d2 * d2;
+    const double scale = point ? (dd > 0 ? 1.0 / dd : 0.0) : 1.0, top = point ? 1.0 : inf;
+    // Whether the reference ray passes within reach + delta of (x, y, z).
+    auto near = [&](double x, double y, double z, double reach) {
+        const double w0 = x - c0, w1 = y - c1, w2 = z - c2;
+        const double along = (w0 * d0 + w1 * d1 + w2 * d2) * scale;
+        const double t = along < 0.0 ? 0.0 : along > top ? top : along;
+        const double q0 = w0 - t * d0, q1 = w1 - t * d1, q2 = w2 - t * d2;
+        const double r = reach + delta;
+        return q0 * q0 + q1 * q1 + q2 * q2 <= r * r;
+    };
+    // A plane is clear of rays that all stay above it (or all below): their
+    // origins and their end, the light's point or the direction's side; or
+    // of rays that pass beyond the sphere holding its square.
+    const double end_low = point ? light[1] : towards[1] >= 0 ? inf : -inf, end_high = point ? light[1] : towards[1] <= 0 ? -inf : inf;
+    for (std::size_t k = 0; k < b.plane_y.size(); ++k) {
+        const double y = b.plane_y[k], m = ShadowBounds::kPlaneMargin + ShadowBounds::kPlaneRelativeMargin * std::abs(y);
+        const bool above = lo1 > y + m && end_low > y + m, below = hi1 < y - m && end_high < y - m;
+        if (!above && !below && near(b.plane_x[k], y, b.plane_z[k], b.plane_reach[k])) return true;
+    }
+    const std::size_t n = b.reach.size();
+    const double *x = b.x.data(), *y = b.y.data(), *z = b.z.data(), *reach = b.reach.data();
+    for (std::size_t k0 = 0; k0 < n; k0 += ShadowBounds::kBlock) {
+        bool any = false;
+        for (std::size_t k = k0; k < k0 + ShadowBounds::kBlock; ++k) any |= near(x[k], y[k], z[k], reach[k]);
+        if (any) return true;
+    }
+    return false;
+}
+
 // What shading reads of a scene.
 struct Surfaces {
     RTCScene scene;
     const Primitive* primitives;
     const Vec3* albedo;  // linear, per primitive
     double ambient;
+    const ShadowBounds* bounds;
 };
 
 // normalize() of one lane's (x, y, z), in place: the same operations, so
@@ -208,11 +306,18 @@ CHROMASWEEP_CLONES void hit_normals(const float* t, const float* gx, const float
     }
 }
 
+// What shade counts: the shadow rays the image casts, and those of them
+// Embree traced (the rest the scene's bounds showed clear).
+struct ShadowCounts {
+    std::uint64_t cast = 0, traced = 0;
+};
+
 // Linear-light radiance towards the camera from each lane's hit (zero where
 // a lane hit nothing), ambient + Lambert + Blinn-Phong a light, shadow rays
-// as one packet a light.
-CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes& pk, std::span<const Light> lights, bool shadows,
-                              double (&radiance)[3][kLanes], std::uint64_t& rays) {
+// as one packet a light, traced only where the scene's bounds say one may
+// hit something (`bound`; else every packet: the same bits).
+CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes& pk, std::span<const Light> lights, bool shadows, bool bound,
+                              double (&radiance)[3][kLanes], ShadowCounts& counts) {
     alignas(64) double px[kLanes], py[kLanes], pz[kLanes], ox[kLanes], oy[kLanes], oz[kLanes];
     alignas(64) double diffuse[kLanes], spec[kLanes], specular[kLanes], shininess[kLanes];
     alignas(64) double tx[kLanes], ty[kLanes], tz[kLanes], e[kLanes], dist[kLanes], cosine[kLanes], base[kLanes];
@@ -263,7 +368,7 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
             any += on;
         }
         if (any == 0) continue;
-        if (shadows) {
+        if (shadows && (!bound || shadow_rays_may_hit(*s.bounds, ox, oy, oz, lit, l.kind == LightKind::Point, l.vector, {tx[0], ty[0], tz[0]}))) {
             RTCIntersectContext ctx;
             rtcInitIntersectContext(&ctx);
             RTCRay16 r;
@@ -284,9 +389,10 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
                 r.flags[i] = 0;
             }
             rtcOccluded16(lit, s.scene, &ctx, &r);
-            rays += static_cast<std::uint64_t>(any);
+            counts.traced += static_cast<std::uint64_t>(any);
             for (int i = 0; i < kLanes; ++i) lit[i] = lit[i] && !(r.tfar[i] < 0) ? -1 : 0;  // Embree sets tfar to -inf when occluded
         }
+        if (shadows) counts.cast += static_cast<std::uint64_t>(any);
         for (int i = 0; i < kLanes; ++i) diffuse[i] = lit[i] ? diffuse[i] + e[i] * cosine[i] : diffuse[i];
         if (!glossy) continue;
         for (int i = 0; i < kLanes; ++i) {
@@ -320,11 +426,12 @@ struct Renderer::Impl {
     RTCScene scene = nullptr;
     Scene desc;
     std::vector<std::size_t> primitive_of_geometry;
+    ShadowBounds bounds;
     std::vector<Vec3> albedo;  // linear, per primitive
 
     BuildQuality quality;
 
-    Impl(const Scene& s, BuildQuality q) : desc(s), quality(q) {
+    Impl(const Scene& s, BuildQuality q) : desc(s), bounds(s.primitives), quality(q) {
         scene = rtcNewScene(device.d);
         rtcSetSceneBuildQuality(scene, q == BuildQuality::High ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
         for (std::size_t i = 0; i < s.primitives.size(); ++i) {
@@ -412,7 +519,7 @@ struct Renderer::Impl {
         hit_normals(t, gx, gy, gz, pk);
     }
 
-    Surfaces surfaces() const { return {scene, desc.primitives.data(), albedo.data(), desc.ambient}; }
+    Surfaces surfaces() const { return {scene, desc.primitives.data(), albedo.data(), desc.ambient, &bounds}; }
 };
 
 // Denormals flushed to zero while a thread traces (Embree's advice for its
@@ -560,7 +667,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
     if (opt.depth) out.depth.create(h, w, CV_32FC1);
     const auto& bg = impl_->desc.background;
     const Vec3 background{srgb_to_linear(bg[0] / 255.0), srgb_to_linear(bg[1] / 255.0), srgb_to_linear(bg[2] / 255.0)};
-    std::atomic<std::uint64_t> rays{0};
+    std::atomic<std::uint64_t> rays{0}, shadow_traced{0};
     // One worker's tiles: the centre hits give each pixel's label, and its
     // colour too at one sample a pixel; n x n samples are traced here.
     struct Worker {
@@ -572,6 +679,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         const Vec3& background;
         Rendered& out;
         std::atomic<std::uint64_t>& rays;
+        std::atomic<std::uint64_t>& shadow_traced;
         int w, h, n;
         const SrgbEncoder& encode;
         CentreRays rays_of_centres;
@@ -580,6 +688,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         alignas(64) double radiance[3][kLanes]{};
         alignas(64) double sum[3][kLanes]{};
         std::uint64_t traced = 0;
+        ShadowCounts shadow{};
         void tile(int x0, int y0) {
             // The label: the object hit by the ray through the pixel centre.
             alignas(64) float t[kLanes], gx[kLanes], gy[kLanes], gz[kLanes];
@@ -612,7 +721,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
                         impl.trace(pinhole.origin, sample);
                         pk = &sample;
                     }
-                    shade(surfaces, pinhole.origin, *pk, lights, opt.shadows, radiance, traced);
+                    shade(surfaces, pinhole.origin, *pk, lights, opt.shadows, opt.bound_shadow_rays, radiance, shadow);
                     const double exposure = impl.desc.exposure;
                     for (int k = 0; k < 3; ++k)
                         for (int i = 0; i < kLanes; ++i) sum[k][i] = sum[k][i] + (pk->hit[i] ? radiance[k][i] * exposure : background[k]);
@@ -630,10 +739,15 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
                 for (int k = 0; k < 3; ++k) px[k] = encode(sum[k][i]);
             }
         }
-        void done() { rays += traced; }
+        void done() {
+            rays += traced + shadow.cast;
+            shadow_traced += shadow.traced;
+        }
     };
-    for_each_tile(w, h, opt.threads, [&] { return Worker{*impl_, pinhole, hits, lights, opt, background, out, rays, w, h, n, encode, CentreRays(pinhole, w, h)}; });
+    for_each_tile(w, h, opt.threads,
+                  [&] { return Worker{*impl_, pinhole, hits, lights, opt, background, out, rays, shadow_traced, w, h, n, encode, CentreRays(pinhole, w, h)}; });
     out.rays = rays;
+    out.shadow_rays_traced = shadow_traced;
     return out;
 }
 

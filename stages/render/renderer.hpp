@@ -22,7 +22,10 @@ namespace chromasweep::render {
 struct Rendered {
     LabelledImage image;  // 8-bit sRGB and labels
     cv::Mat depth;        // CV_32FC1 metres along the centre ray (0 where nothing is hit), if asked
-    std::uint64_t rays = 0;  // primary + shadow rays traced
+    std::uint64_t rays = 0;  // primary + shadow rays cast
+    // Of the shadow rays, those Embree traced: the rest passed farther from
+    // every object than its bounds (RenderOptions::bound_shadow_rays).
+    std::uint64_t shadow_rays_traced = 0;
 };
 
 // How hard Embree works on the scene's BVH: High (the default) traces

@@ -66,6 +66,10 @@ struct RenderOptions {
     bool shadows = true;
     bool depth = false;   // also return the distance to the first hit along each centre ray
     int threads = 1;      // threads for this one image (the pipeline runs images in parallel instead)
+    // Shadow rays traced only where they may pass near an object (a packet
+    // at a time, by bounding spheres and the planes' sides): false traces
+    // every one, for checks; the image is the same either way.
+    bool bound_shadow_rays = true;
 };
 
 }  // namespace chromasweep::render

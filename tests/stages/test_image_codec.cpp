@@ -105,6 +105,40 @@ TEST(Palette, IndexesEveryPixelIgnoredOnesToo) {
     EXPECT_FALSE(palette_of(random_image(500, 500, 256, 5)));
 }
 
+// A palette made from the pairs an image carries (a render's, counted once
+// for the image) is the one counting its pixels makes, to every index, and
+// encodes to the same bytes; an image whose pairs leave pixels out (ignored
+// ones) is counted instead; with too many pairs there is none either way.
+TEST(Palette, FromTheImagesOwnPairsIsTheOneCountingMakes) {
+    auto none_ignored = [](LabelledImage img) {
+        img.labels.setTo(1, img.labels == kIgnoreLabel);
+        return img;
+    };
+    for (int levels : {2, 5, 40}) {
+        LabelledImage img = none_ignored(random_image(61, 83, levels, 30u + static_cast<std::uint32_t>(levels)));
+        const auto counted = palette_of(img);
+        const auto bytes = encode_labelled_image(img);
+        img.distinct = std::make_shared<const DistinctColours>(distinct_colours(img));
+        const auto given = palette_of(img);
+        ASSERT_TRUE(counted && given) << levels;
+        EXPECT_EQ(given->keys, counted->keys);
+        EXPECT_EQ(given->counts, counted->counts);
+        EXPECT_EQ(given->index, counted->index);
+        EXPECT_EQ(encode_labelled_image(img), bytes);
+    }
+    LabelledImage ignored = random_image(37, 53, 5, 11);
+    const auto counted = palette_of(ignored);
+    ignored.distinct = std::make_shared<const DistinctColours>(distinct_colours(ignored));
+    ASSERT_LT(ignored.distinct->pixels, ignored.rgb.total());
+    const auto given = palette_of(ignored);
+    ASSERT_TRUE(counted && given);
+    EXPECT_EQ(given->keys, counted->keys);
+    EXPECT_EQ(given->index, counted->index);
+    LabelledImage many = none_ignored(random_image(500, 500, 256, 5));
+    many.distinct = std::make_shared<const DistinctColours>(distinct_colours(many));
+    EXPECT_FALSE(palette_of(many));
+}
+
 TEST(LabelledImageCodec, PaletteRoundTripsWithItsDistinctColours) {
     const LabelledImage a = random_image(48, 64, 6, 21);
     const auto bytes = encode_labelled_image(a);

@@ -474,6 +474,62 @@ TEST(Renderer, CentreHitsOfOtherObjectsAnotherCameraOrBuildAreRefused) {
     EXPECT_NO_THROW((void)r.render(sphere.camera, sphere.lights, r.centre_hits(sphere.camera)));
 }
 
+// The shadow rays' bounds change no pixel: every shape and camera of the
+// study under directional lights and point lights of every height and
+// intensity, at a size whose edge tiles are partial, with every shadow ray
+// traced and with only those the bounds cannot clear; and they clear most.
+TEST(Renderer, ShadowRaysClearedByTheirBoundsChangeNoPixel) {
+    std::uint64_t cast = 0, traced = 0;
+    for (StudyShape shape : {StudyShape::Sphere, StudyShape::Cylinder, StudyShape::Cube})
+        for (int camera = 0; camera < kStudyCameras; ++camera)
+            for (int lighting : {0, 5, 11, 12, 23, 40, 47, 71, 100, 131}) {
+                StudySceneParams p = small_study(shape, camera, lighting);
+                p.width = 161, p.height = 127;
+                const Scene scene = study_scene(p);
+                const Renderer r(scene);
+                const CentreHits hits = r.centre_hits(scene.camera);
+                RenderOptions every;
+                every.bound_shadow_rays = false;
+                const Rendered all = r.render(scene.camera, scene.lights, hits, every), bounded = r.render(scene.camera, scene.lights, hits, {});
+                ASSERT_EQ(image_hash(bounded), image_hash(all)) << "shape " << static_cast<int>(shape) << ", camera " << camera << ", lighting " << lighting;
+                EXPECT_EQ(bounded.rays, all.rays);
+                const std::uint64_t shadow_rays = all.rays - static_cast<std::uint64_t>(p.width) * p.height;
+                EXPECT_EQ(all.shadow_rays_traced, shadow_rays);
+                EXPECT_LE(bounded.shadow_rays_traced, shadow_rays);
+                cast += shadow_rays, traced += bounded.shadow_rays_traced;
+            }
+    EXPECT_GT(cast, 0u);
+    EXPECT_LT(traced, cast / 2) << traced << " of " << cast << " shadow rays traced";
+}
+
+// A plane the shadow rays cross is never taken for one they stay above: a
+// square floating between the ground and the light (a point light, then a
+// directional one, then a point light below a ceiling) casts its shadow with
+// the bounds as without them, and the shadow is there.
+TEST(Renderer, ShadowsOfPlanesAndOfObjectsUnderACeilingSurviveTheBounds) {
+    for (int variant = 0; variant < 3; ++variant) {
+        Scene s = base_scene(161, 127);
+        Primitive square;
+        square.shape = Shape::Plane;
+        square.size = {0.3, 0, 0};
+        square.position = {0, variant == 2 ? 2.5 : 0.6, 0};  // a ceiling above the light in the third
+        square.label = 4;
+        s.primitives.push_back(square);
+        s.primitives.push_back(object(Shape::Sphere, {0.6, 0.25, -0.4}, {0.25, 0, 0}, 5));
+        s.lights = {variant == 1 ? Light{LightKind::Directional, {0.2, -1, 0.1}, 2.0} : Light{LightKind::Point, {0.1, 2.0, 0.1}, 8.0}};
+        const Renderer r(s);
+        const CentreHits hits = r.centre_hits(s.camera);
+        RenderOptions every, none;
+        every.bound_shadow_rays = false;
+        none.shadows = false;
+        const Rendered all = r.render(s.camera, s.lights, hits, every), bounded = r.render(s.camera, s.lights, hits, {}),
+                       unshadowed = r.render(s.camera, s.lights, hits, none);
+        EXPECT_EQ(image_hash(bounded), image_hash(all)) << "variant " << variant;
+        EXPECT_GT(cv::norm(bounded.image.rgb, unshadowed.image.rgb, cv::NORM_L1), 1000.0) << "variant " << variant << ": no shadow to check";
+        EXPECT_LT(bounded.shadow_rays_traced, all.shadow_rays_traced) << "variant " << variant;
+    }
+}
+
 // The study's renders of one shape and camera trace its centre rays once and
 // make the bits a render of their own makes; the memo keeps within its bytes.
 TEST(StudyRender, LightingsOfOneCameraShareItsCentreRaysAndMakeTheSameBits) {
