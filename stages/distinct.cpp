@@ -5,6 +5,7 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 
 namespace chromasweep {
 namespace {
@@ -40,6 +41,8 @@ public:
         while (counts_[h] != 0 && keys_[h] != key) h = (h + 1) & (keys_.size() - 1);
         return h;
     }
+    // Whether a slot holds a pair.
+    bool holds(std::size_t slot) const { return counts_[slot] != 0; }
     // Each slot's rank among sorted_keys (the table's keys, sorted).
     std::vector<std::uint16_t> ranks(const std::vector<std::uint32_t>& sorted_keys) const {
         std::vector<std::uint16_t> r(keys_.size(), 0);
@@ -177,7 +180,15 @@ std::optional<Palette> palette_of(const LabelledImage& img) {
         std::uint16_t last = 0;
         for (int x = 0; x < img.rgb.cols; ++x) {
             const std::uint32_t key = pixel_key(px + 3 * x, lb[x]);
-            if (key != last_key) last_key = key, last = rank[table.slot(key)];
+            if (key != last_key) {
+                const std::size_t h = table.slot(key);
+                // Pairs that do not describe these pixels (an image changed
+                // after its pairs were counted) would index a wrong colour.
+                if (!table.holds(h))
+                    throw std::logic_error("palette_of: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                                           ") has a colour and label that the image's distinct pairs do not hold");
+                last_key = key, last = rank[h];
+            }
             *at++ = last;
         }
     }

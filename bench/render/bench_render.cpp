@@ -122,6 +122,7 @@ int main(int argc, char** argv) {
             const Timing all = best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits, every).rays; });
             const Timing some = best_of(reps, [&] { return renderer.render(scene.camera, scene.lights, hits, bounded).rays; });
             const Rendered r = renderer.render(scene.camera, scene.lights, hits, bounded);
+            // One sample a pixel: one centre ray each, the rest shadow rays.
             const double shadow_rays = static_cast<double>(r.rays) - static_cast<double>(width) * height;
             std::cout << nlohmann::json{{"shape", name},
                                         {"mode", "bounds"},

@@ -166,6 +166,10 @@ struct Lanes {
     std::uint32_t primitive[kLanes];                        // what it hit
 };
 
+// A shadow ray leaves its surface point this far along the normal, and
+// stops this far short of a point light (shade).
+constexpr double kShadowLift = 1e-4, kShadowShort = 2e-4;
+
 // Where a scene's primitives can be, for its shadow rays: a packet whose
 // rays all pass farther from every primitive than these bounds is not traced,
 // as Embree would find nothing to hit (the bounds are the true shapes' with a
@@ -190,19 +194,24 @@ struct ShadowBounds {
             x.push_back(p.position[0]), y.push_back(p.position[1]), z.push_back(p.position[2]);
             reach.push_back(bound);
         }
-        // Padded to whole blocks of kBlock with bounds nothing comes near.
-        while (reach.size() % kBlock != 0) x.push_back(kFar), y.push_back(kFar), z.push_back(kFar), reach.push_back(0.0);
+        // Padded to whole blocks of kBlock with bounds nothing is near (a
+        // NaN centre: every comparison with it is false).
+        constexpr double none = std::numeric_limits<double>::quiet_NaN();
+        while (reach.size() % kBlock != 0) x.push_back(none), y.push_back(none), z.push_back(none), reach.push_back(0.0);
     }
     static constexpr std::size_t kBlock = 8;  // a vector of doubles (AVX-512)
-    static constexpr double kFar = 1e30;
     // A millimetre beyond each shape, and 1e-5 of its distance from the
     // origin: Embree's rays and shapes are in single precision (relative
-    // error about 6e-8), so a ray it finds a hit for comes nowhere near these.
+    // error about 6e-8), so a ray it finds a hit for comes nowhere near these;
+    // the millimetre also holds kEnd.
     static constexpr double kMargin = 1e-3, kRelativeMargin = 1e-5;
-    // A shadow ray leaves a surface 1e-4 along its normal (shade): a ray
-    // from the ground starts that far above it, and this far (with 1e-6 of
-    // the plane's height, above its single-precision rounding) is enough to
-    // know it cannot come back down to a plane it is going up from.
+    // A ray to a point light ends kShadowShort short of it, from an origin
+    // kShadowLift off its surface point: within this of the light.
+    static constexpr double kEnd = kShadowLift + kShadowShort;
+    // A shadow ray leaves a surface kShadowLift along its normal (shade): a
+    // ray from the ground starts that far above it, and this far (with 1e-6
+    // of the plane's height, above its single-precision rounding) is enough
+    // to know it cannot come back down to a plane it is going up from.
     static constexpr double kPlaneMargin = 2e-5, kPlaneRelativeMargin = 1e-6;
 };
 
@@ -212,8 +221,13 @@ struct ShadowBounds {
 // within delta of the one from the centre of their origins' bounding box
 // (segments to one point, or parallel half-lines, whose origins are that
 // close), so one distance a primitive decides for all of them.
+//
+// A surface point within kShadowShort of a point light has no ray to trace
+// (a tfar not above 0), which shade takes as shadowed: it is never cleared
+// here, as its own shape's bounds hold it, and a plane's sides clear only
+// rays to a light more than kEnd beyond it.
 [[gnu::always_inline]] inline bool shadow_rays_may_hit(const ShadowBounds& b, const double* ox, const double* oy, const double* oz, const int* lit, bool point,
-                                            const Vec3& light, const Vec3& towards) {
+                                                       const Vec3& light, const Vec3& towards) {
     constexpr double inf = std::numeric_limits<double>::infinity();
     double lo0 = inf, lo1 = inf, lo2 = inf, hi0 = -inf, hi1 = -inf, hi2 = -inf;
 #pragma omp simd reduction(min : lo0, lo1, lo2) reduction(max : hi0, hi1, hi2)
@@ -247,7 +261,9 @@ struct ShadowBounds {
     // A plane is clear of rays that all stay above it (or all below): their
     // origins and their end, the light's point or the direction's side; or
     // of rays that pass beyond the sphere holding its square.
-    const double end_low = point ? light[1] : towards[1] >= 0 ? inf : -inf, end_high = point ? light[1] : towards[1] <= 0 ? -inf : inf;
+    // (A point light's rays end within kEnd of it.)
+    const double end_low = point ? light[1] - ShadowBounds::kEnd : towards[1] >= 0 ? inf : -inf,
+                 end_high = point ? light[1] + ShadowBounds::kEnd : towards[1] <= 0 ? -inf : inf;
     for (std::size_t k = 0; k < b.plane_y.size(); ++k) {
         const double y = b.plane_y[k], m = ShadowBounds::kPlaneMargin + ShadowBounds::kPlaneRelativeMargin * std::abs(y);
         const bool above = lo1 > y + m && end_low > y + m, below = hi1 < y - m && end_high < y - m;
@@ -336,9 +352,9 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
         px[i] = o0 + pk.dx[i] * pk.t[i];
         py[i] = o1 + pk.dy[i] * pk.t[i];
         pz[i] = o2 + pk.dz[i] * pk.t[i];
-        ox[i] = px[i] + pk.nx[i] * 1e-4;
-        oy[i] = py[i] + pk.ny[i] * 1e-4;
-        oz[i] = pz[i] + pk.nz[i] * 1e-4;
+        ox[i] = px[i] + pk.nx[i] * kShadowLift;
+        oy[i] = py[i] + pk.ny[i] * kShadowLift;
+        oz[i] = pz[i] + pk.nz[i] * kShadowLift;
     }
     for (const Light& l : lights) {
         const double intensity = l.intensity;
@@ -382,7 +398,7 @@ CHROMASWEEP_CLONES void shade(const Surfaces& s, const Vec3& origin, const Lanes
                 r.dir_y[i] = static_cast<float>(on ? ty[i] : pk.dy[i]);
                 r.dir_z[i] = static_cast<float>(on ? tz[i] : pk.dz[i]);
                 r.tnear[i] = 0.0f;
-                r.tfar[i] = !on || std::isinf(dist[i]) ? inf : static_cast<float>(dist[i] - 2e-4);
+                r.tfar[i] = !on || std::isinf(dist[i]) ? inf : static_cast<float>(dist[i] - kShadowShort);
                 r.time[i] = 0.0f;
                 r.mask[i] = 0xFFFFFFFFu;
                 r.id[i] = static_cast<unsigned>(i);

@@ -137,6 +137,12 @@ TEST(Palette, FromTheImagesOwnPairsIsTheOneCountingMakes) {
     LabelledImage many = none_ignored(random_image(500, 500, 256, 5));
     many.distinct = std::make_shared<const DistinctColours>(distinct_colours(many));
     EXPECT_FALSE(palette_of(many));
+    // Pairs that are not the pixels' (a pixel changed after they were
+    // counted) are refused, not indexed as some other colour.
+    LabelledImage stale = none_ignored(random_image(40, 30, 3, 8));
+    stale.distinct = std::make_shared<const DistinctColours>(distinct_colours(stale));
+    stale.rgb.at<cv::Vec3b>(7, 9) = cv::Vec3b(1, 2, 3);
+    EXPECT_THROW((void)palette_of(stale), std::logic_error);
 }
 
 TEST(LabelledImageCodec, PaletteRoundTripsWithItsDistinctColours) {

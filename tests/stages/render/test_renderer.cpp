@@ -493,6 +493,7 @@ TEST(Renderer, ShadowRaysClearedByTheirBoundsChangeNoPixel) {
                 const Rendered all = r.render(scene.camera, scene.lights, hits, every), bounded = r.render(scene.camera, scene.lights, hits, {});
                 ASSERT_EQ(image_hash(bounded), image_hash(all)) << "shape " << static_cast<int>(shape) << ", camera " << camera << ", lighting " << lighting;
                 EXPECT_EQ(bounded.rays, all.rays);
+                // One sample a pixel: one centre ray each, the rest shadow rays.
                 const std::uint64_t shadow_rays = all.rays - static_cast<std::uint64_t>(p.width) * p.height;
                 EXPECT_EQ(all.shadow_rays_traced, shadow_rays);
                 EXPECT_LE(bounded.shadow_rays_traced, shadow_rays);
@@ -527,6 +528,35 @@ TEST(Renderer, ShadowsOfPlanesAndOfObjectsUnderACeilingSurviveTheBounds) {
         EXPECT_EQ(image_hash(bounded), image_hash(all)) << "variant " << variant;
         EXPECT_GT(cv::norm(bounded.image.rgb, unshadowed.image.rgb, cv::NORM_L1), 1000.0) << "variant " << variant << ": no shadow to check";
         EXPECT_LT(bounded.shadow_rays_traced, all.shadow_rays_traced) << "variant " << variant;
+    }
+}
+
+// The two ends of a shadow ray the bounds must not misjudge: a ray to a point
+// light ends near it, not at it (2e-4 short of it, from 1e-4 off its surface),
+// so a light just above the ground under a ceiling lights the same pixels; and
+// a surface point within 2e-4 of its light has no ray to trace, which shading
+// takes as shadowed, with the bounds as without them.
+TEST(Renderer, ShadowRaysEndingNearTheirLightAreJudgedAsEmbreeWould) {
+    struct Case {
+        Vec3 light, camera, look_at;
+        bool ceiling;
+    };
+    for (const Case& c : {Case{{10, 5e-5, 0}, {0, 0.25, -3}, {2, 0.1, 0}, true}, Case{{10, 8e-5, 0}, {0, 0.25, -3}, {2, 0.1, 0}, true},
+                          Case{{0, 1.5e-4, 0}, {0, 1e-3, -1e-3}, {0, 0, 0}, false}}) {
+        Scene s = base_scene(161, 127);
+        s.camera.position = c.camera, s.camera.look_at = c.look_at;
+        if (c.ceiling) {
+            Primitive ceiling = s.primitives[0];
+            ceiling.position = {0, 0.5, 0};
+            s.primitives.push_back(ceiling);
+        }
+        s.lights = {Light{LightKind::Point, c.light, 50.0}};
+        const Renderer r(s);
+        const CentreHits hits = r.centre_hits(s.camera);
+        RenderOptions every;
+        every.bound_shadow_rays = false;
+        const Rendered all = r.render(s.camera, s.lights, hits, every), bounded = r.render(s.camera, s.lights, hits, {});
+        EXPECT_EQ(image_hash(bounded), image_hash(all)) << "light at height " << c.light[1];
     }
 }
 
