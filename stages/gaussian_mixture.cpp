@@ -260,8 +260,8 @@ private:
         for (std::size_t i = 0; i < m_; ++i) ++members_start_[labels_[i] + 1];
         for (std::size_t k = 0; k < k_; ++k) members_start_[k + 1] += members_start_[k];
         members_.resize(m_);
-        std::vector<std::size_t> next(members_start_.begin(), members_start_.end() - 1);
-        for (std::size_t i = 0; i < m_; ++i) members_[next[labels_[i]]++] = static_cast<std::uint32_t>(i);
+        members_next_.assign(members_start_.begin(), members_start_.end() - 1);
+        for (std::size_t i = 0; i < m_; ++i) members_[members_next_[labels_[i]]++] = static_cast<std::uint32_t>(i);
         for (std::size_t k = 0; k < k_; ++k) {
             double n = 0, s[D] = {};
             for (std::size_t at = members_start_[k]; at < members_start_[k + 1]; ++at) {
@@ -467,7 +467,7 @@ private:
     std::vector<std::uint32_t> labels_;
     std::vector<double> scale_;  // per point: w / (sum of its exponentials), or w after k-means
     std::vector<double> best_, top_;
-    std::vector<std::size_t> members_start_;  // cluster_sums' buckets of points by label
+    std::vector<std::size_t> members_start_, members_next_;  // cluster_sums' buckets of points by label, and where each fills next
     std::vector<std::uint32_t> members_;
     std::vector<double> mu_, cov_, chol_, pi_, log_det_;
 };

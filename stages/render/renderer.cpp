@@ -703,7 +703,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
         Lanes centre{}, sample{};
         alignas(64) double radiance[3][kLanes]{};
         alignas(64) double sum[3][kLanes]{};
-        std::uint64_t traced = 0;
+        std::uint64_t primary = 0;  // centre and sample rays
         ShadowCounts shadow{};
         void tile(int x0, int y0) {
             // The label: the object hit by the ray through the pixel centre.
@@ -712,7 +712,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
                 const int x = x0 + i % kSide, y = y0 + i / kSide;
                 const bool valid = x < w && y < h;
                 centre.valid[i] = valid ? -1 : 0;
-                traced += valid;
+                primary += valid;
                 const std::size_t p = valid ? static_cast<std::size_t>(y) * w + x : 0;
                 const bool hit = valid && hits.geometry_[p] != CentreHits::kNone;
                 centre.hit[i] = hit ? -1 : 0;
@@ -732,7 +732,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
                             sample.valid[i] = centre.valid[i];
                             const Vec3 d = pinhole.direction(x0 + i % kSide + (sx + 0.5) / n, y0 + i / kSide + (sy + 0.5) / n);
                             sample.dx[i] = d[0], sample.dy[i] = d[1], sample.dz[i] = d[2];
-                            if (sample.valid[i]) ++traced;
+                            if (sample.valid[i]) ++primary;
                         }
                         impl.trace(pinhole.origin, sample);
                         pk = &sample;
@@ -756,7 +756,7 @@ Rendered Renderer::render(const Camera& cam, std::span<const Light> lights, cons
             }
         }
         void done() {
-            rays += traced + shadow.cast;
+            rays += primary + shadow.cast;
             shadow_traced += shadow.traced;
         }
     };

@@ -474,6 +474,20 @@ TEST(Renderer, CentreHitsOfOtherObjectsAnotherCameraOrBuildAreRefused) {
     EXPECT_NO_THROW((void)r.render(sphere.camera, sphere.lights, r.centre_hits(sphere.camera)));
 }
 
+// A scene rendered with every shadow ray traced, and with only those its
+// bounds cannot clear (RenderOptions::bound_shadow_rays), from one trace of
+// its centre rays.
+struct BothWays {
+    Rendered all, bounded;
+};
+BothWays render_both_ways(const Scene& s) {
+    const Renderer r(s);
+    const CentreHits hits = r.centre_hits(s.camera);
+    RenderOptions every;
+    every.bound_shadow_rays = false;
+    return {r.render(s.camera, s.lights, hits, every), r.render(s.camera, s.lights, hits, {})};
+}
+
 // The shadow rays' bounds change no pixel: every shape and camera of the
 // study under directional lights and point lights of every height and
 // intensity, at a size whose edge tiles are partial, with every shadow ray
@@ -485,12 +499,7 @@ TEST(Renderer, ShadowRaysClearedByTheirBoundsChangeNoPixel) {
             for (int lighting : {0, 5, 11, 12, 23, 40, 47, 71, 100, 131}) {
                 StudySceneParams p = small_study(shape, camera, lighting);
                 p.width = 161, p.height = 127;
-                const Scene scene = study_scene(p);
-                const Renderer r(scene);
-                const CentreHits hits = r.centre_hits(scene.camera);
-                RenderOptions every;
-                every.bound_shadow_rays = false;
-                const Rendered all = r.render(scene.camera, scene.lights, hits, every), bounded = r.render(scene.camera, scene.lights, hits, {});
+                const auto [all, bounded] = render_both_ways(study_scene(p));
                 ASSERT_EQ(image_hash(bounded), image_hash(all)) << "shape " << static_cast<int>(shape) << ", camera " << camera << ", lighting " << lighting;
                 EXPECT_EQ(bounded.rays, all.rays);
                 // One sample a pixel: one centre ray each, the rest shadow rays.
@@ -518,13 +527,10 @@ TEST(Renderer, ShadowsOfPlanesAndOfObjectsUnderACeilingSurviveTheBounds) {
         s.primitives.push_back(square);
         s.primitives.push_back(object(Shape::Sphere, {0.6, 0.25, -0.4}, {0.25, 0, 0}, 5));
         s.lights = {variant == 1 ? Light{LightKind::Directional, {0.2, -1, 0.1}, 2.0} : Light{LightKind::Point, {0.1, 2.0, 0.1}, 8.0}};
-        const Renderer r(s);
-        const CentreHits hits = r.centre_hits(s.camera);
-        RenderOptions every, none;
-        every.bound_shadow_rays = false;
+        const auto [all, bounded] = render_both_ways(s);
+        RenderOptions none;
         none.shadows = false;
-        const Rendered all = r.render(s.camera, s.lights, hits, every), bounded = r.render(s.camera, s.lights, hits, {}),
-                       unshadowed = r.render(s.camera, s.lights, hits, none);
+        const Rendered unshadowed = render_scene(s, none);
         EXPECT_EQ(image_hash(bounded), image_hash(all)) << "variant " << variant;
         EXPECT_GT(cv::norm(bounded.image.rgb, unshadowed.image.rgb, cv::NORM_L1), 1000.0) << "variant " << variant << ": no shadow to check";
         EXPECT_LT(bounded.shadow_rays_traced, all.shadow_rays_traced) << "variant " << variant;
@@ -551,11 +557,7 @@ TEST(Renderer, ShadowRaysEndingNearTheirLightAreJudgedAsEmbreeWould) {
             s.primitives.push_back(ceiling);
         }
         s.lights = {Light{LightKind::Point, c.light, 50.0}};
-        const Renderer r(s);
-        const CentreHits hits = r.centre_hits(s.camera);
-        RenderOptions every;
-        every.bound_shadow_rays = false;
-        const Rendered all = r.render(s.camera, s.lights, hits, every), bounded = r.render(s.camera, s.lights, hits, {});
+        const auto [all, bounded] = render_both_ways(s);
         EXPECT_EQ(image_hash(bounded), image_hash(all)) << "light at height " << c.light[1];
     }
 }
