@@ -333,79 +333,101 @@ void drop_storage(Database& d, const std::string& name) {
 
 std::string staged_table(const std::string& name) { return name + "__staged"; }
 
-void create_staging(Database& d, const ResultTableSpec& t) {
-    name_of(t.name, "table");
-    std::string sql = "CREATE TABLE IF NOT EXISTS main." + staged_table(t.name) + "(staged_job INTEGER NOT NULL, job_key TEXT NOT NULL";
-    for (const auto& c : t.columns) sql += ", " + name_of(c.name, "column") + " " + c.type;
-    d.exec(sql + ")");
+std::string packed_staging_table(const std::string& name) { return name + "__packed"; }
+
+void create_packed_staging(Database& d, const ResultTableSpec& t) {
+    d.exec("CREATE TABLE IF NOT EXISTS main." + packed_staging_table(name_of(t.name, "table")) +
+           "(staged_job INTEGER NOT NULL, job_key TEXT NOT NULL, packed_rows BLOB NOT NULL)");
 }
 
-RowWriter::RowWriter(Database& d, const ResultTableSpec& t, Into into)
-    : d_(&d),
-      t_(&t),
-      staging_(into == Into::Staging),
-      keyed_(staging_ || !numbered(t)),
-      jobs_(d, keyed_ ? "SELECT 1" : insert_jobs_sql(t)),
-      rows_(d, [&] {
-          // By name, so a row goes where its declaration says whatever order the table's columns are in.
-          std::string cols = staging_ ? "staged_job, job_key" : keyed_ ? "job_key" : "job", marks = staging_ ? "?, ?" : "?";
-          for (const auto& c : t.columns)
-              if (keyed_ || !is_per_job(t, c.name)) cols += ", " + c.name, marks += ", ?";
-          const std::string table = into == Into::Staging ? staged_table(t.name) : numbered(t) ? rows_table(t.name) : t.name;
-          return "INSERT INTO main." + table + "(" + cols + ") VALUES(" + marks + ")";
-      }()),
-      before_(d, keyed_ ? "SELECT 1" : "SELECT job FROM main." + jobs_table(t.name) + " WHERE job_key < ? ORDER BY job_key DESC LIMIT 1") {
-    for (std::size_t i = 0; i < t.columns.size(); ++i) (numbered(t) && is_per_job(t, t.columns[i].name) ? per_job_ : per_row_).push_back(static_cast<int>(i));
+namespace {
+
+std::vector<int> per_job_columns(const ResultTableSpec& t) {
+    std::vector<int> out;
+    for (std::size_t i = 0; i < t.columns.size(); ++i)
+        if (numbered(t) && is_per_job(t, t.columns[i].name)) out.push_back(static_cast<int>(i));
+    return out;
+}
+
+// What any write checks: each row has a cell a column, and the rows agree
+// in the columns held once a job.
+void check_shape(const ResultTableSpec& t, const std::vector<int>& per_job, const std::string& key, std::span<const Row> rows) {
+    for (const Row& row : rows)
+        if (row.size() != t.columns.size())
+            throw std::logic_error("a row of " + t.name + " has " + std::to_string(row.size()) + " cells for " + std::to_string(t.columns.size()) +
+                                   " columns");
+    for (const Row& row : rows)
+        for (int i : per_job)
+            if (!same_cell(row[static_cast<std::size_t>(i)], rows.front()[static_cast<std::size_t>(i)]))
+                throw std::logic_error("job " + key + ": its rows of " + t.name + " differ in '" + t.columns[static_cast<std::size_t>(i)].name +
+                                       "', a column held once a job");
+}
+
+}  // namespace
+
+RowChecker::RowChecker(const ResultTableSpec& t) : t_(&t), per_job_(per_job_columns(t)) {
     for (const auto& k : t.key)
         for (std::size_t i = 0; i < t.columns.size(); ++i)
             if (t.columns[i].name == k) key_.push_back(static_cast<int>(i));
 }
 
-void RowWriter::write(const std::string& key, std::span<const Row> rows, std::int64_t staged_job) {
+bool RowChecker::check(const std::string& key, std::span<const Row> rows) {
     const ResultTableSpec& t = *t_;
+    check_shape(t, per_job_, key, rows);
     for (const Row& row : rows)
-        if (row.size() != t.columns.size())
-            throw std::logic_error("a row of " + t.name + " has " + std::to_string(row.size()) + " cells for " + std::to_string(t.columns.size()) +
-                                   " columns");
+        for (int i : key_)
+            if (const auto* x = std::get_if<double>(&row[static_cast<std::size_t>(i)]); x && std::isnan(*x))
+                throw std::logic_error("job " + key + ": a row of " + t.name + " has no value (NaN) in '" + t.columns[static_cast<std::size_t>(i)].name +
+                                       "', a column of its key");
+    // Sorted by key, equal keys side by side: n log n comparisons, not
+    // every pair (a stage may give thousands of rows a job). With no
+    // NaN, the cells' order (type, then value) holds two cells
+    // equivalent exactly when they are equal.
+    order_.resize(rows.size());
+    for (std::size_t a = 0; a < rows.size(); ++a) order_[a] = static_cast<std::uint32_t>(a);
+    auto less = [&](std::uint32_t a, std::uint32_t b) {
+        for (int i : key_) {
+            const Cell &x = rows[a][static_cast<std::size_t>(i)], &y = rows[b][static_cast<std::size_t>(i)];
+            if (x < y) return true;
+            if (y < x) return false;
+        }
+        return false;
+    };
+    bool sorted = true;
+    for (std::size_t k = 1; k < rows.size() && sorted; ++k) sorted = less(static_cast<std::uint32_t>(k - 1), static_cast<std::uint32_t>(k));
+    if (sorted) return true;  // in key order, every key told from the one before: no two alike
+    std::sort(order_.begin(), order_.end(), less);
+    for (std::size_t k = 1; k < order_.size(); ++k)
+        if (!less(order_[k - 1], order_[k])) throw std::logic_error("job " + key + ": two rows of " + t.name + " have the same key");
+    return false;
+}
+
+RowWriter::RowWriter(Database& d, const ResultTableSpec& t)
+    : d_(&d),
+      t_(&t),
+      keyed_(!numbered(t)),
+      jobs_(d, keyed_ ? "SELECT 1" : insert_jobs_sql(t)),
+      rows_(d, [&] {
+          // By name, so a row goes where its declaration says whatever order the table's columns are in.
+          std::string cols = keyed_ ? "job_key" : "job", marks = "?";
+          for (const auto& c : t.columns)
+              if (keyed_ || !is_per_job(t, c.name)) cols += ", " + c.name, marks += ", ?";
+          return "INSERT INTO main." + (keyed_ ? t.name : rows_table(t.name)) + "(" + cols + ") VALUES(" + marks + ")";
+      }()),
+      before_(d, keyed_ ? "SELECT 1" : "SELECT job FROM main." + jobs_table(t.name) + " WHERE job_key < ? ORDER BY job_key DESC LIMIT 1"),
+      per_job_(per_job_columns(t)) {
+    for (std::size_t i = 0; i < t.columns.size(); ++i)
+        if (!(numbered(t) && is_per_job(t, t.columns[i].name))) per_row_.push_back(static_cast<int>(i));
+}
+
+void RowWriter::write(const std::string& key, std::span<const Row> rows) {
+    const ResultTableSpec& t = *t_;
+    check_shape(t, per_job_, key, rows);
     if (rows.empty()) return;
-    // Checked as the rows are written, staged or not: a staged job's rows meet the storage only when merged.
-    for (const Row& row : rows)
-        for (int i : per_job_)
-            if (!same_cell(row[static_cast<std::size_t>(i)], rows.front()[static_cast<std::size_t>(i)]))
-                throw std::logic_error("job " + key + ": its rows of " + t.name + " differ in '" + t.columns[static_cast<std::size_t>(i)].name +
-                                       "', a column held once a job");
-    if (staging_) {
-        // What the storage's key would refuse, refused now: a staged row meets
-        // it only when merged, where one bad row would hold back every job
-        // staged with it (and the next open's merge too).
-        for (const Row& row : rows)
-            for (int i : key_)
-                if (const auto* x = std::get_if<double>(&row[static_cast<std::size_t>(i)]); x && std::isnan(*x))
-                    throw std::logic_error("job " + key + ": a row of " + t.name + " has no value (NaN) in '" + t.columns[static_cast<std::size_t>(i)].name +
-                                           "', a column of its key");
-        // Sorted by key, equal keys side by side: n log n comparisons, not
-        // every pair (a stage may give thousands of rows a job). With no
-        // NaN, the cells' order (type, then value) holds two cells
-        // equivalent exactly when they are equal.
-        order_.resize(rows.size());
-        for (std::size_t a = 0; a < rows.size(); ++a) order_[a] = static_cast<std::uint32_t>(a);
-        auto less = [&](std::uint32_t a, std::uint32_t b) {
-            for (int i : key_) {
-                const Cell &x = rows[a][static_cast<std::size_t>(i)], &y = rows[b][static_cast<std::size_t>(i)];
-                if (x < y) return true;
-                if (y < x) return false;
-            }
-            return false;
-        };
-        std::sort(order_.begin(), order_.end(), less);
-        for (std::size_t k = 1; k < order_.size(); ++k)
-            if (!less(order_[k - 1], order_[k])) throw std::logic_error("job " + key + ": two rows of " + t.name + " have the same key");
-    }
     if (keyed_) {
-        const int first = staging_ ? 3 : 2;
+        const int first = 2;
         for (const Row& row : rows) {
-            if (staging_) rows_.bind(1, staged_job).bind(2, key);
-            else rows_.bind(1, key);
+            rows_.bind(1, key);
             for (std::size_t i = 0; i < row.size(); ++i) bind_cell(rows_, static_cast<int>(i) + first, row[i]);
             rows_.run();
         }
@@ -509,6 +531,27 @@ Copied write_in_key_order(Database& d, const ResultTableSpec& t, const std::stri
         ++out.rows;
     }
     flush();
+    return out;
+}
+
+Copied write_packed_in_key_order(Database& d, const ResultTableSpec& t, const std::string& from) {
+    RowWriter w(d, t);
+    Statement st(d, "SELECT job_key, packed_rows FROM " + from + " ORDER BY rowid");
+    Copied out;
+    std::vector<Row> rows;  // a job's rows, the cells reused job to job
+    while (st.step()) {
+        const std::string key = st.column_text(0);
+        try {
+            PackedRows::unpack_stored(st.column_blob_view(1), rows);
+        } catch (const std::runtime_error& e) {
+            throw DbError("'" + d.path() + "': the staged rows of job " + key + " in " + packed_staging_table(t.name) + " cannot be read (" + e.what() +
+                              "); nothing was changed (dropping the table discards what it staged: those jobs' rows are lost until they run again)",
+                          0);
+        }
+        w.write(key, rows);
+        ++out.jobs;
+        out.rows += static_cast<std::int64_t>(rows.size());
+    }
     return out;
 }
 

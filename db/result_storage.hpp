@@ -68,33 +68,52 @@ std::string set_aside(Database& d, const std::string& name);
 // Drops whatever storage is under `name` in main.
 void drop_storage(Database& d, const std::string& name);
 
-// The staging table of t's rows (db/staging.hpp): <name>__staged, a plain
-// table of staged_job (the rowid of the job's row in jobs__staged) and the
-// keyed layout's columns (job_key, then t's columns in order), with no key,
-// appended to in the order jobs finish.
+// The staging tables of t's rows (db/staging.hpp). <name>__packed, what a
+// run stages: a plain table of staged_job (the rowid of the job's row in
+// jobs__staged), job_key and packed_rows, the job's rows as PackedRows'
+// bytes (db/packed_rows.hpp), checked and in key order (RowChecker),
+// appended to in the order jobs finish. <name>__staged, what earlier builds
+// staged, a row a row, and a killed run of theirs may have left: staged_job,
+// then the keyed layout's columns (job_key, then t's columns in order), a
+// row each; merged as ever, never written.
+std::string packed_staging_table(const std::string& name);
 std::string staged_table(const std::string& name);
-// Creates it in main if it is missing.
-void create_staging(Database& d, const ResultTableSpec& t);
+// Creates t's packed staging table in main if it is missing.
+void create_packed_staging(Database& d, const ResultTableSpec& t);
 
-// Writes jobs' rows into t's storage, or (Into::Staging) into its staging
-// table, prepared once.
-enum class Into { Storage, Staging };
+// A job's rows checked as t's storage would check them when merged, so that
+// a staged row cannot hold back a merge (and every job staged with it): a
+// cell a column, the same value in each column held once a job, no NaN in
+// a key column, no two rows with the same key (std::logic_error naming
+// the table, job and column: a stage's bug).
+class RowChecker {
+public:
+    explicit RowChecker(const ResultTableSpec& t);
+    // True if the rows are in t's key order already; otherwise order()
+    // gives it (indices into rows).
+    bool check(const std::string& key, std::span<const Row> rows);
+    const std::vector<std::uint32_t>& order() const { return order_; }
+
+private:
+    const ResultTableSpec* t_;
+    std::vector<int> per_job_, key_;  // positions in t.columns (key_: of t.key)
+    std::vector<std::uint32_t> order_;
+};
+
+// Writes jobs' rows into t's storage, prepared once.
 class RowWriter {
 public:
-    RowWriter(Database& d, const ResultTableSpec& t, Into into = Into::Storage);
+    RowWriter(Database& d, const ResultTableSpec& t);
     // A numbered table's rows must agree in the per-job columns
     // (std::logic_error naming the table, job and column otherwise).
-    // staged_job: the job's row in jobs__staged (Into::Staging only).
-    void write(const std::string& key, std::span<const Row> rows, std::int64_t staged_job = 0);
+    void write(const std::string& key, std::span<const Row> rows);
 
 private:
     Database* d_;
     const ResultTableSpec* t_;
-    bool staging_;
-    bool keyed_;  // rows written with their key: a keyed table, or staging
-    std::vector<int> per_job_, per_row_, key_;  // positions in t.columns (key_: of t.key, for staging's checks)
-    std::vector<std::uint32_t> order_;          // a job's rows sorted by key (staging's check)
+    bool keyed_;  // a keyed table: rows written with their key
     Statement jobs_, rows_, before_;  // before_: the number of the key before one
+    std::vector<int> per_job_, per_row_;  // positions in t.columns
 };
 
 // Copies into t's storage in main the rows of relation `from` (any
@@ -113,6 +132,10 @@ Copied copy_rows(Database& d, const ResultTableSpec& t, const std::string& from,
 // touched once (a numbered table's merge: db/staging.hpp). Returns the rows
 // and jobs written.
 Copied write_in_key_order(Database& d, const ResultTableSpec& t, const std::string& from);
+// The same from relation `from` of (job_key, packed_rows), read in rowid
+// order, which must be key order: each job's rows unpacked (a DbError naming
+// the job for bytes that are not packed rows) and written.
+Copied write_packed_in_key_order(Database& d, const ResultTableSpec& t, const std::string& from);
 // Deletes from t's storage in main the rows of the jobs listed in `keys`.
 void delete_rows(Database& d, const ResultTableSpec& t, const std::string& keys);
 

@@ -240,6 +240,11 @@ std::vector<std::uint8_t> Statement::column_blob(int i) const {
     return p ? std::vector<std::uint8_t>(p, p + n) : std::vector<std::uint8_t>();
 }
 
+std::span<const std::uint8_t> Statement::column_blob_view(int i) const {
+    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, i));
+    return p ? std::span<const std::uint8_t>(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i))) : std::span<const std::uint8_t>();
+}
+
 static_assert(static_cast<int>(ColumnType::Integer) == SQLITE_INTEGER && static_cast<int>(ColumnType::Float) == SQLITE_FLOAT &&
               static_cast<int>(ColumnType::Text) == SQLITE_TEXT && static_cast<int>(ColumnType::Blob) == SQLITE_BLOB &&
               static_cast<int>(ColumnType::Null) == SQLITE_NULL);

@@ -122,6 +122,8 @@ public:
     // The same without a copy: valid until the next step, reset or column call on this column.
     std::string_view column_view(int i) const;
     std::vector<std::uint8_t> column_blob(int i) const;
+    // The same without a copy, valid as column_view's.
+    std::span<const std::uint8_t> column_blob_view(int i) const;
     ColumnType column_type(int i) const;
 
 private:

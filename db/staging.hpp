@@ -19,9 +19,14 @@
 //   jobs__staged       the columns of jobs, no key;
 //   artifacts__staged  staged_job (its job's rowid in jobs__staged), then the
 //                      columns of artifacts, no key;
-//   <table>__staged    staged_job, then the keyed layout of a result table
-//                      (job_key, then its columns in order), no key
-//                      (db/result_storage.hpp).
+//   <table>__packed    staged_job, job_key and the job's result rows as one
+//                      blob, checked and in key order (db/result_storage.hpp),
+//                      no key. A detection's twelve rows are one insert, not
+//                      twelve, and a merge sorts jobs, not rows (measured on
+//                      the paper sweep: docs/benchmarks.md, "Result rows
+//                      staged packed").
+// (<table>__staged, a row a row, is what earlier builds staged: a killed
+// run of theirs is merged all the same.)
 // A merge is one transaction: what is staged goes to the tables as if each
 // job had been written there (a job's row replaces the one of its key, its
 // artifact likewise, its result rows replace its old ones), and the staging

@@ -106,3 +106,44 @@ TEST(PackedRows, NoRowsIsEmpty) {
 
 }  // namespace
 }  // namespace chromasweep::db
+
+namespace chromasweep::db {
+namespace {
+
+// Staged rows read back from a database are not trusted: damaged bytes are a
+// runtime_error saying what is wrong, never a read past their end or a
+// vast allocation; whole ones unpack as unpack() does.
+TEST(PackedRows, StoredBytesAreReadBackWholeOrRefused) {
+    const std::vector<Row> rows = {{std::string("HSV"), std::int64_t{-7}, 0.25}, {std::string("Lab"), std::int64_t{300}, -1.5}};
+    const PackedRows p = PackedRows::pack(rows);
+    std::vector<Row> got;
+    PackedRows::unpack_stored(p.data(), got);
+    expect_same(rows, got);
+    const std::vector<std::uint8_t> whole(p.data().begin(), p.data().end());
+    auto refused = [&](std::vector<std::uint8_t> bytes, const char* what) {
+        try {
+            PackedRows::unpack_stored(bytes, got);
+            ADD_FAILURE() << what << ": read";
+        } catch (const std::logic_error& e) {
+            ADD_FAILURE() << what << ": a logic_error, as for a bug: " << e.what();
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("stored packed result rows"), std::string::npos) << what << ": " << e.what();
+        }
+    };
+    for (std::size_t n = 1; n < whole.size(); ++n) refused(std::vector<std::uint8_t>(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(n)), "cut short");
+    std::vector<std::uint8_t> extra = whole;
+    extra.push_back(0);
+    refused(extra, "a byte after the last row");
+    std::vector<std::uint8_t> tag = whole;
+    tag[2] = 9;  // the first cell's tag (row count, cell count, tag)
+    refused(tag, "an unknown tag");
+    refused({0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x0f}, "a row count of 2^63");
+    refused({0x01, 0xff, 0xff, 0xff, 0x0f}, "a cell count of 2^32");
+    refused({0x01, 0x01, 0x02, 0xff, 0xff, 0xff, 0xff, 0x0f, 'a'}, "a text of 4 GB");
+    refused({0x01, 0x01, 0x00, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x01}, "a number of more than 64 bits");
+    PackedRows::unpack_stored({}, got);
+    EXPECT_TRUE(got.empty()) << "no bytes: no rows";
+}
+
+}  // namespace
+}  // namespace chromasweep::db

@@ -140,7 +140,7 @@ TEST_F(Staging, AJobWithItsRowsBothPackedAndNotIsRefusedAndNothingIsStaged) {
         EXPECT_NE(std::string(e.what()).find("both packed and not"), std::string::npos) << e.what();
     }
     EXPECT_EQ(s.staged_jobs(), 0);
-    EXPECT_EQ(count(s.db(), "SELECT count(*) FROM sqlite_master WHERE name LIKE '%\\_\\_staged' ESCAPE '\\'"), 0)
+    EXPECT_EQ(count(s.db(), "SELECT count(*) FROM sqlite_master WHERE name LIKE '%\\_\\_staged' ESCAPE '\\' OR name LIKE '%\\_\\_packed' ESCAPE '\\'"), 0)
         << "the batch's transaction rolled back, the staging tables with it";
 }
 
@@ -172,7 +172,8 @@ TEST_F(Staging, InAnyOrderAndAnyRunsOfMergesTheTablesHoldWhatWritingEachJobHeld)
                 }
             }
         }
-        const auto staging_pages = count(s.db(), "SELECT count(*) FROM dbstat WHERE name LIKE '%\\_\\_staged' ESCAPE '\\'");
+        const auto staging_pages =
+            count(s.db(), "SELECT count(*) FROM dbstat WHERE name LIKE '%\\_\\_staged' ESCAPE '\\' OR name LIKE '%\\_\\_packed' ESCAPE '\\'");
         s.merge_staged(true);
         EXPECT_EQ(s.staged_jobs(), 0);
         EXPECT_FALSE(has_staging(s.db())) << "every " << every;
@@ -316,7 +317,7 @@ TEST_F(Staging, AMergeThatCannotFinishChangesNothingAndSaysWhy) {
         if (f.result_table == &d_ && f.store_artifact && f.artifact.size() > kLargestStagedArtifact) direct_rows += static_cast<std::int64_t>(f.result_rows.size());
     ASSERT_GT(direct_rows, 0);
     Database raw(p);
-    const auto staged = count(raw, "SELECT count(*) FROM jobs__staged"), rows = count(raw, "SELECT count(*) FROM k__staged");
+    const auto staged = count(raw, "SELECT count(*) FROM jobs__staged"), rows = count(raw, "SELECT count(*) FROM k__packed");
     const auto stored = count(raw, "SELECT count(*) FROM jobs");
     ASSERT_GT(rows, 0);
     try {
@@ -326,13 +327,127 @@ TEST_F(Staging, AMergeThatCannotFinishChangesNothingAndSaysWhy) {
         const std::string w = e.what();
         EXPECT_NE(w.find(p), std::string::npos) << w;
         EXPECT_NE(w.find("rows of k are staged"), std::string::npos) << w;
-        EXPECT_NE(w.find("k__staged"), std::string::npos) << "says what to drop to discard them: " << w;
+        EXPECT_NE(w.find("k__packed"), std::string::npos) << "says what to drop to discard them: " << w;
         EXPECT_NE(w.find("nothing was changed"), std::string::npos) << w;
     }
     EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs__staged"), staged);
-    EXPECT_EQ(count(raw, "SELECT count(*) FROM k__staged"), rows);
+    EXPECT_EQ(count(raw, "SELECT count(*) FROM k__packed"), rows);
     EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs"), stored);
     EXPECT_EQ(count(raw, "SELECT count(*) FROM d"), direct_rows) << "only the rows of jobs written directly";
+}
+
+}  // namespace
+}  // namespace chromasweep::db
+
+namespace chromasweep::db {
+namespace {
+
+// What an earlier build staged, a row a row (<table>__staged: staged_job,
+// job_key, then the table's columns), made here from the packed staging of
+// the same jobs.
+void restage_row_by_row(Database& db, const ResultTableSpec& t) {
+    std::string cols, marks;
+    for (const auto& c : t.columns) cols += ", " + c.name, marks += ", ?";
+    std::string create = "CREATE TABLE " + t.name + "__staged(staged_job INTEGER NOT NULL, job_key TEXT NOT NULL";
+    for (const auto& c : t.columns) create += ", " + c.name + " " + c.type;
+    db.exec(create + ")");
+    Statement ins(db, "INSERT INTO " + t.name + "__staged(staged_job, job_key" + cols + ") VALUES(?, ?" + marks + ")");
+    Statement st(db, "SELECT staged_job, job_key, packed_rows FROM " + t.name + "__packed ORDER BY rowid");
+    std::vector<Row> rows;
+    while (st.step()) {
+        PackedRows::unpack_stored(st.column_blob_view(2), rows);
+        for (const Row& r : rows) {
+            ins.bind(1, st.column_int(0)).bind(2, st.column_text(1));
+            for (std::size_t i = 0; i < r.size(); ++i) {
+                if (const auto* n = std::get_if<std::int64_t>(&r[i])) ins.bind(static_cast<int>(i) + 3, *n);
+                else if (const auto* d = std::get_if<double>(&r[i])) ins.bind(static_cast<int>(i) + 3, *d);
+                else ins.bind(static_cast<int>(i) + 3, std::get<std::string>(r[i]));
+            }
+            ins.run();
+        }
+    }
+    db.exec("DROP TABLE " + t.name + "__packed");
+}
+
+TEST_F(Staging, AKilledRunOfAnEarlierBuildWhichStagedRowByRowIsMergedAsEver) {
+    const std::string want = reference();
+    const std::string p = path("row_by_row.sqlite");
+    std::int64_t rows = 0;
+    {
+        Store s(p);
+        s.ensure_result_table(d_);
+        s.ensure_result_table(k_);
+        s.stage_batch(std::vector<FinishedJob>(jobs_.begin(), jobs_.begin() + 250), 1);
+        s.merge_staged(false);
+        s.stage_batch(std::vector<FinishedJob>(jobs_.begin() + 250, jobs_.end()), 1);
+        restage_row_by_row(s.db(), d_);
+        restage_row_by_row(s.db(), k_);
+        rows = count(s.db(), "SELECT count(*) FROM d__staged") + count(s.db(), "SELECT count(*) FROM k__staged");
+        EXPECT_EQ(count(s.db(), "SELECT count(*) FROM sqlite_master WHERE name LIKE '%\\_\\_packed' ESCAPE '\\'"), 0);
+    }
+    ASSERT_GT(rows, 1000);
+    Store s(p);
+    EXPECT_FALSE(has_staging(s.db()));
+    EXPECT_EQ(dump(s.db()), want);
+}
+
+TEST_F(Staging, RowsGivenOutOfKeyOrderAreStagedInKeyOrderAndStoredAsInOrder) {
+    const std::string want = reference();
+    Store s(path("reversed.sqlite"));
+    s.ensure_result_table(d_);
+    s.ensure_result_table(k_);
+    std::vector<FinishedJob> reversed = jobs_;
+    std::size_t turned = 0;
+    for (FinishedJob& f : reversed)
+        if (f.result_rows.size() > 1) std::reverse(f.result_rows.begin(), f.result_rows.end()), ++turned;
+    ASSERT_GT(turned, 300u);
+    s.stage_batch(reversed, 1);
+    // Each blob holds its rows in key order (label ascending).
+    Statement st(s.db(), "SELECT job_key, packed_rows FROM d__packed");
+    std::vector<Row> rows;
+    int blobs = 0;
+    while (st.step()) {
+        PackedRows::unpack_stored(st.column_blob_view(1), rows);
+        for (std::size_t i = 1; i < rows.size(); ++i) ASSERT_LT(std::get<std::int64_t>(rows[i - 1][1]), std::get<std::int64_t>(rows[i][1])) << st.column_text(0);
+        ++blobs;
+    }
+    EXPECT_GT(blobs, 100);
+    s.merge_staged(true);
+    EXPECT_EQ(dump(s.db()), want);
+}
+
+TEST_F(Staging, StagedRowsThatCannotBeReadStopTheMergeNamingTheJobAndChangeNothing) {
+    const std::string p = path("damaged.sqlite");
+    std::string key;
+    {
+        Store s(p);
+        s.ensure_result_table(d_);
+        s.ensure_result_table(k_);
+        s.stage_batch(jobs_, 1);
+        // Damage: one job's rows cut short (their row count says 12, one row follows).
+        Statement first(s.db(), "SELECT job_key FROM k__packed ORDER BY rowid LIMIT 1");
+        ASSERT_TRUE(first.step());
+        key = first.column_text(0);
+        Statement cut(s.db(), "UPDATE k__packed SET packed_rows = substr(packed_rows, 1, 9) WHERE job_key = ?");
+        cut.bind(1, key).run();
+    }
+    Database raw(p);
+    const auto staged = count(raw, "SELECT count(*) FROM jobs__staged"), packed = count(raw, "SELECT count(*) FROM k__packed");
+    const auto stored = count(raw, "SELECT count(*) FROM jobs");
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        try {
+            Store s(p);
+            ADD_FAILURE() << "opened";
+        } catch (const DbError& e) {
+            const std::string w = e.what();
+            EXPECT_NE(w.find("job " + key), std::string::npos) << w;
+            EXPECT_NE(w.find("k__packed"), std::string::npos) << w;
+            EXPECT_NE(w.find("nothing was changed"), std::string::npos) << w;
+        }
+        EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs__staged"), staged) << "attempt " << attempt;
+        EXPECT_EQ(count(raw, "SELECT count(*) FROM k__packed"), packed);
+        EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs"), stored);
+    }
 }
 
 }  // namespace

@@ -118,6 +118,7 @@ TEST_F(Executor, MergingWhatIsStagedEveryFewJobsStoresWhatOneMergeAtTheEndDoes) 
     const std::string once = stored();
     ASSERT_GT(std::count(once.begin(), once.end(), '\n'), 180) << once;
     EXPECT_EQ(once.find("__staged"), std::string::npos) << "no staging table left after a run";
+    EXPECT_EQ(once.find("__packed"), std::string::npos) << "no staging table left after a run";
     fs::remove(db_path());
     // A merge every 3 jobs, the workers waiting on the writer after every job.
     merge_jobs_ = 3;
