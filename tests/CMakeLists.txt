@@ -36,6 +36,8 @@ chromasweep_test(test_colour
     stages/test_clipping.cpp
     stages/test_stats.cpp
   LIBS chromasweep_stages TBB::tbb PkgConfig::ZSTD)  # TBB: the whole-cube walks of test_exact_bins.cpp; zstd: forged images
+# Its reference sums are each product rounded, then added, as the bootstrap's are.
+set_source_files_properties(stages/test_stats.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 chromasweep_test(test_render SOURCES stages/render/test_renderer.cpp stages/search/test_office.cpp stages/search/test_search.cpp LIBS chromasweep_stages TBB::tbb)
 chromasweep_test(test_annotations SOURCES stages/annotations/test_annotations.cpp LIBS chromasweep_annotations)

@@ -215,7 +215,7 @@ void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>&
         for (int c = 0; c < C; ++c) point[static_cast<std::size_t>(s * C + c)] = stats[static_cast<std::size_t>(s)].of(total.data() + static_cast<std::size_t>(c) * W);
     // The bootstrap distributions: values[(s * C + c) * R + r].
     std::vector<double> values(static_cast<std::size_t>(S) * static_cast<std::size_t>(C) * static_cast<std::size_t>(R));
-    constexpr int kChunk = 32;
+    constexpr int kChunk = 128;  // resamples a task: x is read once a chunk (stages/stats/bootstrap.cpp)
     auto chunk = [&](int r0) {
         const int r1 = std::min(R, r0 + kChunk);
         std::vector<double> sums(static_cast<std::size_t>(r1 - r0) * row);

@@ -18,7 +18,15 @@ void draw(int units, std::uint64_t seed, int r, std::uint32_t* out);
 // out[(r - first) * columns + k] = sum over units u of draw(r)[u] * x[u * columns + k]
 // for the resamples r in [first, last). Each sum is taken in unit order, so
 // the result does not depend on how resamples are split between threads.
+//
+// Each sum is the products w * x, each rounded, added in unit order (no
+// fused multiply-add), so the bits are the same on every machine and
+// path: x all finite takes a blocked path (a product of matrices in
+// register tiles), any other x the general one.
 void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out);
+// The general path alone, which skips the units a resample did not draw:
+// for any x (NaN, infinities), and to check the blocked one against.
+void resampled_sums_general(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out);
 
 struct Interval {
     double lo = 0, hi = 0;

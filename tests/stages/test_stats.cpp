@@ -2,7 +2,10 @@
 // (stages/stats). Reference values from SciPy 1.10.1's scipy.stats.wilcoxon
 // and statsmodels 0.13.5's multipletests(method="holm"), Debian bookworm;
 // scripts/check_stats_scipy.py checks the same live when they are installed.
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <numeric>
 #include <vector>
 
@@ -38,6 +41,40 @@ TEST(Bootstrap, DrawsSumToTheUnitsAndRepeatWithTheSeed) {
     EXPECT_NE(a, c);
 }
 
+// The blocked path (finite x) against the general one, bit for bit: every
+// tile shape and remainder (resamples not a multiple of the tile, columns
+// not of a vector, units not of a panel), zeros as the detections have them
+// (most columns of most units), fractions whose sums round, negatives (a
+// silhouette) and -0.0; and x with a NaN or an infinity, which takes the
+// general path (0 * inf is NaN, where not drawing the unit adds nothing).
+TEST(Bootstrap, TheBlockedSumsAreTheGeneralOnesBitForBit) {
+    detail::SplitMix64 rng{11};
+    for (const auto [units, columns, first, last] : {std::array{1, 1, 0, 1}, std::array{3, 7, 0, 5}, std::array{129, 263, 3, 22},
+                                                     std::array{300, 1000, 0, 33}, std::array{257, 513, 7, 8}}) {
+        std::vector<double> x(static_cast<std::size_t>(units) * static_cast<std::size_t>(columns));
+        for (double& v : x) {
+            const double u = rng.uniform();
+            v = u < 0.6 ? 0.0 : u < 0.7 ? -0.0 : u < 0.8 ? std::floor(rng.uniform() * 1e6) : u < 0.9 ? rng.uniform() / 3 : -rng.uniform() * 1e-3;
+        }
+        const std::size_t n = static_cast<std::size_t>(last - first) * static_cast<std::size_t>(columns);
+        std::vector<double> blocked(n, 7.0), general(n, 7.0);
+        resampled_sums(units, 3, first, last, x.data(), columns, blocked.data());
+        resampled_sums_general(units, 3, first, last, x.data(), columns, general.data());
+        for (std::size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(std::signbit(blocked[i]), std::signbit(general[i])) << units << "x" << columns << " at " << i;
+            ASSERT_EQ(blocked[i], general[i]) << units << "x" << columns << " at " << i;
+        }
+        for (const double odd : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+            std::vector<double> y = x;
+            y[y.size() / 2] = odd;
+            resampled_sums(units, 3, first, last, y.data(), columns, blocked.data());
+            resampled_sums_general(units, 3, first, last, y.data(), columns, general.data());
+            for (std::size_t i = 0; i < n; ++i)
+                ASSERT_TRUE(std::memcmp(&blocked[i], &general[i], sizeof(double)) == 0) << units << "x" << columns << " with " << odd << " at " << i;
+        }
+    }
+}
+
 TEST(Bootstrap, ResampledSumsAreTheDrawsTimesTheValuesWhateverTheSplit) {
     const int units = 37, columns = 600, R = 40;  // more columns than a block
     std::vector<double> x(static_cast<std::size_t>(units * columns));
@@ -51,7 +88,7 @@ TEST(Bootstrap, ResampledSumsAreTheDrawsTimesTheValuesWhateverTheSplit) {
         for (int k = 0; k < columns; k += 97) {
             double expect = 0;
             for (int u = 0; u < units; ++u) expect += w[static_cast<std::size_t>(u)] * x[static_cast<std::size_t>(u * columns + k)];
-            EXPECT_NEAR(all[static_cast<std::size_t>(r * columns + k)], expect, 1e-9 * std::abs(expect));
+            EXPECT_EQ(all[static_cast<std::size_t>(r * columns + k)], expect) << "in unit order, each product rounded, no fused multiply-add";
         }
     }
     for (int r = 20; r < 33; ++r)
