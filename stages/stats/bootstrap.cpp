@@ -179,12 +179,11 @@ void draw(int units, std::uint64_t seed, int r, std::uint32_t* out) {
     for (int i = 0; i < units; ++i) ++out[rng.next() % n];
 }
 
-void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
-    if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
-    const std::size_t cols = static_cast<std::size_t>(columns), n_units = static_cast<std::size_t>(units);
-    std::fill(out, out + static_cast<std::size_t>(last - first) * cols, 0.0);
-    if (units == 0 || columns == 0 || first == last) return;
-    if (!all_finite(x, n_units * cols)) return resampled_sums_general(units, seed, first, last, x, columns, out);
+namespace {
+
+// The blocked path at `lanes` doubles a vector (x finite; out zeroed).
+void sums_blocked(int lanes, int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
+    const std::size_t n_units = static_cast<std::size_t>(units);
     const int resamples = last - first, tiles = (resamples + kTileR - 1) / kTileR;
     // Each tile's weights, [tile][unit][kTileR], as doubles to broadcast.
     std::vector<double> w(static_cast<std::size_t>(tiles) * n_units * kTileR, 0.0);
@@ -195,9 +194,30 @@ void resampled_sums(int units, std::uint64_t seed, int first, int last, const do
         double* wt = w.data() + static_cast<std::size_t>(t) * n_units * kTileR;
         for (std::size_t u = 0; u < n_units; ++u) wt[u * kTileR + static_cast<std::size_t>(lane)] = times[u];
     }
-    if (__builtin_cpu_supports("avx512f")) blocked_avx512(units, resamples, w.data(), x, columns, out);
-    else if (__builtin_cpu_supports("avx2")) blocked_avx2(units, resamples, w.data(), x, columns, out);
+    if (lanes == 8) blocked_avx512(units, resamples, w.data(), x, columns, out);
+    else if (lanes == 4) blocked_avx2(units, resamples, w.data(), x, columns, out);
     else blocked_baseline(units, resamples, w.data(), x, columns, out);
+}
+
+int widest_lanes() { return __builtin_cpu_supports("avx512f") ? 8 : __builtin_cpu_supports("avx2") ? 4 : 2; }
+
+}  // namespace
+
+void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
+    if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
+    const std::size_t cols = static_cast<std::size_t>(columns), n_units = static_cast<std::size_t>(units);
+    std::fill(out, out + static_cast<std::size_t>(last - first) * cols, 0.0);
+    if (units == 0 || columns == 0 || first == last) return;
+    if (!all_finite(x, n_units * cols)) return resampled_sums_general(units, seed, first, last, x, columns, out);
+    sums_blocked(widest_lanes(), units, seed, first, last, x, columns, out);
+}
+
+bool resampled_sums_blocked(int lanes, int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
+    if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
+    if ((lanes != 2 && lanes != 4 && lanes != 8) || lanes > widest_lanes()) return false;
+    std::fill(out, out + static_cast<std::size_t>(last - first) * static_cast<std::size_t>(columns), 0.0);
+    if (units > 0 && columns > 0 && first < last) sums_blocked(lanes, units, seed, first, last, x, columns, out);
+    return true;
 }
 
 Interval percentile_interval(std::vector<double> values, double level) {

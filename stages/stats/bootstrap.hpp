@@ -27,6 +27,11 @@ void resampled_sums(int units, std::uint64_t seed, int first, int last, const do
 // The general path alone, which skips the units a resample did not draw:
 // for any x (NaN, infinities), and to check the blocked one against.
 void resampled_sums_general(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out);
+// The blocked path alone at `lanes` doubles a vector (2, 4 or 8: the
+// baseline, AVX2, AVX-512), for checks of the builds the CPU at hand does
+// not pick; x must be finite. False, and nothing done, if the CPU cannot
+// run that width.
+bool resampled_sums_blocked(int lanes, int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out);
 
 struct Interval {
     double lo = 0, hi = 0;

@@ -64,6 +64,13 @@ TEST(Bootstrap, TheBlockedSumsAreTheGeneralOnesBitForBit) {
             ASSERT_EQ(std::signbit(blocked[i]), std::signbit(general[i])) << units << "x" << columns << " at " << i;
             ASSERT_EQ(blocked[i], general[i]) << units << "x" << columns << " at " << i;
         }
+        // Each build of the blocked path the CPU can run, not only the one it picks.
+        for (const int lanes : {2, 4, 8}) {
+            std::vector<double> at(n, 7.0);
+            if (!resampled_sums_blocked(lanes, units, 3, first, last, x.data(), columns, at.data())) continue;
+            for (std::size_t i = 0; i < n; ++i)
+                ASSERT_TRUE(std::memcmp(&at[i], &general[i], sizeof(double)) == 0) << lanes << " lanes, " << units << "x" << columns << " at " << i;
+        }
         for (const double odd : {std::nan(""), std::numeric_limits<double>::infinity()}) {
             std::vector<double> y = x;
             y[y.size() / 2] = odd;
