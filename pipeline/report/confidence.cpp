@@ -12,10 +12,12 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -375,17 +377,31 @@ std::map<std::string, std::string> ranked_with(db::Database& d, std::int64_t exp
     return out;
 }
 
-void detectability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
-    if (!has_table_or_view(d, "backproject_counts")) return;
-    const std::map<std::string, std::string> joins = ranked_with(d, experiment_id);
+// Joined blocks (rank_with): which node each configuration comes from, and
+// each node's units, so that a join cannot add two nodes' counts together
+// or rank configurations on different units.
+struct Sources {
+    std::map<int, std::string> node_of_config;
+    std::map<std::string, std::set<int>> units_of_node;
+};
+
+// That configuration `config` (key) comes from `node`.
+void note_source(Sources& src, int config, const std::string& node, const ConfigKey& key) {
+    const auto [it, fresh] = src.node_of_config.emplace(config, node);
+    if (!fresh && it->second != node)
+        throw std::runtime_error("rankings: " + key.first + (key.second ? "'" : "") + " comes from node " + std::min(it->second, node) + " and from node " +
+                                 std::max(it->second, node) + ", which rank_with joins: a configuration must come from one node");
+}
+
+// What the detection rows of a range of members make: each block's rows
+// (node and theta), with the sources of joined ones. Two readers of
+// consecutive ranges, the second appended to the first (append), make what
+// one reader of both makes: ids are first-seen, and the second's first
+// sightings come after the first's.
+struct DetectionRows {
+    const std::map<std::string, std::string>* joins = nullptr;
     std::map<std::pair<std::string, double>, Collected> blocks;  // (node, theta)
-    // A fold is a photo's placement, not more of the unit; a learned space's input is its configuration.
-    UnitOf unit_of({"space", "mode", "normalised", "bins", "theta", "fold", "input"});
-    // The memberships in key order beside the rows in theirs (a merge,
-    // shared_reads.hpp: SQLite's join looked each of the paper sweep's
-    // 0.8 M jobs up in a B-tree).
-    std::optional<Members> read = read_members(d, experiment_id, {"", "backproject", [&unit_of](std::string_view coords) { return unit_of(coords); }});
-    const Members& members = *read;
+    std::map<std::pair<std::string, double>, Sources> sources;
     // One job's rows come together: its block, unit and configuration are
     // looked up once a job; a row's slot is its (bins, colour).
     Collected* block = nullptr;
@@ -393,36 +409,24 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     int unit = -1, config = -1;
     std::string node, space;
     double theta = kNaN;
-    // Joined blocks (rank_with): which node each configuration comes from, and
-    // each node's units, so that a join cannot add two nodes' counts together
-    // or rank configurations on different units.
-    struct Sources {
-        std::map<int, std::string> node_of_config;
-        std::map<std::string, std::set<int>> units_of_node;
-    };
-    std::map<std::pair<std::string, double>, Sources> sources;
-    merge_rows(d, members, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap FROM backproject_counts", "job_key",
-               [&](const db::Statement& st, const Members::Row& member) {
+
+    void row(const Members& members, const db::Statement& st, const Members::Row& member) {
         const std::string_view n = members.nodes[static_cast<std::size_t>(member.node)];
         const double th = st.column_double(1);
         const std::string& u = members.units[static_cast<std::size_t>(member.unit)];
         if (!block || n != node || th != theta || &member != last_member) {
             node.assign(n), theta = th, last_member = &member;
-            const auto joined = joins.find(node);
-            const std::pair<std::string, double> key{joined == joins.end() ? node : joined->second, theta};
+            const auto joined = joins->find(node);
+            const std::pair<std::string, double> key{joined == joins->end() ? node : joined->second, theta};
             block = &blocks[key];
             if (block->unit_name.empty()) block->unit_name = unit_name_of(nlohmann::json::parse(u));
             unit = block->units(u);
             space.assign(st.column_view(2));
             const bool normalised = st.column_int(3) != 0;
             config = block->configs({space, normalised});
-            if (!joins.empty()) {
+            if (!joins->empty()) {
                 Sources& src = sources[key];
-                const auto [it, fresh] = src.node_of_config.emplace(config, node);
-                if (!fresh && it->second != node)
-                    throw std::runtime_error("rankings: " + space + (normalised ? "'" : "") + " comes from node " + std::min(it->second, node) +
-                                             " and from node " + std::max(it->second, node) +
-                                             ", which rank_with joins: a configuration must come from one node");
+                note_source(src, config, node, {space, normalised});
                 src.units_of_node[node].insert(unit);
             }
         }
@@ -430,7 +434,110 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
         const double ap = st.is_null(9) ? kNaN : st.column_double(9);
         block->add(unit, config, block->groups(bins), block->slots({bins, std::string(st.column_view(5))}), ap,
                    {count_of(st, 6, "backproject_counts", "tp"), count_of(st, 7, "backproject_counts", "fp"), count_of(st, 8, "backproject_counts", "fn")});
-    });
+    }
+
+    // Appends what `next`, the reader of the range after this one's, read.
+    void append(DetectionRows&& next) {
+        for (auto& [key, c] : next.blocks) {
+            Collected& to = blocks[key];
+            if (to.unit_name.empty()) to.unit_name = c.unit_name;
+            auto ids = [](auto& into, const auto& from) {
+                std::vector<int> out;
+                out.reserve(from.keys.size());
+                for (const auto* k : from.keys) out.push_back(into(*k));
+                return out;
+            };
+            const std::vector<int> units = ids(to.units, c.units), configs = ids(to.configs, c.configs), groups = ids(to.groups, c.groups),
+                                   slots = ids(to.slots, c.slots);
+            if (to.groups.size() > 0x10000 || to.slots.size() > 0x10000) throw std::runtime_error("rankings: more than 65536 groups or slots in a block");
+            // Moved a record at a time, each block of the deque freed as it empties (the paper sweep's second half is 150 MB).
+            while (!c.records.empty()) {
+                Record r = c.records.front();
+                c.records.pop_front();
+                r.unit = units[static_cast<std::size_t>(r.unit)], r.config = configs[static_cast<std::size_t>(r.config)];
+                r.group = static_cast<std::uint16_t>(groups[r.group]), r.slot = static_cast<std::uint16_t>(slots[r.slot]);
+                to.records.push_back(r);
+            }
+            c = Collected{};
+            if (const auto src = next.sources.find(key); src != next.sources.end()) {
+                Sources& into = sources[key];
+                for (const auto& [from, node_name] : src->second.node_of_config) {
+                    const int id = configs[static_cast<std::size_t>(from)];
+                    note_source(into, id, node_name, *to.configs.keys[static_cast<std::size_t>(id)]);
+                }
+                for (const auto& [node_name, of_node] : src->second.units_of_node)
+                    for (int u : of_node) into.units_of_node[node_name].insert(units[static_cast<std::size_t>(u)]);
+            }
+        }
+    }
+};
+
+// Where to halve the members for two readers: between two keys (a job in
+// two nodes is a member twice, and a reader takes all of a key's rows).
+std::size_t split_point(const Members& m) {
+    std::size_t at = m.rows.size() / 2;
+    while (at > 0 && at < m.rows.size() && m.key(m.rows[at - 1]) == m.key(m.rows[at])) ++at;
+    return at;
+}
+
+// Whether another connection to d's file reads what d does: a file (not in
+// memory), and d in no transaction (whose changes only d sees).
+bool separate_reader_sees_all(db::Database& d) {
+    return !d.path().empty() && d.path() != ":memory:" && d.path().rfind("file:", 0) != 0 && sqlite3_get_autocommit(d.handle()) != 0;
+}
+
+// The detection rows of members [from, to), through connection d.
+void read_detections(db::Database& d, const Members& members, std::size_t from, std::size_t to, DetectionRows& out) {
+    merge_rows(d, members, from, to, "SELECT job_key, theta, space, normalised, bins, colour, tp, fp, fn, ap FROM backproject_counts", "job_key",
+               [&](const db::Statement& st, const Members::Row& member) { out.row(members, st, member); });
+}
+
+void detectability(db::Database& d, std::int64_t experiment_id, const ConfidenceOptions& o, std::vector<RankedConfig>& out) {
+    if (!has_table_or_view(d, "backproject_counts")) return;
+    const std::map<std::string, std::string> joins = ranked_with(d, experiment_id);
+    // A fold is a photo's placement, not more of the unit; a learned space's input is its configuration.
+    UnitOf unit_of({"space", "mode", "normalised", "bins", "theta", "fold", "input"});
+    // The memberships in key order beside the rows in theirs (a merge,
+    // shared_reads.hpp: SQLite's join looked each of the paper sweep's
+    // 0.8 M jobs up in a B-tree).
+    std::optional<Members> read = read_members(d, experiment_id, {"", "backproject", [&unit_of](std::string_view coords) { return unit_of(coords); }});
+    const Members& members = *read;
+    // On two threads, the second half of the keys through a connection of
+    // its own (the paper sweep's 9.6 M rows: 5.6 s on one): a file's, in no
+    // transaction of d's, which it would not see.
+    DetectionRows rows;
+    rows.joins = &joins;
+    const std::size_t half = split_point(members);
+    if (o.threads != 1 && half > 0 && half < members.rows.size() && separate_reader_sees_all(d)) {
+        DetectionRows second;
+        second.joins = &joins;
+        std::exception_ptr failed_first, failed_second;
+        std::thread other([&] {
+            try {
+                db::OpenOptions ro;
+                ro.read_only = true;
+                ro.mapped = false;  // its pages would count in the run's resident size
+                db::Database d2(d.path(), ro);
+                read_detections(d2, members, half, members.rows.size(), second);
+            } catch (...) {
+                failed_second = std::current_exception();
+            }
+        });
+        try {
+            read_detections(d, members, 0, half, rows);
+        } catch (...) {
+            failed_first = std::current_exception();
+        }
+        other.join();
+        // The error a single reader would meet first: the first range's.
+        if (failed_first) std::rethrow_exception(failed_first);
+        if (failed_second) std::rethrow_exception(failed_second);
+        rows.append(std::move(second));
+    } else {
+        read_detections(d, members, 0, members.rows.size(), rows);
+    }
+    std::map<std::pair<std::string, double>, Collected>& blocks = rows.blocks;
+    const std::map<std::pair<std::string, double>, Sources>& sources = rows.sources;
     read.reset();  // before the tables are made
     // A joined node with no unit in common with the others is a mistake (other
     // images, another dataset); partial cover is a failed job's, handled as

@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "db/sqlite.hpp"
@@ -57,26 +58,36 @@ struct MemberQuery {
 Members read_members(db::Database& d, const std::string& experiment, const MemberQuery& q = {});
 Members read_members(db::Database& d, std::int64_t experiment_id, const MemberQuery& q = {});
 
-// The merge step: calls f(member) for each member whose key is `key`, for
-// keys met in ascending order; `at` is the first member not yet passed, 0 to
-// start.
+// The merge step: calls f(member) for each member before `end` whose key is
+// `key`, for keys met in ascending order; `at` is the first member not yet
+// passed (0, or where a range starts, to start).
+template <class F>
+void for_members(const Members& m, std::size_t& at, std::size_t end, std::string_view key, F&& f) {
+    while (at < end && m.key(m.rows[at]) < key) ++at;
+    for (std::size_t i = at; i < end && m.key(m.rows[i]) == key; ++i) f(m.rows[i]);
+}
 template <class F>
 void for_members(const Members& m, std::size_t& at, std::string_view key, F&& f) {
-    while (at < m.rows.size() && m.key(m.rows[at]) < key) ++at;
-    for (std::size_t i = at; i < m.rows.size() && m.key(m.rows[i]) == key; ++i) f(m.rows[i]);
+    for_members(m, at, m.rows.size(), key, std::forward<F>(f));
 }
 
 // The merge: `select` ("SELECT key_column, ... FROM table", the key first) is
 // run over the keys between the members' first and last, ORDER BY
 // `key_column` (a table keyed by it: its own scan, no sort), and f(st,
-// member) is called for each row once a member with its key.
+// member) is called for each row once a member with its key. Of the
+// members [from, to) only, if given (a range that does not part a key's
+// members: two such ranges read each row once between them).
+template <class F>
+void merge_rows(db::Database& d, const Members& m, std::size_t from, std::size_t to, const std::string& select, const std::string& key_column, F&& f) {
+    if (from >= to || to > m.rows.size()) return;
+    db::Statement st(d, select + " WHERE " + key_column + " BETWEEN ?1 AND ?2 ORDER BY " + key_column);
+    st.bind(1, std::string(m.key(m.rows[from]))).bind(2, std::string(m.key(m.rows[to - 1])));
+    std::size_t at = from;
+    while (at < to && st.step()) for_members(m, at, to, st.column_view(0), [&](const Members::Row& r) { f(st, r); });
+}
 template <class F>
 void merge_rows(db::Database& d, const Members& m, const std::string& select, const std::string& key_column, F&& f) {
-    if (m.rows.empty()) return;
-    db::Statement st(d, select + " WHERE " + key_column + " BETWEEN ?1 AND ?2 ORDER BY " + key_column);
-    st.bind(1, std::string(m.first_key())).bind(2, std::string(m.last_key()));
-    std::size_t at = 0;
-    while (at < m.rows.size() && st.step()) for_members(m, at, st.column_view(0), [&](const Members::Row& r) { f(st, r); });
+    merge_rows(d, m, 0, m.rows.size(), select, key_column, std::forward<F>(f));
 }
 
 // A count of a result row (tp, fp, fn, positives) at `column` of a statement

@@ -237,3 +237,89 @@ TEST(Confidence, TooFewResamplesAreRefused) {
 
 }  // namespace
 }  // namespace chromasweep::report
+
+namespace chromasweep::report {
+namespace {
+
+// Every row of two computations alike, bit for bit.
+void expect_same_rows(const std::vector<RankedConfig>& a, const std::vector<RankedConfig>& b, const std::string& what) {
+    ASSERT_EQ(a.size(), b.size()) << what;
+    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(same(a[k], b[k])) << what << ": row " << k << " " << a[k].label << " " << a[k].measure;
+}
+
+ConfidenceOptions on_threads(int n) {
+    ConfidenceOptions o;
+    o.threads = n;
+    o.resamples = 200;
+    return o;
+}
+
+// On two threads the detections are read in two halves of the keys, the
+// second through a connection of its own, and put together as one reader
+// would have met them: the same rows as on one thread, with rank_with joins
+// whose configurations and units are met in both halves; a join's mistake
+// met across the halves refused alike; a damaged row of the second half
+// refused as on one thread.
+TEST(Confidence, TheDetectionsReadInTwoHalvesRankAsReadInOne) {
+    const testing::TempDir dir("confidence_halves");
+    db::Store store = fixture_store(dir);
+    const auto one = compute_confidence(store.db(), "fixture", on_threads(1));
+    expect_same_rows(one, compute_confidence(store.db(), "fixture", on_threads(2)), "the fixture");
+    ASSERT_GT(ranking(one, "detectability", "backproject", "f_measure", "combined", "", 0.1).size(), 3u);
+    // rg's detections moved to a node of their own that rank_with joins back:
+    // its jobs lie in both halves of the keys.
+    store.db().exec("UPDATE experiment_jobs SET node = 'backproject_rg' WHERE node = 'backproject' AND job_key IN "
+                    "(SELECT job_key FROM backproject_counts WHERE space = 'rg')");
+    store.db().exec("UPDATE experiments SET manifest = json_set(manifest, '$.nodes.backproject_rg', json_object('stage', 'backproject', 'rank_with', 'backproject')) "
+                    "WHERE name = 'fixture'");
+    ASSERT_GT(db::query_int(store.db(), "SELECT count(*) FROM experiment_jobs WHERE node = 'backproject_rg'").value_or(0), 4);
+    const auto joined = compute_confidence(store.db(), "fixture", on_threads(1));
+    expect_same_rows(joined, compute_confidence(store.db(), "fixture", on_threads(2)), "joined");
+    for (const auto* r : ranking(one, "detectability", "backproject", "f_measure", "combined", "", 0.1)) {
+        const auto* j = row_of(ranking(joined, "detectability", "backproject", "f_measure", "combined", "", 0.1), r->label);
+        ASSERT_NE(j, nullptr) << r->label;
+        EXPECT_EQ(j->value, r->value) << r->label << ": a join ranks what the one node ranked";
+    }
+    // A configuration from two joined nodes: the rg jobs of the first half of
+    // the keys in one, the second half's in the other (each half alone has
+    // it from one node: only putting them together tells).
+    store.db().exec("UPDATE experiment_jobs SET node = 'backproject' WHERE node = 'backproject_rg' AND job_key < (SELECT job_key FROM experiment_jobs "
+                    "WHERE stage = 'backproject' ORDER BY job_key LIMIT 1 OFFSET (SELECT count(*) / 2 FROM experiment_jobs WHERE stage = 'backproject'))");
+    ASSERT_GT(db::query_int(store.db(), "SELECT count(*) FROM experiment_jobs WHERE node = 'backproject_rg'").value_or(0), 1);
+    std::string said[2];
+    for (int threads : {1, 2}) {
+        try {
+            compute_confidence(store.db(), "fixture", on_threads(threads));
+            ADD_FAILURE() << "ranked a configuration from two nodes, " << threads << " threads";
+        } catch (const std::runtime_error& e) {
+            said[threads - 1] = e.what();
+            EXPECT_NE(said[threads - 1].find("comes from node backproject and from node backproject_rg"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(said[0], said[1]);
+}
+
+TEST(Confidence, ADamagedRowOfTheSecondHalfIsRefusedAsOnOneThread) {
+    const testing::TempDir dir("confidence_second_half");
+    db::Store store = fixture_store(dir);
+    store.db().exec("UPDATE backproject_counts SET fp = -1 WHERE job_key = (SELECT max(job_key) FROM backproject_counts)");
+    for (int threads : {1, 2}) {
+        try {
+            compute_confidence(store.db(), "fixture", on_threads(threads));
+            ADD_FAILURE() << "ranked, " << threads << " threads";
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find(" has fp = -1, not a count"), std::string::npos) << e.what();
+        }
+    }
+    // Damaged in both halves: the error one reader meets first, the first half's.
+    store.db().exec("UPDATE backproject_counts SET tp = -2 WHERE job_key = (SELECT min(job_key) FROM backproject_counts)");
+    try {
+        compute_confidence(store.db(), "fixture", on_threads(2));
+        ADD_FAILURE() << "ranked";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(" has tp = -2, not a count"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace chromasweep::report
