@@ -541,14 +541,27 @@ Copied write_packed_in_key_order(Database& d, const ResultTableSpec& t, const st
     std::vector<Row> rows;  // a job's rows, the cells reused job to job
     while (st.step()) {
         const std::string key = st.column_text(0);
+        // Bytes that are not packed rows, or rows that do not fit the table
+        // (another cell count, a key twice): the job and table named, and the
+        // merge's transaction left to roll back.
+        auto refuse = [&](const std::string& why) {
+            return DbError("'" + d.path() + "': the staged rows of job " + key + " in " + packed_staging_table(t.name) + " cannot be merged (" + why +
+                               "); nothing was changed (dropping every staging table, jobs__staged, artifacts__staged and each *__packed and "
+                               "*__staged, discards that run's unmerged jobs, which then run again)",
+                           0);
+        };
         try {
             PackedRows::unpack_stored(st.column_blob_view(1), rows);
         } catch (const std::runtime_error& e) {
-            throw DbError("'" + d.path() + "': the staged rows of job " + key + " in " + packed_staging_table(t.name) + " cannot be read (" + e.what() +
-                              "); nothing was changed (dropping the table discards what it staged: those jobs' rows are lost until they run again)",
-                          0);
+            throw refuse(e.what());
         }
-        w.write(key, rows);
+        try {
+            w.write(key, rows);
+        } catch (const std::logic_error& e) {
+            throw refuse(e.what());
+        } catch (const DbError& e) {
+            throw refuse(e.what());
+        }
         ++out.jobs;
         out.rows += static_cast<std::int64_t>(rows.size());
     }

@@ -179,9 +179,9 @@ void merge_staging(Database& d, bool drop) {
     const std::vector<std::string> tables = staged_result_tables(d), packed = packed_result_tables(d);
     if (!jobs && !arts && tables.empty() && packed.empty()) return;
     // Each staging table copied to temp in the order it goes in and emptied
-    // first, so the pages it held are the ones the tables take (a staged
-    // detection's row, keyed, is larger than its numbered one: the last
-    // merge leaves the difference free, 22 MB of the paper sweep's 1.48 GB).
+    // first, so the pages it held are the ones the tables take (packed, a
+    // job's rows take fewer pages staged than stored: the tables grow into
+    // the freed pages and past them, and the last merge leaves none free).
     d.exec("DROP TABLE IF EXISTS temp.merge_jobs; DROP TABLE IF EXISTS temp.merge_artifacts; DROP TABLE IF EXISTS temp.merge_keys; "
            "DROP TABLE IF EXISTS temp.merge_last");
     d.exec("CREATE TEMP TABLE merge_keys(key TEXT PRIMARY KEY) WITHOUT ROWID; CREATE TEMP TABLE merge_last(staged_job INTEGER PRIMARY KEY)");

@@ -299,8 +299,8 @@ Store::Store(const std::string& path, Mode mode, const std::vector<Migration>& m
         try {
             merge_staging(db_, true);
         } catch (const DbError& e) {
-            throw DbError(std::string(e.what()) + " (merging the jobs a run left staged, tables named *__staged; nothing was changed. " +
-                              "Dropping them discards those jobs, which then run again)",
+            throw DbError(std::string(e.what()) + " (merging the jobs a run left staged, tables named *__staged and *__packed; nothing was changed. " +
+                              "Dropping them all discards those jobs, which then run again)",
                           e.code());
         }
     }

@@ -217,11 +217,12 @@ void rank_block(const BlockId& id, const Table& t, const std::vector<Statistic>&
         for (int c = 0; c < C; ++c) point[static_cast<std::size_t>(s * C + c)] = stats[static_cast<std::size_t>(s)].of(total.data() + static_cast<std::size_t>(c) * W);
     // The bootstrap distributions: values[(s * C + c) * R + r].
     std::vector<double> values(static_cast<std::size_t>(S) * static_cast<std::size_t>(C) * static_cast<std::size_t>(R));
+    const stats::Values finite = stats::values_of(t.x.data(), t.x.size());  // checked once, not once a chunk
     constexpr int kChunk = 128;  // resamples a task: x is read once a chunk (stages/stats/bootstrap.cpp)
     auto chunk = [&](int r0) {
         const int r1 = std::min(R, r0 + kChunk);
         std::vector<double> sums(static_cast<std::size_t>(r1 - r0) * row);
-        stats::resampled_sums(U, o.seed, r0, r1, t.x.data(), static_cast<int>(row), sums.data());
+        stats::resampled_sums(U, o.seed, r0, r1, t.x.data(), static_cast<int>(row), sums.data(), finite);
         for (int r = r0; r < r1; ++r)
             for (int s = 0; s < S; ++s)
                 for (int c = 0; c < C; ++c)
@@ -481,9 +482,14 @@ std::size_t split_point(const Members& m) {
 }
 
 // Whether another connection to d's file reads what d does: a file (not in
-// memory), and d in no transaction (whose changes only d sees).
+// memory, not a URI: an immutable one ignores the log another reads), d in
+// no transaction (whose changes only d sees), and d the writer's (its
+// holder writes nothing meanwhile, and a run's writer lock keeps others
+// out: both connections read the same commit). A reader (the report)
+// reads on one thread.
 bool separate_reader_sees_all(db::Database& d) {
-    return !d.path().empty() && d.path() != ":memory:" && d.path().rfind("file:", 0) != 0 && sqlite3_get_autocommit(d.handle()) != 0;
+    return !d.path().empty() && d.path() != ":memory:" && d.path().rfind("file:", 0) != 0 && sqlite3_get_autocommit(d.handle()) != 0 &&
+           sqlite3_db_readonly(d.handle(), "main") == 0;
 }
 
 // The detection rows of members [from, to), through connection d.
@@ -508,17 +514,24 @@ void detectability(db::Database& d, std::int64_t experiment_id, const Confidence
     DetectionRows rows;
     rows.joins = &joins;
     const std::size_t half = split_point(members);
+    std::optional<db::Database> d2;
     if (o.threads != 1 && half > 0 && half < members.rows.size() && separate_reader_sees_all(d)) {
+        db::OpenOptions ro;
+        ro.read_only = true;
+        ro.mapped = false;  // its pages would count in the run's resident size
+        try {
+            d2.emplace(d.path(), ro);
+        } catch (const db::DbError&) {
+            d2.reset();  // (out of file handles, say): one reader does it all
+        }
+    }
+    if (d2) {
         DetectionRows second;
         second.joins = &joins;
         std::exception_ptr failed_first, failed_second;
         std::thread other([&] {
             try {
-                db::OpenOptions ro;
-                ro.read_only = true;
-                ro.mapped = false;  // its pages would count in the run's resident size
-                db::Database d2(d.path(), ro);
-                read_detections(d2, members, half, members.rows.size(), second);
+                read_detections(*d2, members, half, members.rows.size(), second);
             } catch (...) {
                 failed_second = std::current_exception();
             }

@@ -181,36 +181,53 @@ void draw(int units, std::uint64_t seed, int r, std::uint32_t* out) {
 
 namespace {
 
-// The blocked path at `lanes` doubles a vector (x finite; out zeroed).
+// The blocked path at `lanes` doubles a vector (x finite; out zeroed: a
+// sum starts at +0.0, which adding zeros never turns into -0.0), a block of
+// kBlockResamples resamples at a time: their weights, [tile][unit][kTileR]
+// as doubles to broadcast, are 4 kB a unit, whatever the call's resamples.
+constexpr int kBlockResamples = 128;
+
 void sums_blocked(int lanes, int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
-    const std::size_t n_units = static_cast<std::size_t>(units);
-    const int resamples = last - first, tiles = (resamples + kTileR - 1) / kTileR;
-    // Each tile's weights, [tile][unit][kTileR], as doubles to broadcast.
-    std::vector<double> w(static_cast<std::size_t>(tiles) * n_units * kTileR, 0.0);
+    const std::size_t n_units = static_cast<std::size_t>(units), cols = static_cast<std::size_t>(columns);
+    std::vector<double> w;
     std::vector<std::uint32_t> times(n_units);
-    for (int r = first; r < last; ++r) {
-        draw(units, seed, r, times.data());
-        const int t = (r - first) / kTileR, lane = (r - first) % kTileR;
-        double* wt = w.data() + static_cast<std::size_t>(t) * n_units * kTileR;
-        for (std::size_t u = 0; u < n_units; ++u) wt[u * kTileR + static_cast<std::size_t>(lane)] = times[u];
+    for (int b0 = first; b0 < last; b0 += kBlockResamples) {
+        const int b1 = std::min(last, b0 + kBlockResamples), resamples = b1 - b0, tiles = (resamples + kTileR - 1) / kTileR;
+        w.assign(static_cast<std::size_t>(tiles) * n_units * kTileR, 0.0);
+        for (int r = b0; r < b1; ++r) {
+            draw(units, seed, r, times.data());
+            const int t = (r - b0) / kTileR, lane = (r - b0) % kTileR;
+            double* wt = w.data() + static_cast<std::size_t>(t) * n_units * kTileR;
+            for (std::size_t u = 0; u < n_units; ++u) wt[u * kTileR + static_cast<std::size_t>(lane)] = times[u];
+        }
+        double* o = out + static_cast<std::size_t>(b0 - first) * cols;
+        if (lanes == 8) blocked_avx512(units, resamples, w.data(), x, columns, o);
+        else if (lanes == 4) blocked_avx2(units, resamples, w.data(), x, columns, o);
+        else blocked_baseline(units, resamples, w.data(), x, columns, o);
     }
-    if (lanes == 8) blocked_avx512(units, resamples, w.data(), x, columns, out);
-    else if (lanes == 4) blocked_avx2(units, resamples, w.data(), x, columns, out);
-    else blocked_baseline(units, resamples, w.data(), x, columns, out);
 }
 
 int widest_lanes() { return __builtin_cpu_supports("avx512f") ? 8 : __builtin_cpu_supports("avx2") ? 4 : 2; }
 
 }  // namespace
 
-void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
+// Fewer columns than this take the general path: a vector's worth of
+// columns is what the tiles are made of (a single column, `chromasweep
+// stats bootstrap`, would go one column at a time through the tail).
+constexpr int kFewestBlockedColumns = 16;
+
+void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out, Values values) {
     if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
     const std::size_t cols = static_cast<std::size_t>(columns), n_units = static_cast<std::size_t>(units);
+    if (columns < kFewestBlockedColumns || values == Values::NotAllFinite ||
+        (values == Values::Unknown && !all_finite(x, n_units * cols)))
+        return resampled_sums_general(units, seed, first, last, x, columns, out);
     std::fill(out, out + static_cast<std::size_t>(last - first) * cols, 0.0);
-    if (units == 0 || columns == 0 || first == last) return;
-    if (!all_finite(x, n_units * cols)) return resampled_sums_general(units, seed, first, last, x, columns, out);
+    if (units == 0 || first == last) return;
     sums_blocked(widest_lanes(), units, seed, first, last, x, columns, out);
 }
+
+Values values_of(const double* x, std::size_t n) { return all_finite(x, n) ? Values::AllFinite : Values::NotAllFinite; }
 
 bool resampled_sums_blocked(int lanes, int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
     if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");

@@ -22,8 +22,12 @@ void draw(int units, std::uint64_t seed, int r, std::uint32_t* out);
 // Each sum is the products w * x, each rounded, added in unit order (no
 // fused multiply-add), so the bits are the same on every machine and
 // path: x all finite takes a blocked path (a product of matrices in
-// register tiles), any other x the general one.
-void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out);
+// register tiles, for 16 columns or more), any other x the general one.
+// `values`: whether x is all finite, if the caller knows (x read once
+// for many calls, not once a call); Unknown: checked here.
+enum class Values { Unknown, AllFinite, NotAllFinite };
+void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out, Values values = Values::Unknown);
+Values values_of(const double* x, std::size_t n);
 // The general path alone, which skips the units a resample did not draw:
 // for any x (NaN, infinities), and to check the blocked one against.
 void resampled_sums_general(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out);

@@ -345,14 +345,16 @@ namespace {
 // What an earlier build staged, a row a row (<table>__staged: staged_job,
 // job_key, then the table's columns), made here from the packed staging of
 // the same jobs.
-void restage_row_by_row(Database& db, const ResultTableSpec& t) {
+// Only the jobs staged at or before staged_job `upto` (all: -1); the rest stay packed.
+void restage_row_by_row(Database& db, const ResultTableSpec& t, std::int64_t upto = -1) {
     std::string cols, marks;
     for (const auto& c : t.columns) cols += ", " + c.name, marks += ", ?";
     std::string create = "CREATE TABLE " + t.name + "__staged(staged_job INTEGER NOT NULL, job_key TEXT NOT NULL";
     for (const auto& c : t.columns) create += ", " + c.name + " " + c.type;
     db.exec(create + ")");
     Statement ins(db, "INSERT INTO " + t.name + "__staged(staged_job, job_key" + cols + ") VALUES(?, ?" + marks + ")");
-    Statement st(db, "SELECT staged_job, job_key, packed_rows FROM " + t.name + "__packed ORDER BY rowid");
+    Statement st(db, "SELECT staged_job, job_key, packed_rows FROM " + t.name + "__packed WHERE ?1 < 0 OR staged_job <= ?1 ORDER BY rowid");
+    st.bind(1, upto);
     std::vector<Row> rows;
     while (st.step()) {
         PackedRows::unpack_stored(st.column_blob_view(2), rows);
@@ -366,7 +368,11 @@ void restage_row_by_row(Database& db, const ResultTableSpec& t) {
             ins.run();
         }
     }
-    db.exec("DROP TABLE " + t.name + "__packed");
+    if (upto < 0) db.exec("DROP TABLE " + t.name + "__packed");
+    else {
+        Statement drop(db, "DELETE FROM " + t.name + "__packed WHERE staged_job <= ?");
+        drop.bind(1, upto).run();
+    }
 }
 
 TEST_F(Staging, AKilledRunOfAnEarlierBuildWhichStagedRowByRowIsMergedAsEver) {
@@ -389,6 +395,56 @@ TEST_F(Staging, AKilledRunOfAnEarlierBuildWhichStagedRowByRowIsMergedAsEver) {
     Store s(p);
     EXPECT_FALSE(has_staging(s.db()));
     EXPECT_EQ(dump(s.db()), want);
+}
+
+TEST_F(Staging, RowsStagedBothWaysAtOnceAreMergedTogether) {
+    const std::string want = reference();
+    const std::string p = path("both_ways.sqlite");
+    {
+        Store s(p);
+        s.ensure_result_table(d_);
+        s.ensure_result_table(k_);
+        s.stage_batch(jobs_, 1);
+        const std::int64_t middle = count(s.db(), "SELECT max(rowid) / 2 FROM jobs__staged");
+        restage_row_by_row(s.db(), d_, middle);
+        restage_row_by_row(s.db(), k_, middle);
+        for (const char* t : {"d__staged", "k__staged", "d__packed", "k__packed"}) ASSERT_GT(count(s.db(), std::string("SELECT count(*) FROM ") + t), 10) << t;
+    }
+    Store s(p);
+    EXPECT_FALSE(has_staging(s.db()));
+    EXPECT_EQ(dump(s.db()), want);
+}
+
+TEST_F(Staging, RowsThatDoNotFitTheirTableStopTheMergeNamingTheJobAndChangeNothing) {
+    const std::string p = path("misfit.sqlite");
+    std::string key;
+    {
+        Store s(p);
+        s.ensure_result_table(d_);
+        s.ensure_result_table(k_);
+        s.stage_batch(jobs_, 1);
+        // Damage that still reads as packed rows: three cells a row for the table's four columns.
+        Statement first(s.db(), "SELECT job_key FROM d__packed ORDER BY rowid LIMIT 1");
+        ASSERT_TRUE(first.step());
+        key = first.column_text(0);
+        const PackedRows three = PackedRows::pack(std::vector<Row>{{std::string("sp1"), std::int64_t{0}, std::int64_t{16}}});
+        Statement set(s.db(), "UPDATE d__packed SET packed_rows = ? WHERE job_key = ?");
+        set.bind_blob(1, three.data()).bind(2, key).run();
+    }
+    Database raw(p);
+    const auto staged = count(raw, "SELECT count(*) FROM jobs__staged"), stored = count(raw, "SELECT count(*) FROM jobs");
+    try {
+        Store s(p);
+        ADD_FAILURE() << "opened";
+    } catch (const DbError& e) {
+        const std::string w = e.what();
+        EXPECT_NE(w.find("job " + key), std::string::npos) << w;
+        EXPECT_NE(w.find("d__packed"), std::string::npos) << w;
+        EXPECT_NE(w.find("3 cells for 4 columns"), std::string::npos) << w;
+        EXPECT_NE(w.find("nothing was changed"), std::string::npos) << w;
+    }
+    EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs__staged"), staged);
+    EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs"), stored);
 }
 
 TEST_F(Staging, RowsGivenOutOfKeyOrderAreStagedInKeyOrderAndStoredAsInOrder) {

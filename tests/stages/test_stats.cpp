@@ -50,7 +50,8 @@ TEST(Bootstrap, DrawsSumToTheUnitsAndRepeatWithTheSeed) {
 TEST(Bootstrap, TheBlockedSumsAreTheGeneralOnesBitForBit) {
     detail::SplitMix64 rng{11};
     for (const auto [units, columns, first, last] : {std::array{1, 1, 0, 1}, std::array{3, 7, 0, 5}, std::array{129, 263, 3, 22},
-                                                     std::array{300, 1000, 0, 33}, std::array{257, 513, 7, 8}}) {
+                                                     std::array{300, 1000, 0, 33}, std::array{257, 513, 7, 8},
+                                                     std::array{40, 48, 5, 300}}) {  // more resamples than a block
         std::vector<double> x(static_cast<std::size_t>(units) * static_cast<std::size_t>(columns));
         for (double& v : x) {
             const double u = rng.uniform();
