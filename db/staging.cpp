@@ -15,26 +15,17 @@ const std::string kSuffix = staged_table(""), kPackedSuffix = packed_staging_tab
 
 bool staged_directly(const FinishedJob& f) { return f.store_artifact && f.artifact.size() > kLargestStagedArtifact; }
 
-// The result tables main holds staged rows for (by the table's name).
-std::vector<std::string> staged_result_tables(Database& d) {
+// The result tables main holds staging for under `suffix` (kSuffix, a row
+// a row; kPackedSuffix, a job's rows packed), by the table's name.
+std::vector<std::string> result_tables_staged(Database& d, const std::string& suffix) {
+    std::string pattern = "%";
+    for (char c : suffix) pattern += c == '_' ? std::string("\\_") : std::string(1, c);
     std::vector<std::string> out;
     Statement st(d, "SELECT name FROM main.sqlite_master WHERE type = 'table' AND name LIKE ? ESCAPE '\\' AND name NOT IN (?, ?) ORDER BY name");
-    st.bind(1, "%\\_\\_staged").bind(2, staged_table("jobs")).bind(3, staged_table("artifacts"));
+    st.bind(1, pattern).bind(2, staged_table("jobs")).bind(3, staged_table("artifacts"));
     while (st.step()) {
         const std::string n = st.column_text(0);
-        out.push_back(n.substr(0, n.size() - kSuffix.size()));
-    }
-    return out;
-}
-
-// The result tables main holds packed staging for (by the table's name).
-std::vector<std::string> packed_result_tables(Database& d) {
-    std::vector<std::string> out;
-    Statement st(d, "SELECT name FROM main.sqlite_master WHERE type = 'table' AND name LIKE ? ESCAPE '\\' ORDER BY name");
-    st.bind(1, "%\\_\\_packed");
-    while (st.step()) {
-        const std::string n = st.column_text(0);
-        out.push_back(n.substr(0, n.size() - kPackedSuffix.size()));
+        out.push_back(n.substr(0, n.size() - suffix.size()));
     }
     return out;
 }
@@ -74,8 +65,8 @@ bool table_exists(Database& d, const std::string& name) {
 }  // namespace
 
 bool has_staging(Database& d) {
-    return table_exists(d, staged_table("jobs")) || table_exists(d, staged_table("artifacts")) || !staged_result_tables(d).empty() ||
-           !packed_result_tables(d).empty();
+    return table_exists(d, staged_table("jobs")) || table_exists(d, staged_table("artifacts")) || !result_tables_staged(d, kSuffix).empty() ||
+           !result_tables_staged(d, kPackedSuffix).empty();
 }
 
 std::int64_t stage(Database& d, const std::vector<FinishedJob>& batch, std::int64_t run_id) {
@@ -176,7 +167,7 @@ void merge_staging(Database& d, bool drop) {
     Transaction tx(d);
     const std::string sj = staged_table("jobs"), sa = staged_table("artifacts");
     const bool jobs = table_exists(d, sj), arts = table_exists(d, sa);
-    const std::vector<std::string> tables = staged_result_tables(d), packed = packed_result_tables(d);
+    const std::vector<std::string> tables = result_tables_staged(d, kSuffix), packed = result_tables_staged(d, kPackedSuffix);
     if (!jobs && !arts && tables.empty() && packed.empty()) return;
     // Each staging table copied to temp in the order it goes in and emptied
     // first, so the pages it held are the ones the tables take (packed, a

@@ -88,8 +88,12 @@ struct Collected {
     Interner<Slot> slots;  // what the components are of: (bins, colour) for detectability, ("", target) for the search
     std::deque<Record> records;  // a deque: no copy of them all as it grows
     std::string unit_name;
-    void add(int unit, int config, int group, int slot, double value, std::initializer_list<std::int64_t> counts = {}) {
+    // Ids held in a Record's 16 bits.
+    static void check_ids(std::size_t group, std::size_t slot) {
         if (group > 0xffff || slot > 0xffff) throw std::runtime_error("rankings: more than 65536 groups or slots in a block");
+    }
+    void add(int unit, int config, int group, int slot, double value, std::initializer_list<std::int64_t> counts = {}) {
+        check_ids(static_cast<std::size_t>(group), static_cast<std::size_t>(slot));
         Record r{unit, config, static_cast<std::uint16_t>(group), static_cast<std::uint16_t>(slot), {0, 0, 0}, value};
         std::size_t i = 0;
         for (std::int64_t n : counts) {
@@ -450,7 +454,7 @@ struct DetectionRows {
             };
             const std::vector<int> units = ids(to.units, c.units), configs = ids(to.configs, c.configs), groups = ids(to.groups, c.groups),
                                    slots = ids(to.slots, c.slots);
-            if (to.groups.size() > 0x10000 || to.slots.size() > 0x10000) throw std::runtime_error("rankings: more than 65536 groups or slots in a block");
+            Collected::check_ids(std::max<std::size_t>(to.groups.size(), 1) - 1, std::max<std::size_t>(to.slots.size(), 1) - 1);  // the largest ids
             // Moved a record at a time, each block of the deque freed as it empties (the paper sweep's second half is 150 MB).
             while (!c.records.empty()) {
                 Record r = c.records.front();

@@ -66,10 +66,6 @@ void for_members(const Members& m, std::size_t& at, std::size_t end, std::string
     while (at < end && m.key(m.rows[at]) < key) ++at;
     for (std::size_t i = at; i < end && m.key(m.rows[i]) == key; ++i) f(m.rows[i]);
 }
-template <class F>
-void for_members(const Members& m, std::size_t& at, std::string_view key, F&& f) {
-    for_members(m, at, m.rows.size(), key, std::forward<F>(f));
-}
 
 // The merge: `select` ("SELECT key_column, ... FROM table", the key first) is
 // run over the keys between the members' first and last, ORDER BY

@@ -22,6 +22,10 @@ namespace {
 constexpr int kResampleBlock = 16;
 constexpr int kColumnBlock = 512;
 
+void check_range(int units, int first, int last, int columns) {
+    if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
+}
+
 CHROMASWEEP_CLONES
 void add_scaled(double* __restrict out, const double* __restrict x, double w, int n) {
     for (int k = 0; k < n; ++k) out[k] += w * x[k];
@@ -30,7 +34,7 @@ void add_scaled(double* __restrict out, const double* __restrict x, double w, in
 }  // namespace
 
 void resampled_sums_general(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
-    if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
+    check_range(units, first, last, columns);
     const std::size_t cols = static_cast<std::size_t>(columns), n_units = static_cast<std::size_t>(units);
     std::fill(out, out + static_cast<std::size_t>(last - first) * cols, 0.0);
     std::vector<std::uint32_t> times(static_cast<std::size_t>(kResampleBlock) * n_units);
@@ -217,7 +221,7 @@ int widest_lanes() { return __builtin_cpu_supports("avx512f") ? 8 : __builtin_cp
 constexpr int kFewestBlockedColumns = 16;
 
 void resampled_sums(int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out, Values values) {
-    if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
+    check_range(units, first, last, columns);
     const std::size_t cols = static_cast<std::size_t>(columns), n_units = static_cast<std::size_t>(units);
     if (columns < kFewestBlockedColumns || values == Values::NotAllFinite ||
         (values == Values::Unknown && !all_finite(x, n_units * cols)))
@@ -230,7 +234,7 @@ void resampled_sums(int units, std::uint64_t seed, int first, int last, const do
 Values values_of(const double* x, std::size_t n) { return all_finite(x, n) ? Values::AllFinite : Values::NotAllFinite; }
 
 bool resampled_sums_blocked(int lanes, int units, std::uint64_t seed, int first, int last, const double* x, int columns, double* out) {
-    if (units < 0 || first > last || columns < 0) throw std::invalid_argument("resampled_sums: bad units, columns or resample range");
+    check_range(units, first, last, columns);
     if ((lanes != 2 && lanes != 4 && lanes != 8) || lanes > widest_lanes()) return false;
     std::fill(out, out + static_cast<std::size_t>(last - first) * static_cast<std::size_t>(columns), 0.0);
     if (units > 0 && columns > 0 && first < last) sums_blocked(lanes, units, seed, first, last, x, columns, out);

@@ -84,7 +84,7 @@ std::string dump(Database& db) {
 std::int64_t count(Database& db, const std::string& sql) { return query_int(db, sql).value_or(-1); }
 
 class Staging : public ::testing::Test {
-protected:
+public:  // (the helpers of the later tests take it whole)
     Staging() : dir_("staging") {}
     std::string path(const char* name) { return (dir_.path() / name).string(); }
     // A database with the two tables, each job written into it in turn (a
@@ -415,36 +415,50 @@ TEST_F(Staging, RowsStagedBothWaysAtOnceAreMergedTogether) {
     EXPECT_EQ(dump(s.db()), want);
 }
 
-TEST_F(Staging, RowsThatDoNotFitTheirTableStopTheMergeNamingTheJobAndChangeNothing) {
-    const std::string p = path("misfit.sqlite");
+// Every job staged into `file`, then `damage` done to the first blob of
+// `table` (given the job's key); each of two opens refuses to merge, naming
+// the job, the table and `says`, and changes nothing.
+template <class Damage>
+void expect_damage_refused(Staging& f, const char* file, const std::string& table, const std::string& says, Damage damage) {
+    const std::string p = f.path(file);
     std::string key;
     {
         Store s(p);
-        s.ensure_result_table(d_);
-        s.ensure_result_table(k_);
-        s.stage_batch(jobs_, 1);
-        // Damage that still reads as packed rows: three cells a row for the table's four columns.
-        Statement first(s.db(), "SELECT job_key FROM d__packed ORDER BY rowid LIMIT 1");
+        s.ensure_result_table(f.d_);
+        s.ensure_result_table(f.k_);
+        s.stage_batch(f.jobs_, 1);
+        Statement first(s.db(), "SELECT job_key FROM " + table + " ORDER BY rowid LIMIT 1");
         ASSERT_TRUE(first.step());
         key = first.column_text(0);
-        const PackedRows three = PackedRows::pack(std::vector<Row>{{std::string("sp1"), std::int64_t{0}, std::int64_t{16}}});
-        Statement set(s.db(), "UPDATE d__packed SET packed_rows = ? WHERE job_key = ?");
-        set.bind_blob(1, three.data()).bind(2, key).run();
+        damage(s.db(), key);
     }
     Database raw(p);
-    const auto staged = count(raw, "SELECT count(*) FROM jobs__staged"), stored = count(raw, "SELECT count(*) FROM jobs");
-    try {
-        Store s(p);
-        ADD_FAILURE() << "opened";
-    } catch (const DbError& e) {
-        const std::string w = e.what();
-        EXPECT_NE(w.find("job " + key), std::string::npos) << w;
-        EXPECT_NE(w.find("d__packed"), std::string::npos) << w;
-        EXPECT_NE(w.find("3 cells for 4 columns"), std::string::npos) << w;
-        EXPECT_NE(w.find("nothing was changed"), std::string::npos) << w;
+    const auto staged = count(raw, "SELECT count(*) FROM jobs__staged"), packed = count(raw, "SELECT count(*) FROM " + table);
+    const auto stored = count(raw, "SELECT count(*) FROM jobs");
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        try {
+            Store s(p);
+            ADD_FAILURE() << "opened";
+        } catch (const DbError& e) {
+            const std::string w = e.what();
+            EXPECT_NE(w.find("job " + key), std::string::npos) << w;
+            EXPECT_NE(w.find(table), std::string::npos) << w;
+            EXPECT_NE(w.find(says), std::string::npos) << w;
+            EXPECT_NE(w.find("nothing was changed"), std::string::npos) << w;
+        }
+        EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs__staged"), staged) << "attempt " << attempt;
+        EXPECT_EQ(count(raw, "SELECT count(*) FROM " + table), packed);
+        EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs"), stored);
     }
-    EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs__staged"), staged);
-    EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs"), stored);
+}
+
+TEST_F(Staging, RowsThatDoNotFitTheirTableStopTheMergeNamingTheJobAndChangeNothing) {
+    // Damage that still reads as packed rows: three cells a row for the table's four columns.
+    expect_damage_refused(*this, "misfit.sqlite", "d__packed", "3 cells for 4 columns", [](Database& db, const std::string& key) {
+        const PackedRows three = PackedRows::pack(std::vector<Row>{{std::string("sp1"), std::int64_t{0}, std::int64_t{16}}});
+        Statement set(db, "UPDATE d__packed SET packed_rows = ? WHERE job_key = ?");
+        set.bind_blob(1, three.data()).bind(2, key).run();
+    });
 }
 
 TEST_F(Staging, RowsGivenOutOfKeyOrderAreStagedInKeyOrderAndStoredAsInOrder) {
@@ -473,37 +487,11 @@ TEST_F(Staging, RowsGivenOutOfKeyOrderAreStagedInKeyOrderAndStoredAsInOrder) {
 }
 
 TEST_F(Staging, StagedRowsThatCannotBeReadStopTheMergeNamingTheJobAndChangeNothing) {
-    const std::string p = path("damaged.sqlite");
-    std::string key;
-    {
-        Store s(p);
-        s.ensure_result_table(d_);
-        s.ensure_result_table(k_);
-        s.stage_batch(jobs_, 1);
-        // Damage: one job's rows cut short (their row count says 12, one row follows).
-        Statement first(s.db(), "SELECT job_key FROM k__packed ORDER BY rowid LIMIT 1");
-        ASSERT_TRUE(first.step());
-        key = first.column_text(0);
-        Statement cut(s.db(), "UPDATE k__packed SET packed_rows = substr(packed_rows, 1, 9) WHERE job_key = ?");
+    // Damage: one job's rows cut short (their row count says 12, one row follows).
+    expect_damage_refused(*this, "damaged.sqlite", "k__packed", "they end inside", [](Database& db, const std::string& key) {
+        Statement cut(db, "UPDATE k__packed SET packed_rows = substr(packed_rows, 1, 9) WHERE job_key = ?");
         cut.bind(1, key).run();
-    }
-    Database raw(p);
-    const auto staged = count(raw, "SELECT count(*) FROM jobs__staged"), packed = count(raw, "SELECT count(*) FROM k__packed");
-    const auto stored = count(raw, "SELECT count(*) FROM jobs");
-    for (int attempt = 0; attempt < 2; ++attempt) {
-        try {
-            Store s(p);
-            ADD_FAILURE() << "opened";
-        } catch (const DbError& e) {
-            const std::string w = e.what();
-            EXPECT_NE(w.find("job " + key), std::string::npos) << w;
-            EXPECT_NE(w.find("k__packed"), std::string::npos) << w;
-            EXPECT_NE(w.find("nothing was changed"), std::string::npos) << w;
-        }
-        EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs__staged"), staged) << "attempt " << attempt;
-        EXPECT_EQ(count(raw, "SELECT count(*) FROM k__packed"), packed);
-        EXPECT_EQ(count(raw, "SELECT count(*) FROM jobs"), stored);
-    }
+    });
 }
 
 }  // namespace
